@@ -9,17 +9,23 @@
 
 pub mod cell;
 pub mod collide;
+pub mod dump;
 pub mod error;
+pub mod files;
 pub mod fit_command;
 pub mod grains;
 pub mod law_choice;
+pub mod layers;
 pub mod neighbors;
 pub mod packing;
 pub mod plot;
 pub mod presets;
+pub mod runner;
 pub mod scene;
 pub mod shear;
 pub mod simulation;
 pub mod sweep;
+pub mod transient;
+pub mod walls;
 
 pub use error::SimError;

@@ -4,9 +4,10 @@
 //! With Lees-Edwards images, the row of bins across the y boundary is searched around `x - offset`
 //! (the image slides), and the rebuild criterion uses displacements relative to the mean flow plus
 //! the shear of pairs by the flow itself and the affine strain of the pressure control: rebuild
-//! when `2 max |d_i| + |gammadot| r_max t + r_max |epsilon| > skin`,
-//! with `d_i` the displacement of grain i relative to the streaming velocity since the last build
-//! and `r_max` the largest search distance.
+//! when `2 max |d_i| + r_max integral |gammadot| dt + r_max |epsilon| > skin`,
+//! with `d_i` the displacement of grain i relative to the mean flow since the last build
+//! (Lees-Edwards streaming velocity, or the linear profile between rough walls) and `r_max` the
+//! largest search distance.
 
 use crate::cell::ShearCell;
 use crate::grains::Grains;
@@ -21,8 +22,8 @@ pub struct NeighborList {
     pub skin: f64,
     /// Displacement of each grain relative to the mean flow since the build.
     displacement: Vec<Vector>,
-    /// Time sheared since the build.
-    elapsed: f64,
+    /// Shear strain of the mean flow since the build, `integral |gammadot| dt`.
+    sheared: f64,
     /// Magnitude of the affine strain applied since the build (pressure control).
     strain: f64,
     /// Largest search distance `2 R_max + skin`.
@@ -42,17 +43,24 @@ impl NeighborList {
         list
     }
 
-    /// Record one step of length `dt` (the grains' velocities are used relative to the flow).
-    pub fn advance(&mut self, cell: &ShearCell, grains: &Grains, dt: f64) {
+    /// Record one step of length `dt` of a mean flow `flow(y)` with shear rate `shear_rate`
+    /// (the grains' velocities are used relative to the flow).
+    pub fn advance(
+        &mut self,
+        grains: &Grains,
+        dt: f64,
+        flow: impl Fn(f64) -> Vector,
+        shear_rate: f64,
+    ) {
         for ((d, v), p) in self
             .displacement
             .iter_mut()
             .zip(&grains.velocity)
             .zip(&grains.position)
         {
-            *d += (v - cell.streaming_velocity(p.y)) * dt;
+            *d += (v - flow(p.y)) * dt;
         }
-        self.elapsed += dt;
+        self.sheared += shear_rate.abs() * dt;
     }
 
     /// Record an affine strain of the cell (pairs within the search distance move apart or
@@ -62,14 +70,13 @@ impl NeighborList {
     }
 
     /// Whether a pair not in the list may have come within contact.
-    pub fn stale(&self, cell: &ShearCell) -> bool {
+    pub fn stale(&self) -> bool {
         let largest = self
             .displacement
             .iter()
             .map(|d| d.norm())
             .fold(0.0, f64::max);
-        2.0 * largest + cell.shear_rate.abs() * self.reach * self.elapsed + self.reach * self.strain
-            > self.skin
+        2.0 * largest + self.reach * (self.sheared + self.strain) > self.skin
     }
 
     /// Rebuild from the current positions.
@@ -78,7 +85,7 @@ impl NeighborList {
         let largest = grains.radius.iter().copied().fold(0.0, f64::max);
         self.reach = 2.0 * largest + self.skin;
         self.displacement = vec![Vector::zeros(); n];
-        self.elapsed = 0.0;
+        self.sheared = 0.0;
         self.strain = 0.0;
         self.builds += 1;
         let bins: [usize; 3] =

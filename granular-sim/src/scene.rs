@@ -27,7 +27,9 @@ pub struct Scene {
     pub dt_fraction: f64,
     /// Threads of the force loop (results do not depend on it). Default 1.
     pub threads: usize,
-    /// Boundary: `lees-edwards` (the only one implemented so far). Default `lees-edwards`.
+    /// Boundary: `lees-edwards` (periodic with sheared images, constant `sigma_yy` by the cell
+    /// height) or `walls` (rough walls, the top one free in y under the pressure; measured in
+    /// the middle 30% of the gap). Default `lees-edwards`.
     pub boundary: String,
 }
 
@@ -99,9 +101,9 @@ impl Scene {
         if self.threads == 0 {
             return invalid("--threads 0: at least one thread is needed".into());
         }
-        if self.boundary != "lees-edwards" {
+        if self.boundary != "lees-edwards" && self.boundary != "walls" {
             return invalid(format!(
-                "boundary '{}' is not implemented (known: lees-edwards)",
+                "boundary '{}' is not known (known: lees-edwards, walls)",
                 self.boundary
             ));
         }

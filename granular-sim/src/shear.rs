@@ -10,7 +10,7 @@ use serde::Serialize;
 
 /// A steady-shear run in reduced units (P = 1 target, grain density and small diameter from the
 /// preset).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct ShearRun {
     /// Number of grains.
     pub particles: usize,
@@ -29,7 +29,7 @@ pub struct ShearRun {
 }
 
 /// A mean and its standard error over blocks.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Estimate {
     /// Mean over blocks.
     pub mean: f64,
@@ -37,7 +37,8 @@ pub struct Estimate {
     pub error: f64,
 }
 
-fn estimate(values: &[f64]) -> Estimate {
+/// Mean and standard error of block values.
+pub fn estimate(values: &[f64]) -> Estimate {
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
     let variance = if values.len() > 1 {
@@ -52,7 +53,7 @@ fn estimate(values: &[f64]) -> Estimate {
 }
 
 /// Block-averaged steady-state measurements.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct ShearSummary {
     /// Inertial number `gammadot d / sqrt(P / rho)` with the measured P.
     pub inertial_number: Estimate,
@@ -209,139 +210,348 @@ pub fn steady(series: &[f64]) -> bool {
     slope.abs() <= 2.0 * error
 }
 
-/// Shear in chunks of 0.25 strain until the last four chunk means of mu (Eq. 7, total stress)
-/// and of phi show no significant drift ([`steady`]), or `limit` strain has passed. Returns the
-/// strain sheared.
-pub fn settle<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
-    shear_rate: f64,
-    limit: f64,
-) -> Result<f64, SimError> {
-    let chunk = (0.25 / (shear_rate * sim.dt)).ceil() as u64;
-    let (mut mu, mut phi) = (Vec::new(), Vec::new());
-    let mut strain = 0.0;
-    while strain < limit {
-        let (mut m, mut f, mut samples) = (0.0, 0.0, 0.0);
-        for s in 0..chunk {
-            sim.step()?;
-            if s % 20 == 0 {
-                let stress = sim.stress();
-                m += -stress[(1, 0)] / stress[(1, 1)];
-                f += sim.grains.solid_volume() / sim.cell.volume();
-                samples += 1.0;
-            }
-        }
-        strain += 0.25;
-        mu.push(m / samples);
-        phi.push(f / samples);
-        let last = mu.len().saturating_sub(4);
-        if mu.len() >= 4 && steady(&mu[last..]) && steady(&phi[last..]) {
-            break;
-        }
-    }
-    Ok(strain)
+/// Layers of the measured profiles.
+pub const PROFILE_LAYERS: usize = 10;
+
+/// One layer of a profile along y: sums over samples until [`ProfileRow::mean`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+pub struct ProfileRow {
+    /// Height of the layer's middle.
+    pub y: f64,
+    /// Mean `v_x`.
+    pub velocity: f64,
+    /// Local shear rate.
+    pub shear_rate: f64,
+    /// Solid fraction.
+    pub solid_fraction: f64,
+    /// Coordination.
+    pub coordination: f64,
+    /// `sigma_yy` (total).
+    pub pressure: f64,
+    /// `-sigma_yx` (total).
+    pub shear_stress: f64,
+    /// Samples summed.
+    pub samples: f64,
 }
 
-/// Shear at `run.inertial` under constant normal stress 1 and measure.
-pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
-    run: &ShearRun,
-    preset: &Preset,
-) -> Result<ShearSummary, SimError> {
-    if !(run.inertial.is_finite() && run.inertial > 0.0) {
-        return Err(SimError::Invalid(format!(
-            "inertial number I = {} must be positive",
-            run.inertial
-        )));
+impl ProfileRow {
+    /// Add one sample of the layer.
+    pub fn add(&mut self, layer: &crate::layers::LayerSample) {
+        let stress = layer.stress();
+        self.y += 0.5 * (layer.bottom + layer.top);
+        self.velocity += layer.velocity;
+        self.shear_rate += layer.shear_rate;
+        self.solid_fraction += layer.solid_fraction();
+        self.coordination += layer.coordination();
+        self.pressure += stress[(1, 1)];
+        self.shear_stress += -stress[(1, 0)];
+        self.samples += 1.0;
     }
-    let d = equivalent_diameter(sim);
-    let rho = preset.density;
-    let shear_rate = run.inertial / d; // sqrt(P / rho) = 1 at the target pressure
-    // Keep the velocities relative to the flow, and switch the flow to the new rate.
-    let peculiar: Vec<_> = sim
-        .grains
-        .velocity
-        .iter()
-        .zip(&sim.grains.position)
-        .map(|(v, p)| v - sim.cell.streaming_velocity(p.y))
-        .collect();
-    sim.cell.shear_rate = shear_rate;
-    for ((v, p), w) in sim
-        .grains
-        .velocity
-        .iter_mut()
-        .zip(&sim.grains.position)
-        .zip(peculiar)
-    {
-        *v = w + sim.cell.streaming_velocity(p.y);
-    }
-    // The cell height relaxes to the pressure over a strain of about one.
-    sim.pressure_control = Some(PressureControl {
-        target: 1.0,
-        rate: shear_rate.max(0.05),
-        confinement: Confinement::Normal,
-    });
-    let transient_steps = (run.transient_strain / (shear_rate * sim.dt)).ceil() as u64;
-    for _ in 0..transient_steps {
-        sim.step()?;
-    }
-    // Then shear on until steady: no significant drift of mu (Eq. 7) and phi over the last
-    // chunks.
-    let settling = settle(sim, shear_rate, run.transient_strain.max(1.0) * 10.0)?;
-    let started = std::time::Instant::now();
-    let steps_before = sim.steps;
-    sim.open_ledger();
-    let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt)).ceil() as u64;
-    let sample_every = (per_block / 50).max(1);
-    let mut blocks: Vec<[f64; 17]> = Vec::new();
-    for _ in 0..run.blocks {
-        let start = sim.ledger;
-        let start_time = sim.time;
-        let start_height = sim.cell.length.y;
-        let start_sliding = sim.sliding_dissipation;
-        let mut sums = [0.0_f64; 10];
-        let mut samples = 0.0;
-        for s in 0..per_block {
-            sim.step()?;
-            if s % sample_every == 0 {
-                let stress = sim.stress();
-                let contact = sim.contact_sums();
-                let volume = sim.cell.volume();
-                let (translation, rotation) = sim.kinetic_energy();
-                sums[0] += stress[(1, 1)];
-                sums[1] += -stress[(1, 0)];
-                sums[2] += -contact.stress[(1, 0)] / volume;
-                sums[3] += contact.stress[(1, 1)] / volume;
-                sums[4] += 2.0 * contact.contacts as f64 / sim.grains.len() as f64;
-                sums[5] += sim.grains.solid_volume() / volume;
-                sums[6] += (translation + rotation) / sim.grains.len() as f64;
-                sums[8] += sim.coordination_without_rattlers();
-                sums[9] += profile_slope(&sim.grains.position, &sim.grains.velocity);
-                sums[7] += if contact.contacts > 0 {
-                    (contact.ledger.normal_elastic + contact.ledger.tangential_elastic)
-                        / contact.contacts as f64
-                } else {
-                    0.0
-                };
-                samples += 1.0;
-            }
+
+    /// The means of the samples added.
+    pub fn mean(&self) -> Self {
+        let n = self.samples.max(1.0);
+        Self {
+            y: self.y / n,
+            velocity: self.velocity / n,
+            shear_rate: self.shear_rate / n,
+            solid_fraction: self.solid_fraction / n,
+            coordination: self.coordination / n,
+            pressure: self.pressure / n,
+            shear_stress: self.shear_stress / n,
+            samples: self.samples,
         }
-        let duration = sim.time - start_time;
+    }
+}
+
+/// Where a shear run stands: which stage, and every running sum of it, so that a checkpoint of
+/// the simulation with this state resumes the run bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct ShearState {
+    /// The run.
+    pub run: ShearRun,
+    /// Imposed shear rate.
+    pub shear_rate: f64,
+    /// Equivalent diameter.
+    pub diameter: f64,
+    /// Grain density.
+    pub density: f64,
+    /// The stage.
+    pub stage: Stage,
+    transient_steps: u64,
+    done: u64,
+    chunk: u64,
+    chunk_sums: [f64; 3],
+    settle_mu: Vec<f64>,
+    settle_phi: Vec<f64>,
+    settled_strain: f64,
+    settle_limit: f64,
+    per_block: u64,
+    sample_every: u64,
+    blocks: Vec<BlockRow>,
+    sums: [f64; 10],
+    samples: f64,
+    block_start: BlockStart,
+    measured_steps: u64,
+    /// Layer profiles summed over the samples of the measurement.
+    profile: Vec<ProfileRow>,
+    /// Wall-clock seconds spent measuring (for the throughput), summed over resumptions.
+    pub measuring_seconds: f64,
+}
+
+/// The stage of a shear run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub enum Stage {
+    /// The fixed transient strain.
+    Transient,
+    /// Shearing on until the steady-state test passes.
+    Settling,
+    /// Block averages.
+    Measuring,
+    /// Finished.
+    Done,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+struct BlockStart {
+    ledger: granular_core::EnergyLedger,
+    time: f64,
+    height: f64,
+    sliding: f64,
+}
+
+impl ShearState {
+    /// Switch `sim` to shear at `run.inertial` under constant normal stress 1.
+    pub fn begin<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        sim: &mut Simulation<N, D, T>,
+        run: &ShearRun,
+        preset: &Preset,
+    ) -> Result<Self, SimError> {
+        if !(run.inertial.is_finite() && run.inertial > 0.0) {
+            return Err(SimError::Invalid(format!(
+                "inertial number I = {} must be positive",
+                run.inertial
+            )));
+        }
+        if !(run.strain.is_finite() && run.strain > 0.0) || run.blocks < 2 {
+            return Err(SimError::Invalid(format!(
+                "--strain {} must be positive and --blocks {} at least 2",
+                run.strain, run.blocks
+            )));
+        }
+        let d = equivalent_diameter(sim);
+        let shear_rate = run.inertial / d * (1.0 / preset.density).sqrt(); // P = 1
+        // Keep the velocities relative to the flow, and switch the flow to the new rate.
+        let peculiar: Vec<_> = sim
+            .grains
+            .velocity
+            .iter()
+            .zip(&sim.grains.position)
+            .map(|(v, p)| v - sim.cell.streaming_velocity(p.y))
+            .collect();
+        sim.cell.shear_rate = shear_rate;
+        for ((v, p), w) in sim
+            .grains
+            .velocity
+            .iter_mut()
+            .zip(&sim.grains.position)
+            .zip(peculiar)
+        {
+            *v = w + sim.cell.streaming_velocity(p.y);
+        }
+        // The cell height relaxes to the pressure over a strain of about one.
+        sim.pressure_control = Some(PressureControl {
+            target: 1.0,
+            rate: shear_rate.max(0.05),
+            confinement: Confinement::Normal,
+        });
+        let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt)).ceil() as u64;
+        Ok(Self {
+            run: *run,
+            shear_rate,
+            diameter: d,
+            density: preset.density,
+            stage: Stage::Transient,
+            transient_steps: (run.transient_strain / (shear_rate * sim.dt)).ceil() as u64,
+            done: 0,
+            chunk: (0.25 / (shear_rate * sim.dt)).ceil() as u64,
+            chunk_sums: [0.0; 3],
+            settle_mu: Vec::new(),
+            settle_phi: Vec::new(),
+            settled_strain: 0.0,
+            settle_limit: run.transient_strain.max(1.0) * 10.0,
+            per_block,
+            sample_every: (per_block / 50).max(1),
+            blocks: Vec::new(),
+            sums: [0.0; 10],
+            samples: 0.0,
+            block_start: BlockStart::default(),
+            measured_steps: 0,
+            profile: Vec::new(),
+            measuring_seconds: 0.0,
+        })
+    }
+
+    /// Fraction of the run done (the settling stage counted at its least length).
+    pub fn progress(&self) -> f64 {
+        let strain = self.run.transient_strain + 1.0 + self.run.strain;
+        let done = match self.stage {
+            Stage::Transient => {
+                self.done as f64 / self.transient_steps.max(1) as f64 * self.run.transient_strain
+            }
+            Stage::Settling => self.run.transient_strain + self.settled_strain.min(1.0),
+            Stage::Measuring => {
+                self.run.transient_strain
+                    + 1.0
+                    + self.run.strain
+                        * (self.blocks.len() as f64 + self.done as f64 / self.per_block as f64)
+                        / self.run.blocks as f64
+            }
+            Stage::Done => strain,
+        };
+        (done / strain).clamp(0.0, 1.0)
+    }
+
+    /// One step of the run and its bookkeeping.
+    pub fn advance<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
+        match self.stage {
+            Stage::Transient => {
+                if self.done >= self.transient_steps {
+                    self.stage = Stage::Settling;
+                    self.done = 0;
+                    return Ok(());
+                }
+                sim.step()?;
+                self.done += 1;
+            }
+            Stage::Settling => {
+                sim.step()?;
+                if self.done % 20 == 0 {
+                    let stress = sim.stress();
+                    self.chunk_sums[0] += -stress[(1, 0)] / stress[(1, 1)];
+                    self.chunk_sums[1] += sim.grains.solid_volume() / sim.cell.volume();
+                    self.chunk_sums[2] += 1.0;
+                }
+                self.done += 1;
+                if self.done == self.chunk {
+                    let [m, f, n] = self.chunk_sums;
+                    self.settle_mu.push(m / n);
+                    self.settle_phi.push(f / n);
+                    self.chunk_sums = [0.0; 3];
+                    self.done = 0;
+                    self.settled_strain += 0.25;
+                    let last = self.settle_mu.len().saturating_sub(4);
+                    if self.settled_strain >= self.settle_limit
+                        || (self.settle_mu.len() >= 4
+                            && steady(&self.settle_mu[last..])
+                            && steady(&self.settle_phi[last..]))
+                    {
+                        self.stage = Stage::Measuring;
+                        sim.open_ledger();
+                        self.open_block(sim);
+                    }
+                }
+            }
+            Stage::Measuring => {
+                sim.step()?;
+                self.measured_steps += 1;
+                if self.done % self.sample_every == 0 {
+                    self.sample(sim);
+                }
+                self.done += 1;
+                if self.done == self.per_block {
+                    self.close_block(sim);
+                    if self.blocks.len() == self.run.blocks {
+                        self.stage = Stage::Done;
+                    } else {
+                        self.open_block(sim);
+                    }
+                }
+            }
+            Stage::Done => {}
+        }
+        Ok(())
+    }
+
+    fn open_block<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &mut self,
+        sim: &Simulation<N, D, T>,
+    ) {
+        self.block_start = BlockStart {
+            ledger: sim.ledger,
+            time: sim.time,
+            height: sim.cell.length.y,
+            sliding: sim.sliding_dissipation,
+        };
+        self.sums = [0.0; 10];
+        self.samples = 0.0;
+        self.done = 0;
+    }
+
+    fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &mut self,
+        sim: &Simulation<N, D, T>,
+    ) {
+        let stress = sim.stress();
+        let contact = sim.contact_sums();
+        let volume = sim.cell.volume();
+        let (translation, rotation) = sim.kinetic_energy();
+        let sums = &mut self.sums;
+        sums[0] += stress[(1, 1)];
+        sums[1] += -stress[(1, 0)];
+        sums[2] += -contact.stress[(1, 0)] / volume;
+        sums[3] += contact.stress[(1, 1)] / volume;
+        sums[4] += 2.0 * contact.contacts as f64 / sim.grains.len() as f64;
+        sums[5] += sim.grains.solid_volume() / volume;
+        sums[6] += (translation + rotation) / sim.grains.len() as f64;
+        sums[8] += sim.coordination_without_rattlers();
+        sums[9] += profile_slope(&sim.grains.position, &sim.grains.velocity);
+        sums[7] += if contact.contacts > 0 {
+            (contact.ledger.normal_elastic + contact.ledger.tangential_elastic)
+                / contact.contacts as f64
+        } else {
+            0.0
+        };
+        self.samples += 1.0;
+        let layers = crate::layers::profile(sim, PROFILE_LAYERS);
+        if self.profile.is_empty() {
+            self.profile = vec![ProfileRow::default(); layers.len()];
+        }
+        for (row, layer) in self.profile.iter_mut().zip(&layers) {
+            row.add(layer);
+        }
+    }
+
+    /// The layer profiles averaged over the measurement.
+    pub fn profile(&self) -> Vec<ProfileRow> {
+        self.profile.iter().map(ProfileRow::mean).collect()
+    }
+
+    fn close_block<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &mut self,
+        sim: &Simulation<N, D, T>,
+    ) {
+        let start = &self.block_start;
+        let duration = sim.time - start.time;
         let l = &sim.ledger;
         // Eq. 8: sliding is the tangential work of contacts at the Coulomb limit; the rest of
         // the dissipation is viscous. (The ledger's own channels follow LAMMPS's force split,
         // in which the Coulomb channel turns negative when the tangential dashpot alone
         // exceeds the limit: see ContactLedger::coulomb_sliding.)
-        let total = (l.dissipated() - start.dissipated()) / duration;
-        let sliding = (sim.sliding_dissipation - start_sliding) / duration;
+        let total = (l.dissipated() - start.ledger.dissipated()) / duration;
+        let sliding = (sim.sliding_dissipation - start.sliding) / duration;
         let viscous = total - sliding;
-        let mean = |k: usize| sums[k] / samples;
+        let mean = |k: usize| self.sums[k] / self.samples;
         let (p, z, phi) = (mean(0), mean(4), mean(5));
+        let (d, rho, shear_rate) = (self.diameter, self.density, self.shear_rate);
         let contacts = z * sim.grains.len() as f64 / 2.0;
         let inertial = shear_rate * d / (p / rho).sqrt();
         let gamma_tilde = core::f64::consts::PI * d * d * p.powf(1.5) / (3.0 * rho.sqrt());
         let eq5 = |rate: f64| z * phi / inertial * (rate / contacts) / gamma_tilde;
-        blocks.push([
+        self.blocks.push([
             inertial,
             p,
             phi,
@@ -357,14 +567,51 @@ pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
             mean(6),
             mean(7),
             mean(8),
-            (sim.cell.length.y / start_height).ln() / (duration * shear_rate),
+            (sim.cell.length.y / start.height).ln() / (duration * shear_rate),
             mean(9),
         ]);
     }
+
+    /// The summary of a finished run.
+    pub fn summary<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<ShearSummary, SimError> {
+        if self.stage != Stage::Done {
+            return Err(SimError::Invalid(format!(
+                "the run is not finished (stage {:?})",
+                self.stage
+            )));
+        }
+        Ok(summary_from_blocks(
+            &self.blocks,
+            self.shear_rate,
+            self.run.strain,
+            self.run.transient_strain + self.settled_strain,
+            sim.steps,
+            self.measured_steps as f64 * sim.grains.len() as f64 / self.measuring_seconds.max(1e-9),
+            sim.residual_fraction(),
+        ))
+    }
+}
+
+/// Columns of a block row, in order: I, P, phi, Z, mu_eq7_contact, mu_eq7_total, mu_eq5, mu_n,
+/// mu_s, Gamma~, Gamma_n and Gamma_s per contact, T_p, U_c, Z without rattlers, beta, and the
+/// velocity-profile slope.
+pub type BlockRow = [f64; 17];
+
+/// The summary of block rows: each column's mean and standard error.
+pub fn summary_from_blocks(
+    blocks: &[BlockRow],
+    shear_rate: f64,
+    strain: f64,
+    transient_strain: f64,
+    steps: u64,
+    particle_steps_per_second: f64,
+    energy_residual_fraction: f64,
+) -> ShearSummary {
     let column = |k: usize| estimate(&blocks.iter().map(|b| b[k]).collect::<Vec<_>>());
-    let elapsed = started.elapsed().as_secs_f64();
-    let measured_steps = sim.steps - steps_before;
-    Ok(ShearSummary {
+    ShearSummary {
         inertial_number: column(0),
         pressure: column(1),
         shear_rate,
@@ -383,13 +630,31 @@ pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
         gamma_s_per_contact: column(11),
         kinetic_per_grain: column(12),
         elastic_per_contact: column(13),
-        strain: run.strain,
-        transient_strain: run.transient_strain + settling,
-        steps: sim.steps,
-        particle_steps_per_second: measured_steps as f64 * sim.grains.len() as f64
-            / elapsed.max(1e-9),
-        energy_residual_fraction: sim.residual_fraction(),
-    })
+        strain,
+        transient_strain,
+        steps,
+        particle_steps_per_second,
+        energy_residual_fraction,
+    }
+}
+
+/// Shear at `run.inertial` under constant normal stress 1 and measure.
+pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    sim: &mut Simulation<N, D, T>,
+    run: &ShearRun,
+    preset: &Preset,
+) -> Result<ShearSummary, SimError> {
+    let mut state = ShearState::begin(sim, run, preset)?;
+    let mut clock = std::time::Instant::now();
+    while state.stage != Stage::Done {
+        let measuring = state.stage == Stage::Measuring;
+        state.advance(sim)?;
+        if !measuring && state.stage == Stage::Measuring {
+            clock = std::time::Instant::now();
+        }
+    }
+    state.measuring_seconds = clock.elapsed().as_secs_f64();
+    state.summary(sim)
 }
 
 /// The summary as one flat JSON object: each mean under its name with an `_err` twin.

@@ -13,6 +13,7 @@ use crate::SimError;
 use crate::cell::ShearCell;
 use crate::grains::Grains;
 use crate::neighbors::NeighborList;
+use crate::walls::Walls;
 use granular_core::{
     Body, ContactKinematics, ContactLaw, ContactLedger, DampingModel, EnergyLedger, NormalModel,
     TangentialModel, Tensor, Vector, stress_contribution,
@@ -116,6 +117,9 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// Global damping rate `alpha`: peculiar velocities and spins decay as `exp(-alpha t)`; the
     /// energy removed is booked as global damping.
     pub global_damping: f64,
+    /// Rough walls instead of Lees-Edwards images in y ([`Simulation::attach_walls`]).
+    #[serde(default)]
+    pub walls: Option<Walls>,
 }
 
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
@@ -162,6 +166,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             outcomes: Vec::new(),
             sliding_dissipation: 0.0,
             global_damping: 0.0,
+            walls: None,
         };
         let velocities = (
             simulation.grains.velocity.clone(),
@@ -186,27 +191,66 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.initial = self.ledger.stored();
     }
 
-    /// Kinetic energy of translation relative to the mean flow, and of rotation.
+    /// Number of flowing grains (all of them without walls; they come first).
+    pub fn free(&self) -> usize {
+        self.walls.map_or(self.grains.len(), |w| w.free)
+    }
+
+    /// The mean flow at height `y`: the Lees-Edwards streaming velocity, or the linear profile
+    /// between the walls.
+    pub fn mean_flow(&self, y: f64) -> Vector {
+        match &self.walls {
+            Some(walls) => walls.mean_flow(y),
+            None => self.cell.streaming_velocity(y),
+        }
+    }
+
+    /// Nominal shear rate: the cell's, or `V / H` between walls.
+    pub fn shear_rate(&self) -> f64 {
+        self.walls
+            .as_ref()
+            .map_or(self.cell.shear_rate, Walls::shear_rate)
+    }
+
+    /// The frame of the ledger's kinetic energy: relative to the streaming velocity with
+    /// Lees-Edwards images (SLLOD), the laboratory between walls (whose work is booked).
+    fn ledger_flow(&self, y: f64) -> Vector {
+        match &self.walls {
+            Some(_) => Vector::zeros(),
+            None => self.cell.streaming_velocity(y),
+        }
+    }
+
+    /// Volume of the flowing region: the cell, or `Lx Lz H` between walls.
+    pub fn volume(&self) -> f64 {
+        match &self.walls {
+            Some(walls) => self.cell.length.x * self.cell.length.z * walls.gap(),
+            None => self.cell.volume(),
+        }
+    }
+
+    /// Kinetic energy of the flowing grains, of translation (relative to the streaming velocity
+    /// with Lees-Edwards images, in the laboratory between walls) and of rotation.
     pub fn kinetic_energy(&self) -> (f64, f64) {
         let g = &self.grains;
-        let translation = (0..g.len())
+        let translation = (0..self.free())
             .map(|i| {
-                0.5 * g.mass[i]
-                    * (g.velocity[i] - self.cell.streaming_velocity(g.position[i].y)).norm_squared()
+                0.5 * g.mass[i] * (g.velocity[i] - self.ledger_flow(g.position[i].y)).norm_squared()
             })
             .sum();
-        let rotation = (0..g.len())
+        let rotation = (0..self.free())
             .map(|i| 0.5 * g.inertia(i) * g.angular_velocity[i].norm_squared())
             .sum();
         (translation, rotation)
     }
 
-    /// `sum m v' (x) v'` (V times the kinetic stress), `v'` relative to the mean flow.
+    /// `sum m v' (x) v'` over the flowing grains (V times the kinetic stress), `v'` relative to
+    /// the mean flow.
     pub fn kinetic_stress(&self) -> Tensor {
         let g = &self.grains;
-        (0..g.len())
+        (0..self.free())
             .map(|i| {
-                let v = g.velocity[i] - self.cell.streaming_velocity(g.position[i].y);
+                let v = g.velocity[i] - self.mean_flow(g.position[i].y);
                 v * v.transpose() * g.mass[i]
             })
             .sum()
@@ -215,7 +259,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// Stress tensor `(sum l (x) f + sum m v' (x) v') / V` (compression positive), contact part
     /// from the last force evaluation.
     pub fn stress(&self) -> Tensor {
-        (self.contacts.stress + self.kinetic_stress()) / self.cell.volume()
+        (self.contacts.stress + self.kinetic_stress()) / self.volume()
     }
 
     /// Coordination without rattlers: grains with fewer than 2 contacts are removed, with their
@@ -272,9 +316,19 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         &self.contacts
     }
 
-    /// Power the boundaries put in now: `-gammadot (sum l_y f_x + sum m v'_y v'_x)`.
+    /// Power the boundaries put in now: with Lees-Edwards images
+    /// `-gammadot (sum l_y f_x + sum m v'_y v'_x)`; between walls `-sum_w F_w . v_w` over the
+    /// wall grains.
     fn boundary_power_now(&self) -> f64 {
-        -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + self.kinetic_stress()[(1, 0)])
+        match &self.walls {
+            Some(walls) => -(walls.free..self.grains.len())
+                .map(|w| self.force[w].dot(&walls.velocity(w)))
+                .sum::<f64>(),
+            None => {
+                -self.cell.shear_rate
+                    * (self.contacts.stress[(1, 0)] + self.kinetic_stress()[(1, 0)])
+            }
+        }
     }
 
     /// Forces at the current positions: dashpots with `rate` velocities, histories advanced with
@@ -288,6 +342,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         // Pairs in parallel (rayon), each writing only its own history; the sums are then
         // reduced in pair order, so the result does not depend on the number of threads.
         let (grains, cell, law, dt) = (&self.grains, &self.cell, &self.law, self.dt);
+        let free = self.free();
         let mut outcomes = std::mem::take(&mut self.outcomes);
         self.neighbors
             .pairs
@@ -310,23 +365,23 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     let bi = body(
                         grains,
                         i,
-                        &rate.0,
-                        &rate.1,
+                        (&rate.0, &rate.1),
                         Vector::zeros(),
                         Vector::zeros(),
+                        free,
                     );
-                    let bj = body(grains, j, &rate.0, &rate.1, shift, velocity_shift);
+                    let bj = body(grains, j, (&rate.0, &rate.1), shift, velocity_shift, free);
                     let kinematics = ContactKinematics::between(&bi, &bj, dt)?;
                     let kinematics = if advance {
                         let si = body(
                             grains,
                             i,
-                            &step.0,
-                            &step.1,
+                            (&step.0, &step.1),
                             Vector::zeros(),
                             Vector::zeros(),
+                            free,
                         );
-                        let sj = body(grains, j, &step.0, &step.1, shift, velocity_shift);
+                        let sj = body(grains, j, (&step.0, &step.1), shift, velocity_shift, free);
                         kinematics.with_step_velocities(&si, &sj)
                     } else {
                         ContactKinematics {
@@ -370,11 +425,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     self.torque[j] += out.torque_j;
                     sums.stress += stress_contribution(branch, &out.force);
                     sums.contacts += 1;
-                    let limit = self.law.tangential.friction() * out.normal_force.abs();
-                    let magnitude = out.tangential_force.norm();
-                    if magnitude > 0.0 && magnitude >= limit * (1.0 - 1e-9) {
-                        sums.sliding_power -= out.tangential_force.dot(tangential_velocity);
-                    }
+                    sums.sliding_power +=
+                        sliding_power(self.law.tangential.friction(), out, tangential_velocity);
                     self.contact_counts[i] += 1;
                     self.contact_counts[j] += 1;
                     let l = &mut sums.ledger;
@@ -391,6 +443,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         self.contacts = sums;
         self.outcomes = outcomes;
+        if let Some(walls) = &mut self.walls {
+            walls.top_force = self.force[walls.top_start..].iter().map(|f| f.y).sum();
+        }
         Ok(())
     }
 
@@ -405,6 +460,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             .map(|(p, h)| (*p, *h))
             .collect();
         self.neighbors.rebuild(&self.cell, &self.grains);
+        let free = self.free() as u32;
+        // Wall grains do not act on each other (pairs are (i, j) with i < j, walls last).
+        self.neighbors.pairs.retain(|&(i, _)| i < free);
         self.histories = self
             .neighbors
             .pairs
@@ -430,11 +488,29 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             half.0[i] += self.force[i] * (0.5 * dt / self.grains.mass[i]);
             half.1[i] += self.torque[i] * (0.5 * dt / self.grains.inertia(i));
         }
+        let area = self.cell.length.x * self.cell.length.z;
+        if let Some(walls) = &mut self.walls {
+            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
+            walls.top_surface += walls.top_velocity * dt;
+            set_wall_velocities(walls, &mut half.0, &mut half.1);
+        }
         // Drift, shear the images, and wrap (crossing y shifts x and v_x).
         for i in 0..n {
             self.grains.position[i] += half.0[i] * dt;
         }
         self.cell.advance(dt);
+        if let Some(walls) = &self.walls {
+            let ceiling = walls.top_surface + (walls.bottom_surface).max(1.0);
+            if let Some(i) = (0..walls.free).find(|&i| {
+                let y = self.grains.position[i].y;
+                !(0.0..ceiling).contains(&y)
+            }) {
+                return Err(SimError::Invalid(format!(
+                    "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
+                    self.steps, self.grains.position[i].y, walls.bottom_surface, walls.top_surface
+                )));
+            }
+        }
         for i in 0..n {
             let mut v = half.0[i];
             self.cell.wrap(&mut self.grains.position[i], &mut v);
@@ -451,8 +527,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.control_pressure(&control, &mut half.0)?;
         }
         self.grains.velocity.clone_from(&half.0);
-        self.neighbors.advance(&self.cell, &self.grains, dt);
-        if self.neighbors.stale(&self.cell) {
+        let (walls, cell) = (self.walls, self.cell);
+        let flow = |y: f64| match &walls {
+            Some(walls) => walls.mean_flow(y),
+            None => cell.streaming_velocity(y),
+        };
+        self.neighbors
+            .advance(&self.grains, dt, flow, self.shear_rate());
+        if self.neighbors.stale() {
             self.rebuild_neighbors();
         }
         // Predicted full-step velocities for the dashpots.
@@ -460,6 +542,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         for i in 0..n {
             predicted.0[i] += self.force[i] * (0.5 * dt / self.grains.mass[i]);
             predicted.1[i] += self.torque[i] * (0.5 * dt / self.grains.inertia(i));
+        }
+        if let Some(mut walls) = self.walls {
+            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
+            set_wall_velocities(&walls, &mut predicted.0, &mut predicted.1);
         }
         self.evaluate_forces(&predicted, &half, true)?;
         // Second half kick with the new forces.
@@ -474,6 +560,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     step: self.steps as usize,
                 });
             }
+        }
+        if let Some(walls) = &mut self.walls {
+            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
+            set_wall_velocities(
+                walls,
+                &mut self.grains.velocity,
+                &mut self.grains.angular_velocity,
+            );
         }
         if self.global_damping > 0.0 {
             self.damp_globally();
@@ -539,17 +633,150 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         Ok(())
     }
 
-    /// Global damping over one step, booked exactly as the kinetic energy it removes.
+    /// Global damping over one step (velocities relative to the mean flow, and spins), booked
+    /// exactly as the kinetic energy it removes. Between walls the top wall's vertical motion is
+    /// damped alike (it is not in the grains' ledger).
     fn damp_globally(&mut self) {
         let factor = (-self.global_damping * self.dt).exp();
         let before = self.kinetic_energy();
-        for i in 0..self.grains.len() {
-            let flow = self.cell.streaming_velocity(self.grains.position[i].y);
+        for i in 0..self.free() {
+            let flow = self.mean_flow(self.grains.position[i].y);
             self.grains.velocity[i] = flow + (self.grains.velocity[i] - flow) * factor;
             self.grains.angular_velocity[i] *= factor;
         }
+        if let Some(walls) = &mut self.walls {
+            walls.top_velocity *= factor;
+            set_wall_velocities(
+                walls,
+                &mut self.grains.velocity,
+                &mut self.grains.angular_velocity,
+            );
+        }
         let after = self.kinetic_energy();
         self.ledger.global_damping += (before.0 + before.1) - (after.0 + after.1);
+    }
+
+    /// Replace the Lees-Edwards images in y by rough walls (the cell must be at rest, with no
+    /// image offset, and without pressure control): grains whose centres lie within `thickness`
+    /// of `y = 0` are glued into the bottom wall, within `thickness` of `y = Ly` into the top
+    /// wall; the cell is doubled in y so that nothing meets across it. The walls move at `-+V/2`
+    /// with `speed` V, the top wall has ten times the mass of its grains and is pushed by
+    /// `pressure`. Histories restart (the grains are renumbered: flowing, bottom, top) and the
+    /// ledger is reopened.
+    pub fn attach_walls(
+        &mut self,
+        thickness: f64,
+        speed: f64,
+        pressure: f64,
+    ) -> Result<(), SimError> {
+        if self.walls.is_some() || self.cell.shear_rate != 0.0 || self.cell.shear_offset != 0.0 {
+            return Err(SimError::Invalid(
+                "walls are attached once, to a cell at rest with no Lees-Edwards offset".into(),
+            ));
+        }
+        if self.pressure_control.is_some() {
+            return Err(SimError::Invalid(
+                "walls replace the pressure control: switch it off first".into(),
+            ));
+        }
+        let height = self.cell.length.y;
+        let largest = self.grains.radius.iter().copied().fold(0.0, f64::max);
+        if !(thickness.is_finite() && thickness >= 2.0 * largest && 4.0 * thickness < height) {
+            return Err(SimError::Invalid(format!(
+                "wall thickness {thickness} must be at least the largest diameter {} and under a \
+                 quarter of the cell height {height}",
+                2.0 * largest
+            )));
+        }
+        for (name, value) in [("wall speed", speed), ("wall pressure", pressure)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "{name} {value} must be finite and >= 0"
+                )));
+            }
+        }
+        let place = |y: f64| {
+            if y < thickness {
+                1
+            } else if y >= height - thickness {
+                2
+            } else {
+                0
+            }
+        };
+        let mut order: Vec<usize> = (0..self.grains.len()).collect();
+        order.sort_by_key(|&i| place(self.grains.position[i].y));
+        let g = std::mem::take(&mut self.grains);
+        self.grains = Grains {
+            position: order.iter().map(|&i| g.position[i]).collect(),
+            velocity: order.iter().map(|&i| g.velocity[i]).collect(),
+            angular_velocity: order.iter().map(|&i| g.angular_velocity[i]).collect(),
+            radius: order.iter().map(|&i| g.radius[i]).collect(),
+            mass: order.iter().map(|&i| g.mass[i]).collect(),
+        };
+        let count = |kind: usize| {
+            order
+                .iter()
+                .filter(|&&i| place(g.position[i].y) == kind)
+                .count()
+        };
+        let (free, bottom) = (count(0), count(1));
+        let top_mass = 10.0 * self.grains.mass[free + bottom..].iter().sum::<f64>();
+        let walls = Walls {
+            free,
+            top_start: free + bottom,
+            speed,
+            top_mass,
+            top_velocity: 0.0,
+            pressure,
+            drag: 0.0,
+            bottom_surface: thickness,
+            top_surface: height - thickness,
+            top_force: 0.0,
+        };
+        self.walls = Some(walls);
+        self.cell.length.y *= 2.0;
+        self.histories.clear();
+        self.neighbors.pairs.clear();
+        self.rebuild_neighbors();
+        set_wall_velocities(
+            &walls,
+            &mut self.grains.velocity,
+            &mut self.grains.angular_velocity,
+        );
+        self.force = vec![Vector::zeros(); self.grains.len()];
+        self.torque = vec![Vector::zeros(); self.grains.len()];
+        let velocities = (
+            self.grains.velocity.clone(),
+            self.grains.angular_velocity.clone(),
+        );
+        self.evaluate_forces(&velocities, &velocities, false)?;
+        self.boundary_power = self.boundary_power_now();
+        self.sliding_dissipation = 0.0;
+        self.open_ledger();
+        Ok(())
+    }
+
+    /// Change the walls' relative speed `V` (the step of the transient): the wall grains take
+    /// their new velocities at once.
+    pub fn set_wall_speed(&mut self, speed: f64) -> Result<(), SimError> {
+        let Some(walls) = &mut self.walls else {
+            return Err(SimError::Invalid("no walls to move".into()));
+        };
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(SimError::Invalid(format!(
+                "wall speed {speed} must be finite and >= 0"
+            )));
+        }
+        walls.speed = speed;
+        let walls = *walls;
+        set_wall_velocities(
+            &walls,
+            &mut self.grains.velocity,
+            &mut self.grains.angular_velocity,
+        );
+        self.boundary_power = self.boundary_power_now();
+        Ok(())
     }
 
     /// The ledger's residual as a fraction of what was dissipated (or of the stored energy).
@@ -585,20 +812,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         T: serde::Serialize,
         T::History: serde::Serialize,
     {
-        let text = serde_json::to_string(self).map_err(|e| SimError::Output {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let partial = path.with_extension("partial");
-        std::fs::write(&partial, text).map_err(|e| SimError::Output {
-            path: partial.display().to_string(),
-            message: e.to_string(),
-        })?;
-        // Renamed into place, so a checkpoint on disk is never half written.
-        std::fs::rename(&partial, path).map_err(|e| SimError::Output {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })
+        crate::files::save_json(path, self)
     }
 
     /// Read a checkpoint written by [`Simulation::save`].
@@ -609,14 +823,44 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         T: serde::de::DeserializeOwned,
         T::History: serde::de::DeserializeOwned,
     {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Input {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        serde_json::from_str(&text).map_err(|e| SimError::Input {
-            path: path.display().to_string(),
-            message: format!("not a checkpoint: {e}"),
-        })
+        crate::files::load_json(path, "a checkpoint")
+    }
+
+    /// Contact force on grain `i` at the last evaluation.
+    pub fn force(&self, i: usize) -> Vector {
+        self.force[i]
+    }
+
+    /// The contacts of the last force evaluation, in pair order.
+    pub fn contact_records(&self) -> impl Iterator<Item = ContactRecord> + '_ {
+        let friction = self.law.tangential.friction();
+        self.outcomes
+            .iter()
+            .filter_map(move |outcome| match outcome {
+                Ok(PairOutcome::Touching {
+                    i,
+                    j,
+                    out,
+                    branch,
+                    tangential_velocity,
+                }) => {
+                    let (ri, rj) = (self.grains.radius[*i], self.grains.radius[*j]);
+                    let c = &out.ledger;
+                    Some(ContactRecord {
+                        i: *i,
+                        j: *j,
+                        branch: *branch,
+                        force: out.force,
+                        point: self.grains.position[*i] - branch * (ri / (ri + rj)),
+                        elastic: c.normal_elastic + c.tangential_elastic,
+                        dissipation: c.normal_viscous_power
+                            + c.tangential_viscous_power
+                            + (c.coulomb_sliding + c.history_projection) / self.dt,
+                        sliding: sliding_power(friction, out, tangential_velocity),
+                    })
+                }
+                _ => None,
+            })
     }
 
     /// Number of neighbour-list builds so far.
@@ -625,20 +869,66 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 }
 
-/// The body of grain `i` with the given velocities, at its image `shift` moving `velocity_shift`.
+/// Tangential power `-F_t . v_t` of a contact at the Coulomb limit (0 while it sticks): while a
+/// contact slides, its whole tangential force is Coulomb friction (Eq. 8).
+fn sliding_power(
+    friction: f64,
+    out: &granular_core::ContactOutcome,
+    tangential_velocity: &Vector,
+) -> f64 {
+    let limit = friction * out.normal_force.abs();
+    let magnitude = out.tangential_force.norm();
+    if magnitude > 0.0 && magnitude >= limit * (1.0 - 1e-9) {
+        -out.tangential_force.dot(tangential_velocity)
+    } else {
+        0.0
+    }
+}
+
+/// One contact of the last force evaluation, as measurements need it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRecord {
+    /// The pair.
+    pub i: usize,
+    /// The pair.
+    pub j: usize,
+    /// Branch vector from (the image of) j to i.
+    pub branch: Vector,
+    /// Force on i.
+    pub force: Vector,
+    /// Contact point, on the branch at `R_j / (R_i + R_j)` of the way from j.
+    pub point: Vector,
+    /// Stored elastic energy (normal and tangential spring).
+    pub elastic: f64,
+    /// Dissipation rate: viscous powers plus the step's Coulomb and projection losses over dt.
+    pub dissipation: f64,
+    /// Sliding part of it (Eq. 8).
+    pub sliding: f64,
+}
+
+/// Wall grains move with their wall and do not spin.
+fn set_wall_velocities(walls: &Walls, velocity: &mut [Vector], spin: &mut [Vector]) {
+    for i in walls.free..velocity.len() {
+        velocity[i] = walls.velocity(i);
+        spin[i] = Vector::zeros();
+    }
+}
+
+/// The body of grain `i` with the given velocities and spins, at its image `shift` moving
+/// `velocity_shift`; grains from `free` on belong to a rigid wall and count as infinitely massive.
 fn body(
     g: &Grains,
     i: usize,
-    velocity: &[Vector],
-    spin: &[Vector],
+    (velocity, spin): (&[Vector], &[Vector]),
     shift: Vector,
     velocity_shift: Vector,
+    free: usize,
 ) -> Body {
     Body {
         position: g.position[i] + shift,
         velocity: velocity[i] + velocity_shift,
         angular_velocity: spin[i],
         radius: g.radius[i],
-        mass: g.mass[i],
+        mass: if i < free { g.mass[i] } else { f64::INFINITY },
     }
 }

@@ -6,6 +6,16 @@ fn granular() -> Command {
     Command::new(env!("CARGO_BIN_EXE_granular"))
 }
 
+/// The run's stdout as JSON, after checking that it succeeded.
+fn json_of(output: &std::process::Output) -> serde_json::Value {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).unwrap()
+}
+
 #[test]
 fn shear_json_has_the_summary_keys() {
     let output = granular()
@@ -21,12 +31,7 @@ fn shear_json_has_the_summary_keys() {
         ])
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let value: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let value = json_of(&output);
     for key in [
         "inertial_number",
         "pressure",
@@ -125,14 +130,15 @@ fn scenes_errors_and_the_resolved_scene() {
         stderr.contains("line 1") && stderr.contains("invalid type: string \"many\""),
         "{stderr}"
     );
-    let dense = scratch("dense.toml", "boundary = \"walls\"\n");
+    let unknown = scratch("unknown.toml", "boundary = \"mirror\"\n");
     let output = granular()
         .args(["shear", "--scene"])
-        .arg(&dense)
+        .arg(&unknown)
         .output()
         .unwrap();
     assert!(
-        String::from_utf8_lossy(&output.stderr).contains("boundary 'walls' is not implemented")
+        String::from_utf8_lossy(&output.stderr)
+            .contains("boundary 'mirror' is not known (known: lees-edwards, walls)")
     );
 
     let scene = scratch("small.toml", "particles = 120\nstrain = 0.4\nblocks = 2\n");
@@ -180,4 +186,123 @@ fn scenes_errors_and_the_resolved_scene() {
         !output.status.success() && stderr.contains("cannot write") && stderr.contains("a-file"),
         "{stderr}"
     );
+}
+
+/// A run halted after its checkpoints and continued with `--resume` gives the summary of an
+/// uninterrupted run bit for bit (all but the throughput); the dump is a LAMMPS text dump with
+/// one frame per `--dump` steps; the layer profile is written.
+#[test]
+fn resume_is_bit_identical_and_dumps_are_lammps_frames() {
+    let base = std::env::temp_dir().join(format!("granular-cli-resume-{}", std::process::id()));
+    let (straight, halted) = (base.join("straight"), base.join("halted"));
+    let common = [
+        "shear",
+        "--particles",
+        "120",
+        "--inertial",
+        "0.3",
+        "--strain",
+        "0.6",
+        "--blocks",
+        "3",
+        "--quiet",
+        "--json",
+    ];
+    let output = granular()
+        .args(common)
+        .arg("--out")
+        .arg(&straight)
+        .output()
+        .unwrap();
+    let expected = json_of(&output);
+    // Checkpoints every 0 s: one after every step, the run stops after the 1500th.
+    let output = granular()
+        .args(common)
+        .args([
+            "--checkpoint-every",
+            "0",
+            "--halt-after",
+            "1500",
+            "--dump",
+            "400",
+        ])
+        .arg("--out")
+        .arg(&halted)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success() && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    assert!(!halted.join("summary.json").exists());
+    let output = granular()
+        .args(["shear", "--quiet", "--json", "--dump", "400", "--resume"])
+        .arg(&halted)
+        .output()
+        .unwrap();
+    let resumed = json_of(&output);
+    for (key, value) in expected.as_object().unwrap() {
+        if key != "particle_steps_per_second" {
+            assert_eq!(value, &resumed[key], "{key} differs after --resume");
+        }
+    }
+    let dump = std::fs::read_to_string(halted.join("dump.lammpstrj")).unwrap();
+    let frames = dump.matches("ITEM: TIMESTEP").count();
+    let steps = expected["steps"].as_u64().unwrap();
+    let timesteps: Vec<u64> = dump
+        .split("ITEM: TIMESTEP\n")
+        .skip(1)
+        .map(|frame| frame.lines().next().unwrap().parse().unwrap())
+        .collect();
+    // The first frame where shearing starts, then every multiple of 400 steps, none twice
+    // across the resumption.
+    let first = timesteps[0];
+    let multiples = (steps / 400 - first / 400) as usize;
+    assert_eq!(frames, multiples + 1, "{timesteps:?}");
+    assert!(timesteps[1..].iter().all(|t| t % 400 == 0));
+    assert!(timesteps.windows(2).all(|w| w[0] < w[1]), "{timesteps:?}");
+    assert!(dump.contains("ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz"));
+    assert_eq!(dump.matches("ITEM: NUMBER OF ATOMS\n120\n").count(), frames);
+    let profile = std::fs::read_to_string(straight.join("profile.csv")).unwrap();
+    assert!(
+        profile.starts_with("y,velocity,shear_rate,solid_fraction"),
+        "{profile}"
+    );
+    assert_eq!(profile.lines().count(), 11, "a header and ten layers");
+}
+
+#[test]
+fn run_option_errors_name_the_problem() {
+    for (args, expected) in [
+        (
+            vec!["shear", "--dump", "10"],
+            "--dump needs a run folder (--out DIR)",
+        ),
+        (
+            vec!["shear", "--boundary", "slabs"],
+            "boundary 'slabs' is not known (known: lees-edwards, walls)",
+        ),
+        (
+            vec!["shear", "--resume", "/nonexistent/granular-run"],
+            "/nonexistent/granular-run/scene.toml",
+        ),
+        (
+            vec![
+                "shear",
+                "--particles",
+                "120",
+                "--dump",
+                "0",
+                "--out",
+                "/tmp/granular-dump0",
+            ],
+            "--dump 0",
+        ),
+    ] {
+        let output = granular().args(&args).output().unwrap();
+        assert!(!output.status.success(), "{args:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
 }

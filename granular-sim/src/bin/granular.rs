@@ -33,6 +33,81 @@ enum Command {
     Shear(ShearArgs),
     /// A sweep in I, each point started from the previous state: table, CSV, JSON and plots.
     Sweep(SweepArgs),
+    /// Rough walls: pre-shear at a slow rate, step to a fast one, Eq. 6 against Eq. 7 in the
+    /// middle layer (the paper's Fig. 4b and 4c).
+    Transient(TransientArgs),
+}
+
+#[derive(clap::Args)]
+struct TransientArgs {
+    /// Preset (ds1, ds2, ds3; the paper used ds1).
+    #[arg(long, default_value = "ds1")]
+    preset: String,
+    /// Inertial number of the pre-shear (default 0.001; 0.01 with --quick).
+    #[arg(long)]
+    from: Option<f64>,
+    /// Inertial number after the step.
+    #[arg(long, default_value_t = 0.5)]
+    to: f64,
+    /// Quick: 1000 grains, from I = 0.01.
+    #[arg(long)]
+    quick: bool,
+    /// Number of grains, walls included (default 1000 quick, 4000 otherwise).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Strain recorded after the step.
+    #[arg(long, default_value_t = 4.0)]
+    strain: f64,
+    /// Global damping rate (1/time) on the grains and the top wall.
+    #[arg(long, default_value_t = 0.05)]
+    damping: f64,
+    /// Drag rate (1/time) on the top wall's vertical motion.
+    #[arg(long, default_value_t = 1.0)]
+    wall_drag: f64,
+    #[command(flatten)]
+    common: RunArgs,
+}
+
+/// Seed, run folder and threads, shared by the long-running commands.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Packing seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Run folder (default runs/COMMAND-PRESET).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Threads for the force loop (results do not depend on it).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+}
+
+impl RunArgs {
+    fn folder(&self, command: &str, preset: &str) -> std::path::PathBuf {
+        self.out
+            .clone()
+            .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/{command}-{preset}")))
+    }
+}
+
+fn run_transient(args: &TransientArgs) -> Result<(), SimError> {
+    use granular_sim::transient::{TransientRun, transient, write};
+    let preset = Preset::named(&args.preset)?;
+    let mut run =
+        TransientRun::paper(
+            args.particles
+                .unwrap_or(if args.quick { 1000 } else { 4000 }),
+        );
+    run.from = args.from.unwrap_or(if args.quick { 0.01 } else { 0.001 });
+    run.to = args.to;
+    run.strain = args.strain;
+    run.seed = args.common.seed;
+    run.global_damping = args.damping;
+    run.wall_drag = args.wall_drag;
+    let out = args.common.folder("transient", preset.name);
+    let report = with_threads(args.common.threads, || transient(&preset, &run))?;
+    print!("{}", write(&report, &out)?);
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -52,15 +127,8 @@ struct SweepArgs {
     /// Strain measured per point (default 2 quick, 5 otherwise).
     #[arg(long)]
     strain: Option<f64>,
-    /// Packing seed.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Run folder (default runs/sweep-PRESET).
-    #[arg(long)]
-    out: Option<std::path::PathBuf>,
-    /// Threads for the force loop (results do not depend on it).
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
+    #[command(flatten)]
+    common: RunArgs,
 }
 
 fn run_sweep(args: &SweepArgs) -> Result<(), SimError> {
@@ -83,17 +151,14 @@ fn run_sweep(args: &SweepArgs) -> Result<(), SimError> {
         transient_strain: 1.0,
         strain: args.strain.unwrap_or(if args.quick { 2.0 } else { 5.0 }),
         blocks: 5,
-        seed: args.seed,
+        seed: args.common.seed,
         dt_fraction: 0.02,
     };
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/sweep-{}", preset.name)));
-    print!(
-        "{}",
-        granular_sim::sweep::sweep(&preset, &inertial, &template, &out)?
-    );
+    let out = args.common.folder("sweep", preset.name);
+    let table = with_threads(args.common.threads, || {
+        granular_sim::sweep::sweep(&preset, &inertial, &template, &out)
+    })?;
+    print!("{table}");
     Ok(())
 }
 
@@ -126,9 +191,29 @@ struct ShearArgs {
     /// Threads for the force loop (results do not depend on it).
     #[arg(long)]
     threads: Option<usize>,
-    /// Run folder: the resolved scene (scene.toml) and the summary (summary.json) go there.
+    /// Boundary: lees-edwards (periodic, sheared images) or walls (rough walls, measured in the
+    /// middle layer).
+    #[arg(long)]
+    boundary: Option<String>,
+    /// Run folder: the resolved scene (scene.toml), checkpoints (checkpoint.json), the summary
+    /// (summary.json) and the layer profiles (profile.csv) go there.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
+    /// Continue the run in DIR from its checkpoint (bit-identical to an uninterrupted run).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "out"])]
+    resume: Option<std::path::PathBuf>,
+    /// Seconds of wall time between checkpoints (with --out or --resume).
+    #[arg(long, default_value_t = 60.0)]
+    checkpoint_every: f64,
+    /// Stop after writing this many checkpoints, as if interrupted (to test --resume).
+    #[arg(long, hide = true)]
+    halt_after: Option<usize>,
+    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps.
+    #[arg(long, value_name = "EVERY")]
+    dump: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
     /// One JSON summary object.
     #[arg(long)]
     json: bool,
@@ -151,15 +236,45 @@ fn with_threads<R: Send>(
     pool.install(work)
 }
 
+fn output_error(path: &std::path::Path, e: impl ToString) -> SimError {
+    SimError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn write_file(dir: &std::path::Path, name: &str, text: &str) -> Result<(), SimError> {
+    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+    let path = dir.join(name);
+    std::fs::write(&path, text).map_err(|e| output_error(&path, e))
+}
+
+fn write_profile(
+    dir: &std::path::Path,
+    profile: &[granular_sim::shear::ProfileRow],
+) -> Result<(), SimError> {
+    let path = dir.join("profile.csv");
+    let mut writer = csv::Writer::from_path(&path).map_err(|e| output_error(&path, e))?;
+    for row in profile {
+        writer.serialize(row).map_err(|e| output_error(&path, e))?;
+    }
+    writer.flush().map_err(|e| output_error(&path, e))
+}
+
 fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
+    use granular_sim::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
     use granular_sim::scene::Scene;
-    use granular_sim::shear::{flat_json, prepare, shear};
-    let mut scene = match &args.scene {
-        Some(path) => Scene::read(path)?,
-        None => Scene::default(),
+    use granular_sim::shear::{ShearState, flat_json, prepare};
+    let mut scene = match (&args.scene, &args.resume) {
+        (Some(path), _) => Scene::read(path)?,
+        (None, Some(dir)) => Scene::read(&dir.join("scene.toml"))?,
+        (None, None) => Scene::default(),
     };
     if let Some(v) = &args.preset {
         scene.preset.clone_from(v);
+    }
+    if let Some(v) = &args.boundary {
+        scene.boundary.clone_from(v);
     }
     scene.inertial = args.inertial.unwrap_or(scene.inertial);
     scene.particles = args.particles.unwrap_or(scene.particles);
@@ -170,34 +285,91 @@ fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
     scene.threads = args.threads.unwrap_or(scene.threads);
     scene.validate()?;
     let preset = Preset::named(&scene.preset)?;
-    let write = |name: &str, text: &str| -> Result<(), SimError> {
-        if let Some(dir) = &args.out {
-            std::fs::create_dir_all(dir).map_err(|e| SimError::Output {
-                path: dir.display().to_string(),
-                message: e.to_string(),
-            })?;
-            let path = dir.join(name);
-            std::fs::write(&path, text).map_err(|e| SimError::Output {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-        }
-        Ok(())
-    };
-    write("scene.toml", &scene.to_toml()?)?;
+    let out = args.resume.clone().or_else(|| args.out.clone());
+    if args.dump.is_some() && out.is_none() {
+        return Err(SimError::Invalid(
+            "--dump needs a run folder (--out DIR) to write dump.lammpstrj into".into(),
+        ));
+    }
+    if !(args.checkpoint_every.is_finite() && args.checkpoint_every >= 0.0) {
+        return Err(SimError::Invalid(format!(
+            "--checkpoint-every {} must be a number of seconds >= 0",
+            args.checkpoint_every
+        )));
+    }
+    if let Some(dir) = &out
+        && args.resume.is_none()
+    {
+        write_file(dir, "scene.toml", &scene.to_toml()?)?;
+    }
     let run = scene.run();
-    let summary = with_threads(scene.threads, || {
-        let mut sim = prepare(&preset, run.particles, run.seed, run.dt_fraction)?;
-        shear(&mut sim, &run, &preset)
-    })?;
+    let (summary, profile) = if scene.boundary == "walls" {
+        if args.resume.is_some() || args.dump.is_some() {
+            return Err(SimError::Invalid(
+                "--resume and --dump are implemented for the lees-edwards boundary only".into(),
+            ));
+        }
+        with_threads(scene.threads, || {
+            granular_sim::transient::shear_walls(&preset, &run, 0.3, 3.0)
+        })?
+    } else {
+        let mut monitor = Monitor::quiet();
+        if !args.quiet {
+            monitor.progress = Monitor::bar("shear");
+        }
+        monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+        monitor.halt_after = args.halt_after;
+        if let Some(dir) = &out {
+            monitor.checkpoint = Some(dir.join("checkpoint.json"));
+            if let Some(every) = args.dump {
+                monitor.dump = Some(granular_sim::dump::Dump::open(
+                    &dir.join("dump.lammpstrj"),
+                    every,
+                    args.resume.is_some(),
+                )?);
+            }
+        }
+        let outcome = with_threads(scene.threads, || {
+            let (mut sim, mut state) = match &args.resume {
+                Some(dir) => {
+                    let ShearCheckpoint { sim, state } =
+                        load_checkpoint(&dir.join("checkpoint.json"))?;
+                    (sim, state)
+                }
+                None => {
+                    let mut sim = prepare(&preset, run.particles, run.seed, run.dt_fraction)?;
+                    let state = ShearState::begin(&mut sim, &run, &preset)?;
+                    (sim, state)
+                }
+            };
+            let outcome = drive(&mut sim, &mut state, &mut monitor)?;
+            Ok((outcome, state.profile()))
+        })?;
+        match outcome {
+            (Outcome::Finished(summary), profile) => (*summary, profile),
+            (Outcome::Halted, _) => {
+                eprintln!(
+                    "granular shear: halted after {} checkpoint(s); continue with --resume {}",
+                    args.halt_after.unwrap_or(0),
+                    out.as_deref()
+                        .unwrap_or(std::path::Path::new("."))
+                        .display()
+                );
+                return Ok(());
+            }
+        }
+    };
     let value = flat_json(&summary);
-    write("summary.json", &format!("{value:#}\n"))?;
+    if let Some(dir) = &out {
+        write_file(dir, "summary.json", &format!("{value:#}\n"))?;
+        write_profile(dir, &profile)?;
+    }
     if args.json {
         println!("{value}");
     } else if let Some(object) = value.as_object() {
         println!(
-            "# granular shear: preset {}, {} grains, I = {}, strain {}",
-            preset.name, run.particles, run.inertial, run.strain
+            "# granular shear: preset {}, {} grains, I = {}, strain {}, boundary {}",
+            preset.name, run.particles, run.inertial, run.strain, scene.boundary
         );
         for (key, v) in object.iter().filter(|(k, _)| !k.ends_with("_err")) {
             match object.get(&format!("{key}_err")) {
@@ -492,6 +664,7 @@ fn main() -> ExitCode {
         Command::Collide(args) => run_collide(args),
         Command::Shear(args) => run_shear(args),
         Command::Sweep(args) => run_sweep(args),
+        Command::Transient(args) => run_transient(args),
         Command::Fit(args) => granular_sim::fit_command::run(&FitRequest {
             model: args.model,
             file: args.file.clone(),
