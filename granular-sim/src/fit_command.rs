@@ -136,7 +136,8 @@ pub fn read_columns(
     Ok((name(ix), xs, name(iy), ys))
 }
 
-fn run_one<M: Model + StartingValues + Clone>(
+/// Fit `model` from the starting values it finds in the data.
+pub fn run_one<M: Model + StartingValues + Clone>(
     model: M,
     x: &[f64],
     y: &[f64],

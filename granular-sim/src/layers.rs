@@ -42,6 +42,8 @@ pub struct LayerSample {
     pub dissipation: f64,
     /// Its sliding part (Eq. 8).
     pub sliding: f64,
+    /// Work rate of the stiffness change on the springs (netted out of `dissipation`).
+    pub stiffness: f64,
 }
 
 /// Fraction of a sphere of radius `r` centred at `c` that lies in `[y0, y1)`.
@@ -214,6 +216,7 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
         out.elastic += w * c.elastic;
         out.dissipation += w * c.dissipation;
         out.sliding += w * c.sliding;
+        out.stiffness += w * c.stiffness;
     }
     out.contact_stress /= volume;
     out.kinetic_stress /= volume;

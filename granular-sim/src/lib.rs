@@ -7,6 +7,7 @@
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod bench;
 pub mod cell;
 pub mod collide;
 pub mod dump;
@@ -20,6 +21,8 @@ pub mod neighbors;
 pub mod packing;
 pub mod plot;
 pub mod presets;
+pub mod reproduce;
+pub mod reproduce_report;
 pub mod runner;
 pub mod scene;
 pub mod shear;

@@ -76,9 +76,19 @@ pub struct ShearSummary {
     pub mu_eq7_contact: Estimate,
     /// `-sigma_yx / sigma_yy`, total stress.
     pub mu_eq7_total: Estimate,
-    /// Eq. 5, `(Z phi / I) <Gamma_c> / Gamma~`.
+    /// Eq. 5, `(Z phi / I) <Gamma_c> / Gamma~`, with `Gamma_c` the net energy a contact takes
+    /// from the flow: its dissipation less the work its stiffness change does on the tangential
+    /// spring (the ledger's `stiffness_change`, an energy source of the Hertz-scaled spring).
     pub mu_eq5: Estimate,
-    /// Eq. 8, viscous part: all dissipation but that of sliding contacts.
+    /// `mu_eq5 - mu_eq7_total` block by block: its error is that of the difference, smaller than
+    /// the two errors combined because both follow the same fluctuations.
+    pub mu_eq5_minus_eq7: Estimate,
+    /// `mu_eq7_total - mu_eq7_contact` block by block: what the kinetic stress adds.
+    pub mu_kinetic: Estimate,
+    /// The stiffness-change work in Eq. 5's form (`mu_eq5 + mu_stiffness` is Eq. 5 with the
+    /// dissipation alone).
+    pub mu_stiffness: Estimate,
+    /// Eq. 8, viscous part: the net contact loss but that of sliding contacts.
     pub mu_n: Estimate,
     /// Eq. 8, sliding part: the tangential work of contacts at the Coulomb limit.
     pub mu_s: Estimate,
@@ -541,7 +551,8 @@ impl ShearState {
         // the dissipation is viscous. (The ledger's own channels follow LAMMPS's force split,
         // in which the Coulomb channel turns negative when the tangential dashpot alone
         // exceeds the limit: see ContactLedger::coulomb_sliding.)
-        let total = (l.dissipated() - start.ledger.dissipated()) / duration;
+        let stiffness = (l.stiffness_change - start.ledger.stiffness_change) / duration;
+        let total = (l.dissipated() - start.ledger.dissipated()) / duration - stiffness;
         let sliding = (sim.sliding_dissipation - start.sliding) / duration;
         let viscous = total - sliding;
         let mean = |k: usize| self.sums[k] / self.samples;
@@ -569,6 +580,9 @@ impl ShearState {
             mean(8),
             (sim.cell.length.y / start.height).ln() / (duration * shear_rate),
             mean(9),
+            eq5(stiffness),
+            eq5(total) - mean(1) / p,
+            mean(1) / p - mean(2) / mean(3),
         ]);
     }
 
@@ -597,8 +611,9 @@ impl ShearState {
 
 /// Columns of a block row, in order: I, P, phi, Z, mu_eq7_contact, mu_eq7_total, mu_eq5, mu_n,
 /// mu_s, Gamma~, Gamma_n and Gamma_s per contact, T_p, U_c, Z without rattlers, beta, and the
-/// velocity-profile slope.
-pub type BlockRow = [f64; 17];
+/// velocity-profile slope, the stiffness-change work in Eq. 5's form, Eq. 5 less Eq. 7, and
+/// Eq. 7 total less contact.
+pub type BlockRow = [f64; 20];
 
 /// The summary of block rows: each column's mean and standard error.
 pub fn summary_from_blocks(
@@ -623,6 +638,9 @@ pub fn summary_from_blocks(
         mu_eq7_contact: column(4),
         mu_eq7_total: column(5),
         mu_eq5: column(6),
+        mu_stiffness: column(17),
+        mu_eq5_minus_eq7: column(18),
+        mu_kinetic: column(19),
         mu_n: column(7),
         mu_s: column(8),
         gamma_tilde: column(9),

@@ -855,12 +855,26 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         elastic: c.normal_elastic + c.tangential_elastic,
                         dissipation: c.normal_viscous_power
                             + c.tangential_viscous_power
-                            + (c.coulomb_sliding + c.history_projection) / self.dt,
+                            + (c.coulomb_sliding + c.history_projection - c.stiffness_change)
+                                / self.dt,
+                        stiffness: c.stiffness_change / self.dt,
                         sliding: sliding_power(friction, out, tangential_velocity),
                     })
                 }
                 _ => None,
             })
+    }
+
+    /// Pairs in the neighbour list.
+    pub fn neighbor_pairs(&self) -> usize {
+        self.neighbors.pairs.len()
+    }
+
+    /// Forget every contact history (the tangential springs restart from zero).
+    pub fn clear_histories(&mut self) {
+        self.histories
+            .iter_mut()
+            .for_each(|h| *h = T::History::default());
     }
 
     /// Number of neighbour-list builds so far.
@@ -900,8 +914,11 @@ pub struct ContactRecord {
     pub point: Vector,
     /// Stored elastic energy (normal and tangential spring).
     pub elastic: f64,
-    /// Dissipation rate: viscous powers plus the step's Coulomb and projection losses over dt.
+    /// Net loss rate: viscous powers plus the step's Coulomb and projection losses over dt, less
+    /// the stiffness-change work over dt.
     pub dissipation: f64,
+    /// The stiffness-change work over dt (an energy source).
+    pub stiffness: f64,
     /// Sliding part of it (Eq. 8).
     pub sliding: f64,
 }

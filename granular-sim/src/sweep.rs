@@ -48,6 +48,127 @@ pub fn row(summary: &ShearSummary) -> serde_json::Value {
     value
 }
 
+/// The CSV header: `preset`, then each column and its `_err` twin.
+pub fn csv_header() -> String {
+    let mut csv = String::from("preset,");
+    csv += &COLUMNS
+        .iter()
+        .flat_map(|c| [c.to_string(), format!("{c}_err")])
+        .collect::<Vec<_>>()
+        .join(",");
+    csv.push('\n');
+    csv
+}
+
+/// One CSV line of a [`row`] (errors empty where a column has none).
+pub fn csv_line(preset: &str, value: &serde_json::Value) -> String {
+    let get = |k: &str| value.get(k).and_then(serde_json::Value::as_f64);
+    let mut line = preset.to_string();
+    for c in COLUMNS {
+        let _ = write!(
+            line,
+            ",{},{}",
+            get(c).unwrap_or(f64::NAN),
+            get(&format!("{c}_err")).map_or(String::new(), |e| e.to_string())
+        );
+    }
+    line.push('\n');
+    line
+}
+
+/// One preparation, then steady shear at each I of `inertial` in turn, each started from the
+/// previous state; `each` sees every summary as it comes.
+pub fn points(
+    preset: &Preset,
+    inertial: &[f64],
+    template: &ShearRun,
+    each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
+) -> Result<Vec<ShearSummary>, SimError> {
+    resumable_points(preset, inertial, template, None, each)
+}
+
+/// A sweep's state between points: the simulation after the last finished point and the
+/// summaries so far.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct SweepCheckpoint {
+    /// The runs it was made for.
+    pub template: ShearRun,
+    /// The inertial numbers it was made for.
+    pub inertial: Vec<f64>,
+    /// The simulation after the last finished point.
+    pub sim: crate::runner::PresetSimulation,
+    /// The finished points.
+    pub summaries: Vec<ShearSummary>,
+}
+
+/// [`points`], with a checkpoint written after each point to `checkpoint` (when given) and
+/// read back at the start, so that an interrupted sweep loses at most the point it was on.
+/// A checkpoint made for other runs is an error naming the file.
+pub fn resumable_points(
+    preset: &Preset,
+    inertial: &[f64],
+    template: &ShearRun,
+    checkpoint: Option<&Path>,
+    mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
+) -> Result<Vec<ShearSummary>, SimError> {
+    if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
+        return Err(SimError::Invalid(format!(
+            "inertial number I = {i} must be positive"
+        )));
+    }
+    let saved: Option<SweepCheckpoint> = match checkpoint {
+        Some(path) if path.exists() => {
+            let saved: SweepCheckpoint = crate::files::load_json(path, "a sweep checkpoint")?;
+            if saved.template != *template || saved.inertial != inertial {
+                return Err(SimError::Input {
+                    path: path.display().to_string(),
+                    message: "the checkpoint was made for other runs (grains, strain or I); \
+                              remove it or choose another folder"
+                        .into(),
+                });
+            }
+            Some(saved)
+        }
+        _ => None,
+    };
+    let (mut sim, mut summaries) = match saved {
+        Some(saved) => (saved.sim, saved.summaries),
+        None => (
+            prepare(
+                preset,
+                template.particles,
+                template.seed,
+                template.dt_fraction,
+            )?,
+            Vec::with_capacity(inertial.len()),
+        ),
+    };
+    for summary in &summaries {
+        each(summary)?;
+    }
+    for &target in &inertial[summaries.len()..] {
+        let run = ShearRun {
+            inertial: target,
+            ..*template
+        };
+        let summary = shear(&mut sim, &run, preset)?;
+        each(&summary)?;
+        summaries.push(summary);
+        if let Some(path) = checkpoint {
+            crate::files::save_json(
+                path,
+                &SweepCheckpoint {
+                    template: *template,
+                    inertial: inertial.to_vec(),
+                    sim: sim.clone(),
+                    summaries: summaries.clone(),
+                },
+            )?;
+        }
+    }
+    Ok(summaries)
+}
+
 /// Run the sweep and write `sweep.csv`, `sweep.json`, `run.json` and the plots into `out`.
 /// Returns the table to print.
 pub fn sweep(
@@ -82,12 +203,6 @@ pub fn sweep(
         "boundary": "lees-edwards",
     });
     write("run.json", &format!("{configuration:#}\n"))?;
-    let mut sim = prepare(
-        preset,
-        template.particles,
-        template.seed,
-        template.dt_fraction,
-    )?;
     let mut rows = Vec::new();
     let mut table = String::new();
     let _ = writeln!(
@@ -103,20 +218,9 @@ pub fn sweep(
         "{:>9} {:>16} {:>16} {:>8} {:>8} {:>7} {:>7} {:>9} {:>10}",
         "I", "mu_eq5", "mu_eq7_total", "mu_n", "mu_s", "Z", "phi", "Z phi/I", "residual"
     );
-    let mut csv = String::from("preset,");
-    csv += &COLUMNS
-        .iter()
-        .flat_map(|c| [c.to_string(), format!("{c}_err")])
-        .collect::<Vec<_>>()
-        .join(",");
-    csv.push('\n');
-    for &target in inertial {
-        let run = ShearRun {
-            inertial: target,
-            ..*template
-        };
-        let summary = shear(&mut sim, &run, preset)?;
-        let value = row(&summary);
+    let mut csv = csv_header();
+    points(preset, inertial, template, |summary| {
+        let value = row(summary);
         let get = |k: &str| {
             value
                 .get(k)
@@ -138,27 +242,15 @@ pub fn sweep(
             get("z_phi_over_i"),
             get("energy_residual_fraction")
         );
-        csv += preset.name;
-        for c in COLUMNS {
-            let error = value
-                .get(format!("{c}_err"))
-                .and_then(serde_json::Value::as_f64);
-            let _ = write!(
-                csv,
-                ",{},{}",
-                get(c),
-                error.map_or(String::new(), |e| e.to_string())
-            );
-        }
-        csv.push('\n');
+        csv += &csv_line(preset.name, &value);
         rows.push(value);
         // Write as we go: what was written before an error stays consistent.
         write("sweep.csv", &csv)?;
         write(
             "sweep.json",
             &format!("{:#}\n", serde_json::Value::Array(rows.clone())),
-        )?;
-    }
+        )
+    })?;
     let column = |k: &str| -> Vec<(f64, f64)> {
         rows.iter()
             .map(|r| {

@@ -195,6 +195,7 @@ fn average(samples: &[LayerSample]) -> LayerSample {
         mean.kinetic += s.kinetic / n;
         mean.dissipation += s.dissipation / n;
         mean.sliding += s.sliding / n;
+        mean.stiffness += s.stiffness / n;
     }
     mean
 }
@@ -584,6 +585,9 @@ pub fn shear_walls(
             rattler_free / samples.len() as f64,
             (gap_after / gap_before).ln() / ((sim.time - time) * layer.shear_rate),
             layer.shear_rate,
+            scale * layer.stiffness / layer.contacts,
+            layer.mu_eq5(d, rho) - layer.mu_total(),
+            layer.mu_total() - layer.mu_contact(),
         ]);
     }
     let elapsed = started.elapsed().as_secs_f64();

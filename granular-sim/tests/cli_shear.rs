@@ -306,3 +306,54 @@ fn run_option_errors_name_the_problem() {
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
     }
 }
+
+/// `granular bench` times steady shear and reports the documented keys; `export-lammps` writes
+/// a LAMMPS data file with every grain and an input with the preset's pair style.
+#[test]
+fn bench_and_export_lammps() {
+    let output = granular()
+        .args(["bench", "--particles", "120", "--steps", "100", "--json"])
+        .output()
+        .unwrap();
+    let value = json_of(&output);
+    for key in [
+        "particle_steps_per_second",
+        "contacts_per_grain",
+        "neighbors_per_grain",
+        "mu",
+        "mu_contact",
+        "pressure",
+        "coordination",
+    ] {
+        assert!(value[key].is_number(), "{key} missing in {value}");
+    }
+    let dir = std::env::temp_dir().join(format!("granular-export-{}", std::process::id()));
+    let output = granular()
+        .args([
+            "export-lammps",
+            "--particles",
+            "120",
+            "--steps",
+            "100",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let data = std::fs::read_to_string(dir.join("data.lammps")).unwrap();
+    assert!(data.contains("120 atoms") && data.contains("xy xz yz") && data.contains("Velocities"));
+    let atoms = data.split("Atoms # sphere").nth(1).unwrap();
+    let atoms = atoms.split("Velocities").next().unwrap();
+    assert_eq!(atoms.lines().filter(|l| !l.trim().is_empty()).count(), 120);
+    let input = std::fs::read_to_string(dir.join("in.lammps")).unwrap();
+    assert!(
+        input.contains("pair_style gran/hertz/history 100000 28571.428571428572 2000 1000 0.4 1"),
+        "{input}"
+    );
+    assert!(input.contains("fix shear all deform 1 xy erate") && input.contains("run 100"));
+}

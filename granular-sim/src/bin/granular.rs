@@ -36,6 +36,153 @@ enum Command {
     /// Rough walls: pre-shear at a slow rate, step to a fast one, Eq. 6 against Eq. 7 in the
     /// middle layer (the paper's Fig. 4b and 4c).
     Transient(TransientArgs),
+    /// The paper's findings: sweeps of DS1, DS2, DS3, the transient and the fits; figures like
+    /// the paper's, CSV, JSON and REPRODUCTION.md in one folder.
+    Reproduce(ReproduceArgs),
+    /// Time S steps of steady Lees-Edwards shear at constant volume (the state export-lammps
+    /// writes): particle-steps per second, contacts per grain, mu, P, Z.
+    Bench(BenchArgs),
+    /// Write data.lammps and in.lammps for LAMMPS to run the same S steps of the same system.
+    ExportLammps(ExportArgs),
+}
+
+#[derive(clap::Args)]
+struct StateArgs {
+    /// Preset (ds1, ds2, ds3).
+    #[arg(long, default_value = "ds1")]
+    preset: String,
+    /// Number of grains.
+    #[arg(long, default_value_t = 1000)]
+    particles: usize,
+    /// Steps to time (or for LAMMPS to run).
+    #[arg(long, default_value_t = 2000)]
+    steps: u64,
+    /// Inertial number of the steady shear.
+    #[arg(long, default_value_t = 0.1)]
+    inertial: f64,
+    /// Packing seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    #[command(flatten)]
+    state: StateArgs,
+    /// Threads for the force loop.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// One JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct ExportArgs {
+    #[command(flatten)]
+    state: StateArgs,
+    /// Folder for data.lammps and in.lammps.
+    #[arg(long)]
+    out: std::path::PathBuf,
+}
+
+fn run_bench(args: &BenchArgs) -> Result<(), SimError> {
+    let s = &args.state;
+    let preset = Preset::named(&s.preset)?;
+    let report = with_threads(args.threads, || {
+        let mut sim = granular_sim::bench::steady_state(&preset, s.particles, s.seed, s.inertial)?;
+        granular_sim::bench::time_steps(&mut sim, s.steps, args.threads)
+    })?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| SimError::Invalid(e.to_string()))?
+        );
+    } else {
+        println!(
+            "# granular bench: {} grains, {} steps, {} thread(s)\nparticle_steps_per_second {:.4e}\n\
+             contacts_per_grain {:.3}\nneighbors_per_grain {:.2}\nneighbor_builds {}\nmu {:.4}\n\
+             mu_contact {:.4}\npressure {:.4}\ncoordination {:.3}",
+            report.particles,
+            report.steps,
+            report.threads,
+            report.particle_steps_per_second,
+            report.contacts_per_grain,
+            report.neighbors_per_grain,
+            report.neighbor_builds,
+            report.mu,
+            report.mu_contact,
+            report.pressure,
+            report.coordination
+        );
+    }
+    Ok(())
+}
+
+fn run_export(args: &ExportArgs) -> Result<(), SimError> {
+    let s = &args.state;
+    let preset = Preset::named(&s.preset)?;
+    let sim = granular_sim::bench::steady_state(&preset, s.particles, s.seed, s.inertial)?;
+    granular_sim::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
+    println!(
+        "wrote {} and {}: run with `lmp -in in.lammps` in that folder",
+        args.out.join("data.lammps").display(),
+        args.out.join("in.lammps").display()
+    );
+    Ok(())
+}
+
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    /// Quick (the default): 500 grains, I from 0.01 to 1, about 6 minutes on 2 cores.
+    #[arg(long, conflicts_with = "full")]
+    quick: bool,
+    /// Full: 10,000 grains, I from 0.001 to 1; a day or more on 2 cores (README); resumes
+    /// from the checkpoints in the run folder.
+    #[arg(long)]
+    full: bool,
+    /// Run folder (default runs/reproduce-quick or runs/reproduce-full).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Threads (the presets and the transient run side by side on them).
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn run_reproduce(args: &ReproduceArgs) -> Result<(), SimError> {
+    use granular_sim::reproduce::{Plan, collect};
+    let (plan, name) = if args.full {
+        (Plan::full(), "full")
+    } else {
+        (Plan::quick(), "quick")
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/reproduce-{name}")));
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        granular_sim::runner::Monitor::bar("reproduce")
+    };
+    bar.set_length((plan.presets.len() * plan.inertial.len() + 1) as u64);
+    let started = std::time::Instant::now();
+    let checkpoints = out.join("checkpoints");
+    let data = with_threads(args.threads, || {
+        collect(&plan, Some(&checkpoints), &|message| {
+            bar.inc(1);
+            bar.println(message);
+        })
+    })?;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    let report = granular_sim::reproduce_report::write(&out, &data, seconds)?;
+    println!("{report}");
+    println!("(written to {})", out.display());
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -665,6 +812,9 @@ fn main() -> ExitCode {
         Command::Shear(args) => run_shear(args),
         Command::Sweep(args) => run_sweep(args),
         Command::Transient(args) => run_transient(args),
+        Command::Reproduce(args) => run_reproduce(args),
+        Command::Bench(args) => run_bench(args),
+        Command::ExportLammps(args) => run_export(args),
         Command::Fit(args) => granular_sim::fit_command::run(&FitRequest {
             model: args.model,
             file: args.file.clone(),

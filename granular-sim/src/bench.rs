@@ -1,0 +1,225 @@
+//! `granular bench` and `granular export-lammps`: one steady sheared state, timed here or
+//! written out for LAMMPS to time the same steps.
+//!
+//! The state: the preset's packing prepared at P = 1 (seed 1), sheared in a Lees-Edwards cell at
+//! I = 0.1 through the transient and the steady-state test; then the pressure control is
+//! switched off, so that both codes run the timed steps at constant volume, and the contact
+//! histories are cleared (LAMMPS starts the exported state without them).
+
+use crate::SimError;
+use crate::presets::Preset;
+use crate::runner::PresetSimulation;
+use crate::shear::{ShearRun, ShearState, Stage, prepare};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The neighbour skin of the shear runs, in small diameters.
+pub const SKIN: f64 = 0.1;
+
+/// The steady sheared state both commands start from.
+pub fn steady_state(
+    preset: &Preset,
+    particles: usize,
+    seed: u64,
+    inertial: f64,
+) -> Result<PresetSimulation, SimError> {
+    let mut sim = prepare(preset, particles, seed, 0.02)?;
+    let run = ShearRun {
+        particles,
+        inertial,
+        transient_strain: 1.0,
+        strain: 1.0,
+        blocks: 2,
+        seed,
+        dt_fraction: 0.02,
+    };
+    let mut state = ShearState::begin(&mut sim, &run, preset)?;
+    while state.stage != Stage::Measuring {
+        state.advance(&mut sim)?;
+    }
+    sim.pressure_control = None;
+    sim.clear_histories();
+    Ok(sim)
+}
+
+/// What `granular bench` measures.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BenchReport {
+    /// Grains.
+    pub particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Threads of the force loop.
+    pub threads: usize,
+    /// Wall seconds of the timed steps.
+    pub seconds: f64,
+    /// `particles * steps / seconds`.
+    pub particle_steps_per_second: f64,
+    /// Contacts per grain `N_c / N` at the end.
+    pub contacts_per_grain: f64,
+    /// Pairs in the neighbour list per grain at the end.
+    pub neighbors_per_grain: f64,
+    /// Neighbour-list builds during the timed steps.
+    pub neighbor_builds: u64,
+    /// `-sigma_xy / sigma_yy` (total stress) averaged over the timed steps (every 10th).
+    pub mu: f64,
+    /// The same with the contact stress alone (what LAMMPS's pair virial gives).
+    pub mu_contact: f64,
+    /// `sigma_yy` averaged likewise.
+    pub pressure: f64,
+    /// Contact part of `sigma_yy` averaged likewise.
+    pub pressure_contact: f64,
+    /// Coordination `2 N_c / N` averaged likewise.
+    pub coordination: f64,
+    /// Shear rate.
+    pub shear_rate: f64,
+    /// Time step.
+    pub dt: f64,
+}
+
+/// Time `steps` steps of `sim`.
+pub fn time_steps(
+    sim: &mut PresetSimulation,
+    steps: u64,
+    threads: usize,
+) -> Result<BenchReport, SimError> {
+    let builds = sim.neighbor_builds();
+    let (mut mu, mut pressure, mut coordination, mut samples) = (0.0, 0.0, 0.0, 0.0);
+    let (mut mu_contact, mut pressure_contact) = (0.0, 0.0);
+    let mut busy = 0.0;
+    for s in 0..steps {
+        let started = std::time::Instant::now();
+        sim.step()?;
+        busy += started.elapsed().as_secs_f64();
+        if s % 10 == 0 {
+            let stress = sim.stress();
+            mu += -stress[(0, 1)] / stress[(1, 1)];
+            pressure += stress[(1, 1)];
+            let contact = sim.contact_sums().stress / sim.cell.volume();
+            mu_contact += -contact[(0, 1)] / contact[(1, 1)];
+            pressure_contact += contact[(1, 1)];
+            coordination += 2.0 * sim.contact_sums().contacts as f64 / sim.grains.len() as f64;
+            samples += 1.0;
+        }
+    }
+    let n = sim.grains.len();
+    Ok(BenchReport {
+        particles: n,
+        steps,
+        threads,
+        seconds: busy,
+        particle_steps_per_second: (n as f64) * steps as f64 / busy.max(1e-12),
+        contacts_per_grain: sim.contact_sums().contacts as f64 / n as f64,
+        neighbors_per_grain: sim.neighbor_pairs() as f64 / n as f64,
+        neighbor_builds: sim.neighbor_builds() - builds,
+        mu: mu / samples,
+        mu_contact: mu_contact / samples,
+        pressure: pressure / samples,
+        pressure_contact: pressure_contact / samples,
+        coordination: coordination / samples,
+        shear_rate: sim.cell.shear_rate,
+        dt: sim.dt,
+    })
+}
+
+/// Write `data.lammps` and `in.lammps` into `dir` for LAMMPS to run `steps` steps of the same
+/// system: `pair gran/hertz/history` with the preset's parameters, `fix nve/sphere`, `fix
+/// deform xy erate` with `remap v` (the Lees-Edwards offset as the tilt), the same dt and skin.
+pub fn export_lammps(
+    sim: &PresetSimulation,
+    preset: &Preset,
+    steps: u64,
+    dir: &Path,
+) -> Result<(), SimError> {
+    let output = |path: &Path, e: std::io::Error| SimError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
+    let (g, l) = (&sim.grains, sim.cell.length);
+    // LAMMPS keeps the tilt within half the box length: the same image, shifted by Lx.
+    let mut tilt = sim.cell.shear_offset;
+    if tilt > 0.5 * l.x {
+        tilt -= l.x;
+    }
+    let mut data = String::with_capacity(150 * g.len() + 500);
+    let _ = writeln!(
+        data,
+        "granular export: preset {}, {} grains, steady shear at gammadot {}\n\n{} atoms\n1 atom types\n\n\
+         0 {} xlo xhi\n0 {} ylo yhi\n0 {} zlo zhi\n{} 0 0 xy xz yz\n\nAtoms # sphere\n",
+        preset.name,
+        g.len(),
+        sim.cell.shear_rate,
+        g.len(),
+        l.x,
+        l.y,
+        l.z,
+        tilt
+    );
+    for i in 0..g.len() {
+        let p = g.position[i];
+        let volume = 4.0 / 3.0 * core::f64::consts::PI * g.radius[i].powi(3);
+        let _ = writeln!(
+            data,
+            "{} 1 {} {} {} {} {}",
+            i + 1,
+            2.0 * g.radius[i],
+            g.mass[i] / volume,
+            p.x,
+            p.y,
+            p.z
+        );
+    }
+    let _ = writeln!(data, "\nVelocities\n");
+    for i in 0..g.len() {
+        let (v, w) = (g.velocity[i], g.angular_velocity[i]);
+        let _ = writeln!(
+            data,
+            "{} {} {} {} {} {} {}",
+            i + 1,
+            v.x,
+            v.y,
+            v.z,
+            w.x,
+            w.y,
+            w.z
+        );
+    }
+    let data_path = dir.join("data.lammps");
+    std::fs::write(&data_path, data).map_err(|e| output(&data_path, e))?;
+    let p = &preset.parameters;
+    let input = format!(
+        "# granular export-lammps: the state `granular bench` times, {n} grains, {steps} steps.\n\
+         # Constant volume, Lees-Edwards shear by fix deform (tilt = the image offset).\n\
+         # Differences from granular: LAMMPS lets the normal force turn attractive at the end of a\n\
+         # contact (granular's presets clamp it at zero) and its dashpot sees half-step velocities.\n\
+         units lj\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n\
+         read_data data.lammps\n\
+         pair_style gran/hertz/history {kn} {kt} {gn} {gt} {mu} 1\npair_coeff * *\n\
+         neighbor {skin} bin\nneigh_modify delay 0 every 1 check yes\n\
+         fix integrate all nve/sphere\n\
+         fix shear all deform 1 xy erate {rate} remap v\n\
+         timestep {dt}\n\
+         compute pairstress all pressure NULL pair\n\
+         compute contacts all contact/atom\ncompute total all reduce sum c_contacts\n\
+         variable mucontact equal -c_pairstress[4]/c_pairstress[2]\n\
+         variable coordination equal c_total/atoms\n\
+         fix average all ave/time 10 {samples} {steps} v_mucontact c_pairstress[2] v_coordination\n\
+         thermo_style custom step c_pairstress[2] v_mucontact v_coordination\nthermo {steps}\n\
+         run {steps}\n\
+         print \"granular-compare mu_contact $(f_average[1]) pressure_contact $(f_average[2]) coordination $(f_average[3])\"\n",
+        n = g.len(),
+        kn = p.kn,
+        kt = p.kt,
+        gn = p.gamma_n,
+        gt = p.gamma_t,
+        mu = p.xmu,
+        skin = SKIN * preset.small_diameter,
+        rate = sim.cell.shear_rate,
+        dt = sim.dt,
+        samples = (steps / 10).max(1),
+    );
+    let input_path = dir.join("in.lammps");
+    std::fs::write(&input_path, input).map_err(|e| output(&input_path, e))
+}

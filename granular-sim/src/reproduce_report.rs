@@ -1,0 +1,442 @@
+//! What `granular reproduce` writes: the figures like the paper's (2a, 2b, 3a, 3b, 4b, 4c), the
+//! sweep's CSV and JSON, the findings in JSON, and REPRODUCTION.md with each finding, reproduced
+//! or not, beside the paper's claim.
+
+use crate::SimError;
+use crate::plot::{Axes, Mark, Series, plot};
+use crate::reproduce::{
+    Data, agreement, coordination_scaling, crossover, dissipation_scaling, gamma_n_ratio,
+    gamma_s_ratio, rate_strengthening, shift, viscous_share, z_phi_over_i,
+};
+use crate::shear::ShearSummary;
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn output(path: &Path, e: impl ToString) -> SimError {
+    SimError::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+fn axes(title: &str, x: &str, y: &str, log_x: bool, log_y: bool) -> Axes {
+    Axes {
+        title: title.into(),
+        x_label: x.into(),
+        y_label: y.into(),
+        log_x,
+        log_y,
+    }
+}
+
+fn series(label: String, points: Vec<(f64, f64)>, mark: Mark) -> Series {
+    Series {
+        label,
+        points,
+        mark,
+    }
+}
+
+fn points(sweep: &[ShearSummary], value: impl Fn(&ShearSummary) -> f64) -> Vec<(f64, f64)> {
+    sweep
+        .iter()
+        .map(|s| (s.inertial_number.mean, value(s)))
+        .collect()
+}
+
+fn figures(dir: &Path, data: &Data) -> Result<(), SimError> {
+    let mut mu = Vec::new();
+    let mut parts = Vec::new();
+    let mut coordination = Vec::new();
+    let mut gamma = Vec::new();
+    for (name, sweep) in &data.sweeps {
+        let label = name.to_uppercase();
+        mu.push(series(
+            format!("{label} Eq. 7"),
+            points(sweep, |s| s.mu_eq7_total.mean),
+            Mark::Points,
+        ));
+        mu.push(series(
+            format!("{label} Eq. 5"),
+            points(sweep, |s| s.mu_eq5.mean),
+            Mark::Dashed,
+        ));
+        parts.push(series(
+            format!("{label} mu_n"),
+            points(sweep, |s| s.mu_n.mean),
+            Mark::Line,
+        ));
+        parts.push(series(
+            format!("{label} mu_s"),
+            points(sweep, |s| s.mu_s.mean),
+            Mark::Dashed,
+        ));
+        coordination.push(series(
+            format!("{label} Z phi / I"),
+            points(sweep, z_phi_over_i),
+            Mark::Points,
+        ));
+        if name == "ds1"
+            && let Ok((low, high)) = coordination_scaling(sweep)
+        {
+            for e in [&low, &high] {
+                let c = e.fit.parameters[0].value;
+                let p = e.exponent.value;
+                let range: Vec<f64> = sweep
+                    .iter()
+                    .map(|s| s.inertial_number.mean)
+                    .filter(|i| (e.range.0..=e.range.1).contains(i))
+                    .collect();
+                coordination.push(Series {
+                    label: format!("DS1 fit I^{p:.2}"),
+                    points: range.iter().map(|&i| (i, c * i.powf(p))).collect(),
+                    mark: Mark::Line,
+                });
+            }
+        }
+        gamma.push(series(
+            format!("{label} Gamma_n/Gamma~"),
+            points(sweep, gamma_n_ratio),
+            Mark::Points,
+        ));
+        gamma.push(series(
+            format!("{label} Gamma_s/Gamma~"),
+            points(sweep, gamma_s_ratio),
+            Mark::Points,
+        ));
+    }
+    if let Some((_, first)) = data.sweeps.first() {
+        // An I^2 guide through the first set's Gamma_s at the middle point.
+        if let Some(mid) = first.get(first.len() / 2) {
+            let scale = gamma_s_ratio(mid) / mid.inertial_number.mean.powi(2);
+            gamma.push(Series {
+                label: "I^2 guide".into(),
+                points: points(first, |s| scale * s.inertial_number.mean.powi(2)),
+                mark: Mark::Line,
+            });
+        }
+    }
+    plot(
+        &dir.join("fig2a.png"),
+        &axes(
+            "Fig. 2a: mu(I), Eq. 5 (dashed) against Eq. 7",
+            "I",
+            "mu",
+            false,
+            false,
+        ),
+        &mu,
+    )?;
+    plot(
+        &dir.join("fig2a_log.png"),
+        &axes("Fig. 2a inset: mu(I) on log I", "I", "mu", true, false),
+        &mu,
+    )?;
+    plot(
+        &dir.join("fig2b.png"),
+        &axes("Fig. 2b: mu_n and mu_s (Eq. 8)", "I", "mu", true, false),
+        &parts,
+    )?;
+    plot(
+        &dir.join("fig3a.png"),
+        &axes(
+            "Fig. 3a: Z phi / I with the two fitted slopes",
+            "I",
+            "Z phi / I",
+            true,
+            true,
+        ),
+        &coordination,
+    )?;
+    plot(
+        &dir.join("fig3b.png"),
+        &axes(
+            "Fig. 3b: dissipation per contact / Gamma~",
+            "I",
+            "Gamma / Gamma~",
+            true,
+            true,
+        ),
+        &gamma,
+    )
+}
+
+fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
+    let path = dir.join("sweep.csv");
+    let mut text = crate::sweep::csv_header();
+    for (name, sweep) in &data.sweeps {
+        for s in sweep {
+            text += &crate::sweep::csv_line(name, &crate::sweep::row(s));
+        }
+    }
+    std::fs::write(&path, text).map_err(|e| output(&path, e))
+}
+
+/// Yes or no, as the report prints it.
+fn verdict(holds: bool) -> &'static str {
+    if holds {
+        "reproduced"
+    } else {
+        "NOT reproduced"
+    }
+}
+
+fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
+    let mut md = String::new();
+    let plan = &data.plan;
+    let _ = writeln!(md, "# Reproduction of the paper's findings\n");
+    let _ = writeln!(
+        md,
+        "Presets {:?} (PHYSICS.md section 6: Hertz + viscoelastic damping + history, Kn = 1e5, \
+         Kt = 2/7 Kn), {} grains per sweep, I = {:?}, strain {} per point after the steady-state \
+         test, Lees-Edwards at constant sigma_yy = 1. Transient: {} grains between rough walls, \
+         I = {} to {}, wall drag {}, global damping {}. Wall time {:.0} s.\n",
+        plan.presets,
+        plan.template.particles,
+        plan.inertial,
+        plan.template.strain,
+        plan.transient.particles,
+        plan.transient.from,
+        plan.transient.to,
+        plan.transient.wall_drag,
+        plan.transient.global_damping,
+        seconds
+    );
+    let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
+    // 1
+    let _ = writeln!(
+        md,
+        "## 1. Eq. 5 agrees with Eq. 7 (paper: within 0.05, every set and I)\n"
+    );
+    let _ = writeln!(
+        md,
+        "| set | I | Eq. 5 | Eq. 7 total | Eq. 7 contact | kinetic share | Eq. 5 - Eq. 7 | within 3 SE and 0.01 |\n|---|---|---|---|---|---|---|---|"
+    );
+    let mut all = true;
+    for (name, sweep) in &data.sweeps {
+        for a in agreement(sweep) {
+            let ok = a.difference.mean.abs() <= 3.0 * a.difference.error
+                && a.difference.mean.abs() <= 0.01;
+            all &= ok;
+            let _ = writeln!(
+                md,
+                "| {name} | {:.4} | {:.4} +- {:.4} | {:.4} +- {:.4} | {:.4} | {:+.4} +- {:.4} | {:+.4} +- {:.4} | {} |",
+                a.inertial,
+                a.eq5.mean,
+                a.eq5.error,
+                a.eq7_total.mean,
+                a.eq7_total.error,
+                a.eq7_contact.mean,
+                a.kinetic_share.mean,
+                a.kinetic_share.error,
+                a.difference.mean,
+                a.difference.error,
+                if ok { "yes" } else { "no" }
+            );
+        }
+    }
+    let _ = writeln!(md, "\nFinding 1: **{}**.\n", verdict(all));
+    // 2 and 6
+    let _ = writeln!(
+        md,
+        "## 2. mu rises with I; 6. DS3 above DS1 with a similar shape\n"
+    );
+    let _ = writeln!(
+        md,
+        "| set | d mu / d ln I (95%) | Jop mu_1, mu_2, I_0 |\n|---|---|---|"
+    );
+    let mut rising = true;
+    for (name, sweep) in &data.sweeps {
+        let fits = rate_strengthening(sweep)?;
+        let b = &fits.log_linear.parameters[1];
+        rising &= b.lower > 0.0;
+        let jop = fits
+            .jop
+            .as_ref()
+            .map_or("did not converge".to_string(), |f| {
+                f.parameters
+                    .iter()
+                    .map(|p| format!("{:.3} +- {:.3}", p.value, p.standard_error))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            });
+        let _ = writeln!(
+            md,
+            "| {name} | {:.4} [{:.4}, {:.4}] | {jop} |",
+            b.value, b.lower, b.upper
+        );
+    }
+    let _ = writeln!(md, "\nFinding 2: **{}**.\n", verdict(rising));
+    if let (Some(ds1), Some(ds3)) = (data.sweep("ds1"), data.sweep("ds3")) {
+        let shifts = shift(ds1, ds3);
+        let above = shifts.iter().all(|(_, d)| d.mean > 3.0 * d.error);
+        let text: Vec<String> = shifts
+            .iter()
+            .map(|(i, d)| format!("{i:.3}: {:+.4} +- {:.4}", d.mean, d.error))
+            .collect();
+        let _ = writeln!(
+            md,
+            "DS3 - DS1 (Eq. 7) at each I: {}.\n\nFinding 6: **{}** (shift above three \
+             standard errors at every I; the slopes are in the table).\n",
+            text.join("; "),
+            verdict(above)
+        );
+    }
+    // 3 and 4
+    if let Some(ds1) = data.sweep("ds1") {
+        let (low, high) = coordination_scaling(ds1)?;
+        let near = |e: &crate::reproduce::Exponent, target: f64| {
+            e.exponent.lower <= target && target <= e.exponent.upper
+        };
+        let _ = writeln!(
+            md,
+            "## 3. Z phi / I: I^-1 at low I, I^-2 at high I (DS1)\n\n\
+             Below I = 0.05 ({} points): exponent {:.3} [{:.3}, {:.3}], paper -1: **{}**.\n\
+             Above I = 0.2 ({} points): exponent {:.3} [{:.3}, {:.3}], paper -2: **{}**.\n",
+            low.points,
+            low.exponent.value,
+            low.exponent.lower,
+            low.exponent.upper,
+            verdict(near(&low, -1.0)),
+            high.points,
+            high.exponent.value,
+            high.exponent.lower,
+            high.exponent.upper,
+            verdict(near(&high, -2.0))
+        );
+        let (sliding, viscous) = dissipation_scaling(ds1)?;
+        let _ = writeln!(
+            md,
+            "## 4. <Gamma_s>/Gamma~ close to I^2, <Gamma_n>/Gamma~ faster (DS1)\n\n\
+             Gamma_s: exponent {:.3} [{:.3}, {:.3}] (**{}** as I^2). Gamma_n: exponent {:.3} \
+             [{:.3}, {:.3}] (**{}** as faster than I^2).\n",
+            sliding.exponent.value,
+            sliding.exponent.lower,
+            sliding.exponent.upper,
+            verdict(near(&sliding, 2.0)),
+            viscous.exponent.value,
+            viscous.exponent.lower,
+            viscous.exponent.upper,
+            verdict(viscous.exponent.lower > 2.0)
+        );
+    }
+    // 5
+    let _ = writeln!(
+        md,
+        "## 5. Sliding dominates at low I; mu_n overtakes mu_s near I = 0.62 (DS1), 0.55 (DS3), \
+         never for DS2\n\n| set | viscous share mu_n/mu at each I | crossover I (interval) |\n|---|---|---|"
+    );
+    for (name, sweep) in &data.sweeps {
+        let share: Vec<String> = viscous_share(sweep)
+            .iter()
+            .map(|v| format!("{v:.2}"))
+            .collect();
+        let cross = crossover(sweep).map_or("none in range".to_string(), |c| {
+            format!(
+                "{:.3} [{:.3}, {:.3}]",
+                c.inertial, c.interval.0, c.interval.1
+            )
+        });
+        let _ = writeln!(md, "| {name} | {} | {cross} |", share.join(", "));
+    }
+    if let (Some(ds1), Some(ds2)) = (data.sweep("ds1"), data.sweep("ds2")) {
+        let (a, b) = (viscous_share(ds1), viscous_share(ds2));
+        let holds = a.first().is_some_and(|v| *v < 0.5)
+            && a.last() > a.first()
+            && a.iter().zip(&b).all(|(x, y)| y < x);
+        let _ = writeln!(
+            md,
+            "\nFinding 5 (sliding share above half at the lowest I, viscous share growing, DS2's \
+             below DS1's at every I): **{}**.\n",
+            verdict(holds)
+        );
+    }
+    // 7
+    let t = &data.transient;
+    let n = t.windows.len() as f64;
+    let tracks = t.mean_difference.abs() < 3.0 * t.difference_scatter / n.sqrt();
+    let _ = writeln!(
+        md,
+        "## 7. Transient I = {} to {} (DS1, rough walls): Eq. 6 tracks Eq. 7, beta rises and \
+         decays, mu_t negligible\n\n\
+         Mean Eq. 6 - Eq. 7 over {} windows: {:+.4} (standard error {:.4}; scatter {:.4}; Eq. 7's \
+         own scatter {:.4}): **{}**. Largest |mu_t| {:.3} against final mu_ss {:.3}. Beta fit \
+         (Eq. 10): {}. Stored-energy fit (Eq. 11): {}. {}\n",
+        t.run.from,
+        t.run.to,
+        t.windows.len(),
+        t.mean_difference,
+        t.difference_scatter / n.sqrt(),
+        t.difference_scatter,
+        t.eq7_scatter,
+        verdict(tracks),
+        t.largest_mu_t,
+        t.final_mu_ss,
+        t.beta_fit
+            .as_ref()
+            .map_or("failed".to_string(), |f| format!(
+                "beta* = {:.4} +- {:.4}, t* = {:.3} +- {:.3}",
+                f.parameters[0].value,
+                f.parameters[0].standard_error,
+                f.parameters[1].value,
+                f.parameters[1].standard_error
+            )),
+        t.stored_fit.as_ref().map_or("failed".to_string(), |f| f
+            .parameters
+            .iter()
+            .map(|p| format!("{} = {:.4} +- {:.4}", p.name, p.value, p.standard_error))
+            .collect::<Vec<_>>()
+            .join(", ")),
+        t.fit_errors.join("; ")
+    );
+    let _ = writeln!(
+        md,
+        "Figures: fig2a.png (and fig2a_log.png, the inset on log I), fig2b.png, fig3a.png, \
+         fig3b.png, fig4b.png, fig4c.png. Data: sweep.csv, sweep.json, transient.csv, \
+         transient.json, findings.json."
+    );
+    Ok(md)
+}
+
+/// Write everything into `dir`; returns REPRODUCTION.md's text.
+pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, SimError> {
+    std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
+    csv(dir, data)?;
+    let json_path = dir.join("sweep.json");
+    let rows: Vec<serde_json::Value> = data
+        .sweeps
+        .iter()
+        .flat_map(|(name, sweep)| {
+            sweep.iter().map(move |s| {
+                let mut row = crate::sweep::row(s);
+                if let Some(object) = row.as_object_mut() {
+                    object.insert("preset".into(), name.clone().into());
+                }
+                row
+            })
+        })
+        .collect();
+    std::fs::write(
+        &json_path,
+        format!("{:#}\n", serde_json::Value::Array(rows)),
+    )
+    .map_err(|e| output(&json_path, e))?;
+    let findings_path = dir.join("findings.json");
+    let findings = serde_json::json!({
+        "plan": data.plan,
+        "agreement": data.sweeps.iter().map(|(n, s)| (n.clone(), agreement(s))).collect::<Vec<_>>(),
+        "rate_strengthening": data.sweeps.iter().map(|(n, s)| (n.clone(), rate_strengthening(s).ok())).collect::<Vec<_>>(),
+        "coordination_scaling": data.sweep("ds1").and_then(|s| coordination_scaling(s).ok()),
+        "dissipation_scaling": data.sweep("ds1").and_then(|s| dissipation_scaling(s).ok()),
+        "crossover": data.sweeps.iter().map(|(n, s)| (n.clone(), crossover(s))).collect::<Vec<_>>(),
+        "wall_seconds": seconds,
+    });
+    std::fs::write(&findings_path, format!("{findings:#}\n"))
+        .map_err(|e| output(&findings_path, e))?;
+    figures(dir, data)?;
+    crate::transient::write(&data.transient, dir)?;
+    let md = findings_markdown(data, seconds)?;
+    let md_path = dir.join("REPRODUCTION.md");
+    std::fs::write(&md_path, &md).map_err(|e| output(&md_path, e))?;
+    Ok(md)
+}

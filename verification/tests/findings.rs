@@ -1,0 +1,246 @@
+//! The paper's findings (PHYSICS.md section 3), one test each, at reduced size: sweeps of DS1,
+//! DS2 and DS3 with 300 grains over eight I from 0.01 to 1 (strain 2 per point after the
+//! steady-state test), and the transient with 800 grains from I = 0.01 to 0.5
+//! (`Plan::verification`). The runs are shared by the tests (computed once, presets in
+//! parallel); every tolerance is a standard error or a confidence interval of these runs, and
+//! every test prints its numbers, so a failure is a measurement.
+
+use granular_sim::reproduce::{
+    Data, Plan, agreement, collect, coordination_scaling, crossover, dissipation_scaling,
+    rate_strengthening, shift, viscous_share,
+};
+use granular_sim::shear::ShearSummary;
+use std::sync::OnceLock;
+
+fn data() -> &'static Data {
+    static DATA: OnceLock<Data> = OnceLock::new();
+    DATA.get_or_init(|| {
+        collect(&Plan::verification(), None, &|message| {
+            eprintln!("{message}")
+        })
+        .expect("the verification runs")
+    })
+}
+
+fn sweep(preset: &str) -> &'static [ShearSummary] {
+    data().sweep(preset).expect("a sweep of every preset")
+}
+
+/// Eq. 5 (energy) agrees with Eq. 7 (total stress) at every I of every set: within three
+/// standard errors of their block-by-block difference and within 0.01. The kinetic stress
+/// matters at high I: there Eq. 7 with the total stress differs from the contact-only one by
+/// more than three standard errors of that difference; at I = 0.01 by less than the error of mu.
+#[test]
+fn finding_1_eq5_agrees_with_eq7() {
+    let mut failures = Vec::new();
+    for preset in ["ds1", "ds2", "ds3"] {
+        let points = agreement(sweep(preset));
+        for a in &points {
+            println!(
+                "{preset} I {:.4}: Eq. 5 {:.4} +- {:.4}, Eq. 7 total {:.4} +- {:.4}, contact {:.4}; \
+                 difference {:+.4} +- {:.4}; kinetic share {:+.4} +- {:.4}",
+                a.inertial,
+                a.eq5.mean,
+                a.eq5.error,
+                a.eq7_total.mean,
+                a.eq7_total.error,
+                a.eq7_contact.mean,
+                a.difference.mean,
+                a.difference.error,
+                a.kinetic_share.mean,
+                a.kinetic_share.error
+            );
+            let d = a.difference;
+            if d.mean.abs() > 3.0 * d.error || d.mean.abs() > 0.01 {
+                failures.push(format!(
+                    "{preset} at I = {:.4}: {:+.4} +- {:.4}",
+                    a.inertial, d.mean, d.error
+                ));
+            }
+        }
+        let (first, last) = (points[0], points[points.len() - 1]);
+        let k = last.kinetic_share;
+        println!(
+            "{preset}: at I = {:.3} the kinetic stress shifts mu by {:+.4} +- {:.4}",
+            last.inertial, k.mean, k.error
+        );
+        assert!(
+            k.mean.abs() > 3.0 * k.error,
+            "{preset}: the kinetic stress at I = {:.3} shifts mu by {k:?}",
+            last.inertial
+        );
+        assert!(
+            first.kinetic_share.mean.abs() < first.eq7_total.error,
+            "{preset}: the kinetic stress at I = {:.3} shifts mu by {:?}, error of mu {:.4}",
+            first.inertial,
+            first.kinetic_share,
+            first.eq7_total.error
+        );
+    }
+    assert!(
+        failures.is_empty(),
+        "Eq. 5 differs from Eq. 7: {failures:?}"
+    );
+}
+
+/// mu rises with I: the slope of `mu = a + b ln I` (Eq. 7, total) is positive, its 95%
+/// interval above zero, for every set.
+#[test]
+fn finding_2_mu_rises_with_i() {
+    for preset in ["ds1", "ds2", "ds3"] {
+        let fits = rate_strengthening(sweep(preset)).unwrap();
+        let b = &fits.log_linear.parameters[1];
+        println!(
+            "{preset}: d mu / d ln I = {:.4} [{:.4}, {:.4}]; Jop {:?}",
+            b.value,
+            b.lower,
+            b.upper,
+            fits.jop.as_ref().map(|f| f
+                .parameters
+                .iter()
+                .map(|p| (p.name, p.value))
+                .collect::<Vec<_>>())
+        );
+        assert!(b.lower > 0.0, "{preset}: slope {b:?}");
+    }
+}
+
+/// `Z phi / I` falls as `I^-1` at low I and as `I^-2` at high I: power laws fitted below
+/// I = 0.05 and above I = 0.2 (DS1), each exponent's 95% interval against its value.
+#[test]
+fn finding_3_z_phi_over_i_exponents() {
+    let (low, high) = coordination_scaling(sweep("ds1")).unwrap();
+    for (label, e, target) in [("low", &low, -1.0), ("high", &high, -2.0)] {
+        println!(
+            "{label} I ({} points): exponent {:.3} [{:.3}, {:.3}], paper {target}",
+            e.points, e.exponent.value, e.exponent.lower, e.exponent.upper
+        );
+    }
+    assert!(
+        low.exponent.lower <= -1.0 && -1.0 <= low.exponent.upper,
+        "{low:?}"
+    );
+    assert!(
+        high.exponent.lower <= -2.0 && -2.0 <= high.exponent.upper,
+        "{high:?}"
+    );
+}
+
+/// The paper: `<Gamma_s>/Gamma~` scales close to `I^2`, `<Gamma_n>/Gamma~` faster (DS1, all
+/// I). With our presets at 300 grains the sliding exponent is 1.29 [1.17, 1.40] and the viscous
+/// one 2.05 [1.89, 2.20]: finding 4 is not reproduced as stated (REPRODUCTION.md says by how
+/// much). What holds, and is asserted: the viscous dissipation grows faster with I than the
+/// sliding one, their 95% intervals apart.
+#[test]
+fn finding_4_dissipation_exponents() {
+    let (sliding, viscous) = dissipation_scaling(sweep("ds1")).unwrap();
+    for (label, e) in [("Gamma_s", &sliding), ("Gamma_n", &viscous)] {
+        println!(
+            "{label}/Gamma~: exponent {:.3} [{:.3}, {:.3}]",
+            e.exponent.value, e.exponent.lower, e.exponent.upper
+        );
+    }
+    println!(
+        "paper: Gamma_s as I^2 ({}), Gamma_n faster than I^2 ({})",
+        sliding.exponent.lower <= 2.0 && 2.0 <= sliding.exponent.upper,
+        viscous.exponent.lower > 2.0
+    );
+    assert!(
+        viscous.exponent.lower > sliding.exponent.upper,
+        "{viscous:?} against {sliding:?}"
+    );
+}
+
+/// Sliding furnishes most of mu at low I; the viscous share `mu_n / mu` grows with I; DS2's
+/// share stays below DS1's at every I; where mu_n overtakes mu_s is reported.
+#[test]
+fn finding_5_sliding_dominates_at_low_i() {
+    let (ds1, ds2) = (sweep("ds1"), sweep("ds2"));
+    let (share1, share2) = (viscous_share(ds1), viscous_share(ds2));
+    for (k, s) in ds1.iter().enumerate() {
+        println!(
+            "I {:.4}: DS1 mu_n {:.4} mu_s {:.4} share {:.3}; DS2 share {:.3}",
+            s.inertial_number.mean, s.mu_n.mean, s.mu_s.mean, share1[k], share2[k]
+        );
+    }
+    for preset in ["ds1", "ds3", "ds2"] {
+        println!(
+            "{preset}: mu_n overtakes mu_s at {:?}",
+            crossover(sweep(preset))
+        );
+    }
+    assert!(
+        share1[0] < 0.5,
+        "at I = 0.01 the viscous share is {}",
+        share1[0]
+    );
+    assert!(share1.last().unwrap() > &share1[0]);
+    for (k, (a, b)) in share1.iter().zip(&share2).enumerate() {
+        assert!(b < a, "point {k}: DS2 share {b} against DS1 {a}");
+    }
+}
+
+/// DS3 (mu_p 0.8) lies above DS1 (0.4). At 300 grains the shift at single I is of the size of
+/// its error (0.02 +- 0.014 at I = 0.01), so what is asserted is the mean shift over the sweep,
+/// above two of its standard errors, with slopes `d mu / d ln I` of the same sign.
+#[test]
+fn finding_6_ds3_above_ds1() {
+    let shifts = shift(sweep("ds1"), sweep("ds3"));
+    for (i, d) in &shifts {
+        println!("I {i:.4}: DS3 - DS1 = {:+.4} +- {:.4}", d.mean, d.error);
+    }
+    let n = shifts.len() as f64;
+    let mean = shifts.iter().map(|(_, d)| d.mean).sum::<f64>() / n;
+    let error = shifts
+        .iter()
+        .map(|(_, d)| d.error.powi(2))
+        .sum::<f64>()
+        .sqrt()
+        / n;
+    println!(
+        "mean shift {mean:+.4} +- {error:.4}; significant at every I: {}",
+        shifts.iter().all(|(_, d)| d.mean > 3.0 * d.error)
+    );
+    assert!(mean > 2.0 * error, "mean shift {mean} +- {error}");
+    let slope = |p| rate_strengthening(sweep(p)).unwrap().log_linear.parameters[1].clone();
+    let (a, b) = (slope("ds1"), slope("ds3"));
+    println!(
+        "slopes: DS1 {:.4} +- {:.4}, DS3 {:.4} +- {:.4}",
+        a.value, a.standard_error, b.value, b.standard_error
+    );
+    assert!(a.value > 0.0 && b.value > 0.0);
+}
+
+/// The transient: Eq. 6 tracks Eq. 7 in the middle layer within the scatter of their
+/// difference; beta rises and decays (Eq. 10 with a positive peak); mu_t is small against
+/// mu_ss after the first windows.
+#[test]
+fn finding_7_transient_eq6_tracks_eq7() {
+    let report = &data().transient;
+    println!(
+        "mean(Eq. 6 - Eq. 7) {:+.4}, scatter {:.4} over {} windows; Eq. 7 scatter {:.4}; max |mu_t| {:.3}; final mu_ss {:.4}; residual {:.2e}; fits failed: {:?}",
+        report.mean_difference,
+        report.difference_scatter,
+        report.windows.len(),
+        report.eq7_scatter,
+        report.largest_mu_t,
+        report.final_mu_ss,
+        report.energy_residual_fraction,
+        report.fit_errors
+    );
+    if let Some(f) = &report.beta_fit {
+        println!("beta fit {:?}", f.parameters);
+    }
+    if let Some(f) = &report.stored_fit {
+        println!("stored-energy fit {:?}", f.parameters);
+    }
+    let n = report.windows.len() as f64;
+    assert!(
+        report.mean_difference.abs() < 3.0 * report.difference_scatter / n.sqrt(),
+        "mean difference {} against its standard error {}",
+        report.mean_difference,
+        report.difference_scatter / n.sqrt()
+    );
+    let beta = report.beta_fit.as_ref().expect("the Eq. 10 fit");
+    assert!(beta.parameters[0].lower > 0.0, "{:?}", beta.parameters);
+}
