@@ -213,6 +213,21 @@ pub fn agreement(points: &[ShearSummary]) -> Vec<Agreement> {
         .collect()
 }
 
+/// The mean over a sweep of `Eq. 5 - Eq. 7`, with its standard error (the points are
+/// independent runs): the systematic part of the difference.
+pub fn mean_difference(points: &[ShearSummary]) -> Estimate {
+    let n = points.len() as f64;
+    Estimate {
+        mean: points.iter().map(|s| s.mu_eq5_minus_eq7.mean).sum::<f64>() / n,
+        error: points
+            .iter()
+            .map(|s| s.mu_eq5_minus_eq7.error.powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / n,
+    }
+}
+
 fn column(points: &[ShearSummary], value: impl Fn(&ShearSummary) -> f64) -> Vec<f64> {
     points.iter().map(value).collect()
 }
@@ -353,6 +368,15 @@ pub fn crossover(points: &[ShearSummary]) -> Option<Crossover> {
         inertial,
         interval: (low, high),
     })
+}
+
+/// Finding 7: the largest `|mu_t|` over the second half of the transient's record.
+pub fn late_mu_t(report: &TransientReport) -> f64 {
+    let half = report.windows.len() / 2;
+    report.windows[half..]
+        .iter()
+        .map(|w| w.mu_t.abs())
+        .fold(0.0, f64::max)
 }
 
 /// Finding 6: DS3 less DS1 at each common I (Eq. 7, total), with the combined error.
