@@ -216,15 +216,20 @@ pub fn agreement(points: &[ShearSummary]) -> Vec<Agreement> {
 /// The mean over a sweep of `Eq. 5 - Eq. 7`, with its standard error (the points are
 /// independent runs): the systematic part of the difference.
 pub fn mean_difference(points: &[ShearSummary]) -> Estimate {
-    let n = points.len() as f64;
+    mean_of(points.iter().map(|s| s.mu_eq5_minus_eq7))
+}
+
+/// The mean of independent estimates, with its standard error `sqrt(sum error^2) / n`.
+pub fn mean_of(values: impl Iterator<Item = Estimate>) -> Estimate {
+    let (mut n, mut sum, mut variance) = (0.0, 0.0, 0.0);
+    for v in values {
+        n += 1.0;
+        sum += v.mean;
+        variance += v.error * v.error;
+    }
     Estimate {
-        mean: points.iter().map(|s| s.mu_eq5_minus_eq7.mean).sum::<f64>() / n,
-        error: points
-            .iter()
-            .map(|s| s.mu_eq5_minus_eq7.error.powi(2))
-            .sum::<f64>()
-            .sqrt()
-            / n,
+        mean: sum / n,
+        error: variance.sqrt() / n,
     }
 }
 
@@ -368,6 +373,11 @@ pub fn crossover(points: &[ShearSummary]) -> Option<Crossover> {
         inertial,
         interval: (low, high),
     })
+}
+
+/// The mean of shifts over a sweep, with its standard error (independent points).
+pub fn mean_shift(shifts: &[(f64, Estimate)]) -> Estimate {
+    mean_of(shifts.iter().map(|(_, d)| *d))
 }
 
 /// Finding 7: the largest `|mu_t|` over the second half of the transient's record.

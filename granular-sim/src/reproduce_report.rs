@@ -286,14 +286,7 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
     if let (Some(ds1), Some(ds3)) = (data.sweep("ds1"), data.sweep("ds3")) {
         let shifts = shift(ds1, ds3);
         let above = shifts.iter().all(|(_, d)| d.mean > 3.0 * d.error);
-        let n = shifts.len() as f64;
-        let mean = shifts.iter().map(|(_, d)| d.mean).sum::<f64>() / n;
-        let error = shifts
-            .iter()
-            .map(|(_, d)| d.error.powi(2))
-            .sum::<f64>()
-            .sqrt()
-            / n;
+        let crate::shear::Estimate { mean, error } = crate::reproduce::mean_shift(&shifts);
         let text: Vec<String> = shifts
             .iter()
             .map(|(i, d)| format!("{i:.3}: {:+.4} +- {:.4}", d.mean, d.error))

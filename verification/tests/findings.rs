@@ -7,7 +7,7 @@
 
 use granular_sim::reproduce::{
     Data, Plan, agreement, collect, coordination_scaling, crossover, dissipation_scaling,
-    late_mu_t, mean_difference, rate_strengthening, shift, viscous_share,
+    late_mu_t, mean_difference, mean_shift, rate_strengthening, shift, viscous_share,
 };
 use granular_sim::shear::ShearSummary;
 use std::sync::OnceLock;
@@ -206,14 +206,7 @@ fn finding_6_ds3_above_ds1() {
     for (i, d) in &shifts {
         println!("I {i:.4}: DS3 - DS1 = {:+.4} +- {:.4}", d.mean, d.error);
     }
-    let n = shifts.len() as f64;
-    let mean = shifts.iter().map(|(_, d)| d.mean).sum::<f64>() / n;
-    let error = shifts
-        .iter()
-        .map(|(_, d)| d.error.powi(2))
-        .sum::<f64>()
-        .sqrt()
-        / n;
+    let granular_sim::shear::Estimate { mean, error } = mean_shift(&shifts);
     println!(
         "mean shift {mean:+.4} +- {error:.4}; significant at every I: {}",
         shifts.iter().all(|(_, d)| d.mean > 3.0 * d.error)
