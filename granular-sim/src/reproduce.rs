@@ -196,6 +196,10 @@ pub struct Agreement {
     pub difference: Estimate,
     /// `mu_eq7_total - mu_eq7_contact`, block by block: the kinetic stress's share.
     pub kinetic_share: Estimate,
+    /// What the pressure control takes out of the flow, in Eq. 5's form.
+    pub pressure_control: Estimate,
+    /// Eq. 5 + pressure control - Eq. 7: what the energy balance leaves unexplained.
+    pub unexplained: Estimate,
 }
 
 /// Finding 1: Eq. 5 against Eq. 7 at every point of a sweep.
@@ -209,6 +213,8 @@ pub fn agreement(points: &[ShearSummary]) -> Vec<Agreement> {
             eq7_contact: s.mu_eq7_contact,
             difference: s.mu_eq5_minus_eq7,
             kinetic_share: s.mu_kinetic,
+            pressure_control: s.mu_pressure_control,
+            unexplained: s.mu_unexplained,
         })
         .collect()
 }

@@ -83,6 +83,12 @@ pub struct ShearSummary {
     /// `mu_eq5 - mu_eq7_total` block by block: its error is that of the difference, smaller than
     /// the two errors combined because both follow the same fluctuations.
     pub mu_eq5_minus_eq7: Estimate,
+    /// The pressure control's work in Eq. 5's form, `-W_p / (gammadot sigma_yy V t)`: what the
+    /// control takes out of the flow, so that Eq. 7 = Eq. 5 + this, up to the ledger residual.
+    pub mu_pressure_control: Estimate,
+    /// `mu_eq5 + mu_pressure_control - mu_eq7_total` block by block: what the energy balance
+    /// leaves unexplained (the integrator's residual, in Eq. 5's form).
+    pub mu_unexplained: Estimate,
     /// `mu_eq7_total - mu_eq7_contact` block by block: what the kinetic stress adds.
     pub mu_kinetic: Estimate,
     /// The stiffness-change work in Eq. 5's form (`mu_eq5 + mu_stiffness` is Eq. 5 with the
@@ -328,6 +334,8 @@ struct BlockStart {
     time: f64,
     height: f64,
     sliding: f64,
+    #[serde(default)]
+    pressure_work: f64,
 }
 
 impl ShearState {
@@ -495,6 +503,7 @@ impl ShearState {
             time: sim.time,
             height: sim.cell.length.y,
             sliding: sim.sliding_dissipation,
+            pressure_work: sim.pressure_work,
         };
         self.sums = [0.0; 10];
         self.samples = 0.0;
@@ -557,6 +566,9 @@ impl ShearState {
         let viscous = total - sliding;
         let mean = |k: usize| self.sums[k] / self.samples;
         let (p, z, phi) = (mean(0), mean(4), mean(5));
+        let control = -(sim.pressure_work - start.pressure_work)
+            / duration
+            / (self.shear_rate * p * sim.grains.solid_volume() / phi);
         let (d, rho, shear_rate) = (self.diameter, self.density, self.shear_rate);
         let contacts = z * sim.grains.len() as f64 / 2.0;
         let inertial = shear_rate * d / (p / rho).sqrt();
@@ -583,6 +595,8 @@ impl ShearState {
             eq5(stiffness),
             eq5(total) - mean(1) / p,
             mean(1) / p - mean(2) / mean(3),
+            control,
+            eq5(total) + control - mean(1) / p,
         ]);
     }
 
@@ -612,8 +626,9 @@ impl ShearState {
 /// Columns of a block row, in order: I, P, phi, Z, mu_eq7_contact, mu_eq7_total, mu_eq5, mu_n,
 /// mu_s, Gamma~, Gamma_n and Gamma_s per contact, T_p, U_c, Z without rattlers, beta, and the
 /// velocity-profile slope, the stiffness-change work in Eq. 5's form, Eq. 5 less Eq. 7, and
-/// Eq. 7 total less contact.
-pub type BlockRow = [f64; 20];
+/// Eq. 7 total less contact, the pressure control's work in Eq. 5's form, and what the energy
+/// balance leaves unexplained.
+pub type BlockRow = [f64; 22];
 
 /// The summary of block rows: each column's mean and standard error.
 pub fn summary_from_blocks(
@@ -641,6 +656,8 @@ pub fn summary_from_blocks(
         mu_stiffness: column(17),
         mu_eq5_minus_eq7: column(18),
         mu_kinetic: column(19),
+        mu_pressure_control: column(20),
+        mu_unexplained: column(21),
         mu_n: column(7),
         mu_s: column(8),
         gamma_tilde: column(9),

@@ -117,6 +117,11 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// Global damping rate `alpha`: peculiar velocities and spins decay as `exp(-alpha t)`; the
     /// energy removed is booked as global damping.
     pub global_damping: f64,
+    /// Work of the pressure control since the simulation began (part of the boundary work):
+    /// negative when the control takes energy out, as it does on average when the pressure
+    /// fluctuates (`-V rate <P (P - P_target)> / P_target`).
+    #[serde(default)]
+    pub pressure_work: f64,
     /// Rough walls instead of Lees-Edwards images in y ([`Simulation::attach_walls`]).
     #[serde(default)]
     pub walls: Option<Walls>,
@@ -166,6 +171,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             outcomes: Vec::new(),
             sliding_dissipation: 0.0,
             global_damping: 0.0,
+            pressure_work: 0.0,
             walls: None,
         };
         let velocities = (
@@ -615,6 +621,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             work -= self.contacts.stress[(a, a)] * strain;
         }
         self.ledger.boundary_work += work;
+        self.pressure_work += work;
         let peculiar: Vec<Vector> = (0..self.grains.len())
             .map(|i| velocity[i] - self.cell.streaming_velocity(self.grains.position[i].y))
             .collect();

@@ -588,6 +588,8 @@ pub fn shear_walls(
             scale * layer.stiffness / layer.contacts,
             layer.mu_eq5(d, rho) - layer.mu_total(),
             layer.mu_total() - layer.mu_contact(),
+            0.0,
+            f64::NAN,
         ]);
     }
     let elapsed = started.elapsed().as_secs_f64();

@@ -23,8 +23,9 @@ printf '|---|---|---|---|---|---|---|---|---|---|\n'
 for n in "${sizes[@]}"; do
     dir="$work/n$n"
     "$bin" export-lammps --particles "$n" --steps "$steps" --out "$dir" > /dev/null
-    g1=$("$bin" bench --particles "$n" --steps "$steps" --threads 1 --json)
-    g2=$("$bin" bench --particles "$n" --steps "$steps" --threads 2 --json)
+    both=$("$bin" bench --particles "$n" --steps "$steps" --threads 1,2 --json)
+    g1=$(echo "$both" | sed -n 1p)
+    g2=$(echo "$both" | sed -n 2p)
     (cd "$dir" && lmp -in in.lammps -log none > one.txt)
     (cd "$dir" && mpirun --allow-run-as-root -np 2 lmp -in in.lammps -log none > two.txt)
     python3 - "$n" "$steps" "$g1" "$g2" "$dir" <<'PY'

@@ -69,10 +69,10 @@ struct StateArgs {
 struct BenchArgs {
     #[command(flatten)]
     state: StateArgs,
-    /// Threads for the force loop.
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
-    /// One JSON object.
+    /// Threads for the force loop; a list (1,2) times each from the same state.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    threads: Vec<usize>,
+    /// One JSON object per thread count, one per line.
     #[arg(long)]
     json: bool,
 }
@@ -89,11 +89,22 @@ struct ExportArgs {
 fn run_bench(args: &BenchArgs) -> Result<(), SimError> {
     let s = &args.state;
     let preset = Preset::named(&s.preset)?;
-    let report = with_threads(args.threads, || {
-        let mut sim = granular_sim::bench::steady_state(&preset, s.particles, s.seed, s.inertial)?;
-        granular_sim::bench::time_steps(&mut sim, s.steps, args.threads)
+    let first = args.threads.first().copied().unwrap_or(1);
+    let state = with_threads(first, || {
+        granular_sim::bench::steady_state(&preset, s.particles, s.seed, s.inertial)
     })?;
-    if args.json {
+    for &threads in &args.threads {
+        let mut sim = state.clone();
+        let report = with_threads(threads, || {
+            granular_sim::bench::time_steps(&mut sim, s.steps, threads)
+        })?;
+        print_bench(&report, args.json)?;
+    }
+    Ok(())
+}
+
+fn print_bench(report: &granular_sim::bench::BenchReport, json: bool) -> Result<(), SimError> {
+    if json {
         println!(
             "{}",
             serde_json::to_string(&report).map_err(|e| SimError::Invalid(e.to_string()))?
