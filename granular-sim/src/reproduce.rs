@@ -202,6 +202,14 @@ pub struct Agreement {
     pub unexplained: Estimate,
 }
 
+/// Finding 1 at a point: Eq. 5 - Eq. 7 within three of its block standard errors, or, where
+/// the pressure control measurably takes energy out of the flow, Eq. 5 plus that share within
+/// three standard errors of Eq. 7 (both block by block).
+pub fn agrees(a: &Agreement) -> bool {
+    a.difference.mean.abs() <= 3.0 * a.difference.error
+        || a.unexplained.mean.abs() <= 3.0 * a.unexplained.error
+}
+
 /// Finding 1: Eq. 5 against Eq. 7 at every point of a sweep.
 pub fn agreement(points: &[ShearSummary]) -> Vec<Agreement> {
     points

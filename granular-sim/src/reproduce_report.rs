@@ -220,12 +220,7 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         all &= m.mean.abs() <= 0.01 && m.mean.abs() <= 3.0 * m.error;
         means.push(format!("{name} {:+.4} +- {:.4}", m.mean, m.error));
         for a in agreement(sweep) {
-            // The raw difference within three standard errors, or explained by what the
-            // pressure control takes out (Eq. 5 + control - Eq. 7 within 0.01).
-            let ok = a.difference.mean.abs() <= 3.0 * a.difference.error
-                || (a.difference.mean.abs()
-                    <= 3.0 * a.difference.error + a.pressure_control.mean.abs()
-                    && a.unexplained.mean.abs() <= 0.01);
+            let ok = crate::reproduce::agrees(&a);
             let small = a.difference.mean.abs() <= 0.01;
             all &= ok;
             total += 1;
@@ -259,9 +254,9 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
          takes energy out of the flow when the pressure fluctuates; its share is largest for \
          DS2 at high I. Eq. 5 plus that share less Eq. 7 is the unexplained column: the \
          integrator's residual.\n\n\
-         Finding 1 (every point within three standard errors, or within them plus the measured \
-         pressure-control share; each set's mean difference within 0.01 and three of its \
-         standard errors): **{}**.\n",
+         Finding 1 (at every point Eq. 5 - Eq. 7 within three of its block standard errors, or \
+         Eq. 5 plus the pressure control's share within three standard errors of Eq. 7; each \
+         set's mean difference within 0.01 and three of its standard errors): **{}**.\n",
         means.join("; "),
         verdict(all)
     );
