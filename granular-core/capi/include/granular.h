@@ -76,7 +76,9 @@ size_t granular_law_history_doubles(const granular_law *law);
 
 /* Evaluate the contact of i with j over a step dt: forces from the current positions and
  * velocities, the history advanced by v_t dt in place. A pair not in overlap gives zero forces,
- * zeroes its history and reports the spring energy released. */
+ * zeroes its history and reports the spring energy released. dt == 0 is a pass in which no time
+ * passes (LAMMPS's setup force pass): the held spring gives its force and is not advanced, but
+ * the Coulomb limit still truncates it; dt < 0 or NaN is an error. */
 int32_t granular_contact_evaluate(const granular_law *law, const granular_body *i,
                                   const granular_body *j, double dt, double *history,
                                   granular_outcome *out);

@@ -208,8 +208,15 @@ pub fn evaluate(
             ..GranularOutcome::default()
         });
     }
-    let kinematics = ContactKinematics::between(&bi, &bj, dt)
+    // dt = 0: a pass in which no time passes (LAMMPS's setup pass, `shearupdate = 0`): the
+    // forces of the held spring, which is not advanced; the Coulomb limit still truncates it.
+    let setup = dt == 0.0;
+    let mut kinematics = ContactKinematics::between(&bi, &bj, if setup { 1.0 } else { dt })
         .map_err(|e| (GRANULAR_INVALID_STATE, e.to_string()))?;
+    if setup {
+        kinematics.tangential_increment = Vector::zeros();
+        kinematics.dt = 0.0;
+    }
     let out = match law {
         GranularLaw::Hooke(l) => l.evaluate(&kinematics, &mut spring),
         GranularLaw::Hertz(l) => l.evaluate(&kinematics, &mut spring),

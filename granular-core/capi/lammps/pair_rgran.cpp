@@ -1,0 +1,247 @@
+/* Pair styles rgran/hooke/history and rgran/hertz/history: see pair_rgran.h. */
+#include "pair_rgran.h"
+
+#include "atom.h"
+#include "error.h"
+#include "fix_neigh_history.h"
+#include "force.h"
+#include "neigh_list.h"
+#include "update.h"
+
+#include "granular.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+
+PairRGran::PairRGran(LAMMPS *lmp, int normal) :
+    PairGranHookeHistory(lmp), normal_model(normal), law(nullptr)
+{
+  // Our history: the spring xi (3 doubles, antisymmetric in i, j) and its force scale (1,
+  // symmetric). Set before init_style creates fix neigh/history with size_history values.
+  size_history = 4;
+  nondefault_history_transfer = 1;
+  nextra = LEDGER_CHANNELS;
+  pvector = new double[nextra];
+  for (int m = 0; m < nextra; m++) pvector[m] = 0.0;
+}
+
+PairRGran::~PairRGran()
+{
+  granular_law_free(law);
+  delete[] pvector;
+}
+
+void PairRGran::fail(int status)
+{
+  char message[512];
+  granular_last_error(message, sizeof(message));
+  error->one(FLERR, std::string("granular (status ") + std::to_string(status) + "): " + message);
+}
+
+void PairRGran::make_law()
+{
+  granular_law_free(law);
+  law = nullptr;
+  int status = granular_law_new(normal_model, kn, kt, gamman, gammat, xmu, limit_damping, &law);
+  if (status != GRANULAR_OK) {
+    char message[512];
+    granular_last_error(message, sizeof(message));
+    error->all(FLERR, std::string("Illegal pair_style rgran parameters: ") + message);
+  }
+  if (granular_law_history_doubles(law) != (size_t) size_history)
+    error->all(FLERR, "granular law needs a history size the pair style does not hold");
+}
+
+void PairRGran::settings(int narg, char **arg)
+{
+  PairGranHookeHistory::settings(narg, arg);
+  make_law();
+}
+
+void PairRGran::read_restart_settings(FILE *fp)
+{
+  PairGranHookeHistory::read_restart_settings(fp);
+  make_law();
+}
+
+void PairRGran::init_style()
+{
+  PairGranHookeHistory::init_style();
+  if (fix_rigid) error->all(FLERR, "Pair style rgran does not support rigid bodies");
+}
+
+// Spring antisymmetric, scale symmetric when the pair is stored as j-i.
+void PairRGran::transfer_history(double *source, double *target)
+{
+  target[0] = -source[0];
+  target[1] = -source[1];
+  target[2] = -source[2];
+  target[3] = source[3];
+}
+
+static void fill(granular_body &b, const double *x, const double *v, const double *omega,
+                 double radius, double mass)
+{
+  for (int k = 0; k < 3; k++) {
+    b.position[k] = x[k];
+    b.velocity[k] = v[k];
+    b.angular_velocity[k] = omega[k];
+  }
+  b.radius = radius;
+  b.mass = mass;
+}
+
+void PairRGran::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  // The setup pass advances no time: the held springs are not advanced (shearupdate = 0 in
+  // gran/hooke/history), which the C ABI does for dt = 0.
+  const double step = update->setupflag ? 0.0 : dt;
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
+  double *radius = atom->radius;
+  double *rmass = atom->rmass;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+
+  const int inum = list->inum;
+  int *ilist = list->ilist;
+  int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  int **firsttouch = fix_history->firstflag;
+  double **firsthistory = fix_history->firstvalue;
+
+  double ledger[LEDGER_CHANNELS] = {0.0};
+  granular_body bi, bj;
+  granular_outcome out;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double mass_i = (mask[i] & freeze_group_bit) ? INFINITY : rmass[i];
+    fill(bi, x[i], v[i], omega[i], radius[i], mass_i);
+    int *touch = firsttouch[i];
+    double *allhistory = firsthistory[i];
+    int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      double *history = &allhistory[size_history * jj];
+      const double delx = x[i][0] - x[j][0];
+      const double dely = x[i][1] - x[j][1];
+      const double delz = x[i][2] - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double radsum = radius[i] + radius[j];
+      // A pair across ranks with newton off is computed on both: half its energy on each.
+      const double weight = (newton_pair || j < nlocal) ? 1.0 : 0.5;
+
+      if (rsq >= radsum * radsum) {
+        if (touch[jj]) {
+          // The contact opened: book the energy of the spring it discards, then zero it.
+          const double mass_j = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
+          fill(bj, x[j], v[j], omega[j], radius[j], mass_j);
+          const int status = granular_contact_evaluate(law, &bi, &bj, step, history, &out);
+          if (status != GRANULAR_OK) fail(status);
+          ledger[LEDGER_HISTORY_DISCARDED] += weight * out.released;
+        }
+        touch[jj] = 0;
+        for (int m = 0; m < size_history; m++) history[m] = 0.0;
+        continue;
+      }
+
+      const double mass_j = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
+      fill(bj, x[j], v[j], omega[j], radius[j], mass_j);
+      const int status = granular_contact_evaluate(law, &bi, &bj, step, history, &out);
+      if (status != GRANULAR_OK) fail(status);
+      touch[jj] = 1;
+
+      f[i][0] += out.force[0];
+      f[i][1] += out.force[1];
+      f[i][2] += out.force[2];
+      torque[i][0] += out.torque_i[0];
+      torque[i][1] += out.torque_i[1];
+      torque[i][2] += out.torque_i[2];
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= out.force[0];
+        f[j][1] -= out.force[1];
+        f[j][2] -= out.force[2];
+        torque[j][0] += out.torque_j[0];
+        torque[j][1] += out.torque_j[1];
+        torque[j][2] += out.torque_j[2];
+      }
+
+      const granular_ledger &l = out.ledger;
+      ledger[LEDGER_NORMAL_VISCOUS] += weight * l.normal_viscous_power * step;
+      ledger[LEDGER_TANGENTIAL_VISCOUS] += weight * l.tangential_viscous_power * step;
+      ledger[LEDGER_COULOMB_SLIDING] += weight * l.coulomb_sliding;
+      ledger[LEDGER_HISTORY_PROJECTION] += weight * l.history_projection;
+      ledger[LEDGER_STIFFNESS_WORK] += weight * l.stiffness_change;
+      const double elastic = l.normal_elastic + l.tangential_elastic;
+      ledger[LEDGER_ELASTIC] += weight * elastic;
+
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, newton_pair, elastic, 0.0, out.force[0], out.force[1],
+                     out.force[2], delx, dely, delz);
+    }
+  }
+
+  for (int m = LEDGER_NORMAL_VISCOUS; m <= LEDGER_STIFFNESS_WORK; m++) pvector[m] += ledger[m];
+  pvector[LEDGER_DISSIPATION] += ledger[LEDGER_NORMAL_VISCOUS] +
+      ledger[LEDGER_TANGENTIAL_VISCOUS] + ledger[LEDGER_COULOMB_SLIDING] +
+      ledger[LEDGER_HISTORY_PROJECTION] + ledger[LEDGER_HISTORY_DISCARDED] -
+      ledger[LEDGER_STIFFNESS_WORK];
+  pvector[LEDGER_ELASTIC] = ledger[LEDGER_ELASTIC];
+}
+
+// For compute pair/local: the force of the held history without changing it (as
+// gran/hooke/history's single): fforce = normal force / r, svector[0..2] the tangential force,
+// svector[3] its magnitude.
+double PairRGran::single(int i, int j, int, int, double rsq, double, double, double &fforce)
+{
+  for (int m = 0; m < single_extra; m++) svector[m] = 0.0;
+  fforce = 0.0;
+  double *radius = atom->radius;
+  const double radsum = radius[i] + radius[j];
+  if (rsq >= radsum * radsum) return 0.0;
+
+  int jnum = list->numneigh[i];
+  int *jlist = list->firstneigh[i];
+  double held[4] = {0.0, 0.0, 0.0, 0.0};
+  for (int jj = 0; jj < jnum; jj++) {
+    if ((jlist[jj] & NEIGHMASK) == j) {
+      memcpy(held, &fix_history->firstvalue[i][size_history * jj], sizeof(held));
+      break;
+    }
+  }
+
+  double **x = atom->x;
+  int *mask = atom->mask;
+  granular_body bi, bj;
+  fill(bi, x[i], atom->v[i], atom->omega[i], radius[i],
+       (mask[i] & freeze_group_bit) ? INFINITY : atom->rmass[i]);
+  fill(bj, x[j], atom->v[j], atom->omega[j], radius[j],
+       (mask[j] & freeze_group_bit) ? INFINITY : atom->rmass[j]);
+  granular_outcome out;
+  const int status = granular_contact_evaluate(law, &bi, &bj, 0.0, held, &out);
+  if (status != GRANULAR_OK) fail(status);
+
+  const double r = sqrt(rsq);
+  const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+  fforce = out.normal_force / r;
+  double magnitude = 0.0;
+  for (int k = 0; k < 3; k++) {
+    svector[k] = out.force[k] - fforce * del[k];
+    magnitude += svector[k] * svector[k];
+  }
+  svector[3] = sqrt(magnitude);
+  return 0.0;
+}

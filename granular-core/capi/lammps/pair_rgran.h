@@ -1,0 +1,53 @@
+/* granular's contact laws inside LAMMPS: pair styles rgran/hooke/history and
+ * rgran/hertz/history, computed through the granular C ABI (include/granular.h).
+ *
+ * They take the arguments of gran/hooke/history and gran/hertz/history and reuse their
+ * machinery (fix neigh/history for the contact history, neighbour requests, cutoffs, restarts,
+ * freeze groups) by deriving from PairGranHookeHistory; only the force loop is ours. The energy
+ * ledger is accumulated per rank in pvector and read in an input with
+ *   compute ledger all pair rgran/hertz/history
+ * (c_ledger[1..8], summed over ranks; see LEDGER_* below). The stored elastic energy of the
+ * contacts is also tallied as the pair energy, so thermo's pe is it. */
+#ifndef LMP_PAIR_RGRAN_H
+#define LMP_PAIR_RGRAN_H
+
+#include "pair_gran_hooke_history.h"
+
+struct granular_law;
+
+namespace LAMMPS_NS {
+
+class PairRGran : public PairGranHookeHistory {
+ public:
+  // Channels of pvector, energies summed since the style was defined.
+  enum {
+    LEDGER_NORMAL_VISCOUS,      // 1: normal dashpot losses
+    LEDGER_TANGENTIAL_VISCOUS,  // 2: tangential dashpot losses
+    LEDGER_COULOMB_SLIDING,     // 3: Coulomb sliding losses
+    LEDGER_HISTORY_PROJECTION,  // 4: spring energy removed by keeping it in the tangent plane
+    LEDGER_HISTORY_DISCARDED,   // 5: spring energy of contacts that opened
+    LEDGER_STIFFNESS_WORK,      // 6: work of the Hertz scaling of the held spring (a source)
+    LEDGER_DISSIPATION,         // 7: net loss, 1 + 2 + 3 + 4 + 5 - 6
+    LEDGER_ELASTIC,             // 8: elastic energy stored in the contacts now
+    LEDGER_CHANNELS
+  };
+
+  PairRGran(class LAMMPS *, int normal_model);
+  ~PairRGran() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void init_style() override;
+  void read_restart_settings(FILE *) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void transfer_history(double *, double *) override;
+
+ private:
+  int normal_model;
+  granular_law *law;
+  void make_law();
+  void fail(int status);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
