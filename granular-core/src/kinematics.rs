@@ -143,6 +143,15 @@ impl ContactKinematics {
             finite_vector("velocity", &body.velocity)?;
             finite_vector("angular velocity", &body.angular_velocity)?;
         }
+        Self::between_finite(i, j, dt)
+    }
+
+    /// [`ContactKinematics::between`] for a caller that has already checked `dt > 0` and the
+    /// bodies' positions and velocities finite (granular-sim checks every grain once a step, not
+    /// once a contact). Coincident centres and too deep an overlap are still errors; a non-finite
+    /// state it was not told about gives a non-finite overlap, also an error.
+    #[inline]
+    pub fn between_finite(i: &Body, j: &Body, dt: f64) -> Result<Self, ParameterError> {
         let branch = i.position - j.position;
         let distance = branch.norm();
         if distance.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {

@@ -223,3 +223,116 @@ pub fn export_lammps(
     let input_path = dir.join("in.lammps");
     std::fs::write(&input_path, input).map_err(|e| output(&input_path, e))
 }
+
+/// A prepared `preset` packing of `base` grains (seed 1, P = 1, at rest) tiled `copies` times
+/// ([`crate::packing::tile`]) and set in homogeneous shear at the rate of `inertial`, the
+/// velocities given the mean flow: one packing for every size of the scaling benchmarks.
+pub fn tiled_shear(
+    preset: &Preset,
+    base: &PresetSimulation,
+    copies: [usize; 3],
+    inertial: f64,
+) -> Result<PresetSimulation, SimError> {
+    let (mut cell, mut grains) = crate::packing::tile(&base.cell, &base.grains, copies)?;
+    let d = crate::shear::equivalent_diameter(base);
+    cell.shear_rate = inertial / d * (1.0 / preset.density).sqrt(); // P = 1
+    for (v, p) in grains.velocity.iter_mut().zip(&grains.position) {
+        *v += cell.streaming_velocity(p.y);
+    }
+    crate::simulation::Simulation::new(
+        preset.law()?,
+        cell,
+        grains,
+        base.dt,
+        SKIN * preset.small_diameter,
+    )
+}
+
+/// Tile counts for about `particles` grains from a packing of `base`: the nearest product of
+/// three integers as even as can be.
+pub fn copies_for(particles: usize, base: usize) -> [usize; 3] {
+    let target = (particles as f64 / base as f64).max(1.0);
+    let mut best = [1, 1, 1];
+    let mut error = f64::INFINITY;
+    let side = target.cbrt().ceil() as usize + 1;
+    for a in 1..=side {
+        for b in a..=side {
+            for c in b..=2 * side {
+                let product = (a * b * c) as f64;
+                let e = (product / target).ln().abs() + 1e-3 * (c - a) as f64;
+                if e < error {
+                    error = e;
+                    best = [a, b, c];
+                }
+            }
+        }
+    }
+    best
+}
+
+/// One size of `granular scaling`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ScalingRow {
+    /// Grains.
+    pub particles: usize,
+    /// Seconds per neighbour build, per grain (nanoseconds).
+    pub build_ns_per_grain: f64,
+    /// Seconds per step, per grain (nanoseconds).
+    pub step_ns_per_grain: f64,
+    /// Contacts per grain during the timed steps (at the end).
+    pub contacts_per_grain: f64,
+    /// Steps timed.
+    pub steps: u64,
+}
+
+/// Cost of one neighbour build and of one step per grain at each of `sizes` (a prepared
+/// 1000-grain packing tiled, in shear at I = 0.1), `steps` steps each.
+pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<ScalingRow>, SimError> {
+    const BASE: usize = 1000;
+    let base = prepare(preset, BASE, 1, 0.02)?;
+    sizes
+        .iter()
+        .map(|&particles| {
+            let mut sim = tiled_shear(preset, &base, copies_for(particles, BASE), 0.1)?;
+            let n = sim.grains.len();
+            let started = std::time::Instant::now();
+            let builds = 3;
+            for _ in 0..builds {
+                std::hint::black_box(crate::neighbors::NeighborList::build(
+                    &sim.cell,
+                    &sim.grains,
+                    SKIN * preset.small_diameter,
+                ));
+            }
+            let build = started.elapsed().as_secs_f64() / builds as f64;
+            sim.step()?; // the first step fills the buffers
+            let started = std::time::Instant::now();
+            for _ in 0..steps {
+                sim.step()?;
+            }
+            let step = started.elapsed().as_secs_f64() / steps as f64;
+            Ok(ScalingRow {
+                particles: n,
+                build_ns_per_grain: 1e9 * build / n as f64,
+                step_ns_per_grain: 1e9 * step / n as f64,
+                contacts_per_grain: sim.contact_sums().contacts as f64 / n as f64,
+                steps,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tile_counts_come_near_the_size() {
+        assert_eq!(copies_for(1000, 1000), [1, 1, 1]);
+        assert_eq!(copies_for(1_000_000, 1000), [10, 10, 10]);
+        let ten = copies_for(10_000, 1000);
+        assert_eq!(ten.iter().product::<usize>(), 10);
+        let hundred = copies_for(100_000, 1000);
+        assert_eq!(hundred.iter().product::<usize>(), 100);
+    }
+}

@@ -56,7 +56,7 @@ impl ShearCell {
         let mut shift = Vector::zeros();
         let mut velocity = Vector::zeros();
         // y first: crossing it moves the image in x.
-        let ny = (d.y / l.y).round();
+        let ny = nearest_integer(d.y / l.y);
         if ny != 0.0 {
             d.y -= ny * l.y;
             d.x -= ny * self.shear_offset;
@@ -64,10 +64,10 @@ impl ShearCell {
             shift.x += ny * self.shear_offset;
             velocity.x += ny * self.image_velocity();
         }
-        let nx = (d.x / l.x).round();
+        let nx = nearest_integer(d.x / l.x);
         d.x -= nx * l.x;
         shift.x += nx * l.x;
-        let nz = (d.z / l.z).round();
+        let nz = nearest_integer(d.z / l.z);
         d.z -= nz * l.z;
         shift.z += nz * l.z;
         (d, shift, velocity)
@@ -92,6 +92,19 @@ impl ShearCell {
             }
         }
         ny as i32
+    }
+}
+
+/// `t.round()` (halves away from zero), without the libm call that `round` is on x86-64
+/// without SSE4.1: separations of grains in the cell are within one or two cell lengths.
+#[inline]
+fn nearest_integer(t: f64) -> f64 {
+    if t.abs() < 0.5 {
+        0.0
+    } else if t.abs() < 1.5 {
+        1.0_f64.copysign(t)
+    } else {
+        t.round()
     }
 }
 

@@ -7,6 +7,7 @@
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod accuracy;
 pub mod bench;
 pub mod cell;
 pub mod collide;

@@ -115,6 +115,83 @@ pub fn random_loose(
     Ok((cell, grains))
 }
 
+/// The periodic packing `grains` in `cell` repeated `copies[a]` times along each axis: a
+/// periodic packing of `copies[0] copies[1] copies[2]` times as many grains with the same
+/// contacts (each copy's grains are contiguous, in the original order). For benchmarks of
+/// the cost in N: one prepared packing gives every size. The cell must be at rest with no
+/// Lees-Edwards offset (the tiling in y would have to carry the offset, and velocities the
+/// mean flow).
+pub fn tile(
+    cell: &ShearCell,
+    grains: &Grains,
+    copies: [usize; 3],
+) -> Result<(ShearCell, Grains), SimError> {
+    if cell.shear_offset != 0.0 || cell.shear_rate != 0.0 {
+        return Err(SimError::Invalid(format!(
+            "a sheared cell (offset {}, rate {}) cannot be tiled",
+            cell.shear_offset, cell.shear_rate
+        )));
+    }
+    if copies.contains(&0) {
+        return Err(SimError::Invalid(format!(
+            "tile counts {copies:?} must all be at least 1"
+        )));
+    }
+    let count = copies.iter().product::<usize>() * grains.len();
+    let mut tiled = Grains {
+        position: Vec::with_capacity(count),
+        velocity: Vec::with_capacity(count),
+        angular_velocity: Vec::with_capacity(count),
+        radius: Vec::with_capacity(count),
+        mass: Vec::with_capacity(count),
+    };
+    let l = cell.length;
+    for a in 0..copies[0] {
+        for b in 0..copies[1] {
+            for c in 0..copies[2] {
+                let shift = Vector::new(a as f64 * l.x, b as f64 * l.y, c as f64 * l.z);
+                tiled
+                    .position
+                    .extend(grains.position.iter().map(|p| p + shift));
+                tiled.velocity.extend_from_slice(&grains.velocity);
+                tiled
+                    .angular_velocity
+                    .extend_from_slice(&grains.angular_velocity);
+                tiled.radius.extend_from_slice(&grains.radius);
+                tiled.mass.extend_from_slice(&grains.mass);
+            }
+        }
+    }
+    let length = Vector::new(
+        l.x * copies[0] as f64,
+        l.y * copies[1] as f64,
+        l.z * copies[2] as f64,
+    );
+    Ok((ShearCell { length, ..*cell }, tiled))
+}
+
+/// The grains renumbered in spatial order: by slabs of y, rows of z within a slab, then x along
+/// a row, on bins about `width` wide. Neighbours then sit close in memory, and stay close under
+/// shear along x (a row moves as one). The order of grains within a bin is kept.
+pub fn spatial_order(cell: &ShearCell, grains: &Grains, width: f64) -> Grains {
+    let bins = |a: usize| ((cell.length[a] / width).floor() as usize).max(1);
+    let (bx, by, bz) = (bins(0), bins(1), bins(2));
+    let bin = |x: f64, a: usize, count: usize| {
+        let t = (x / cell.length[a]).rem_euclid(1.0);
+        ((t * count as f64) as usize).min(count - 1)
+    };
+    let key = |p: &Vector| (bin(p.y, 1, by) * bz + bin(p.z, 2, bz)) * bx + bin(p.x, 0, bx);
+    let mut order: Vec<usize> = (0..grains.len()).collect();
+    order.sort_by_key(|&i| key(&grains.position[i]));
+    Grains {
+        position: order.iter().map(|&i| grains.position[i]).collect(),
+        velocity: order.iter().map(|&i| grains.velocity[i]).collect(),
+        angular_velocity: order.iter().map(|&i| grains.angular_velocity[i]).collect(),
+        radius: order.iter().map(|&i| grains.radius[i]).collect(),
+        mass: order.iter().map(|&i| grains.mass[i]).collect(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -140,5 +217,28 @@ mod tests {
                 .to_string()
                 .contains("0.74")
         );
+    }
+
+    /// A tiled packing has the contacts of its tile, once per copy, and rejects a sheared cell.
+    #[test]
+    fn tiling_repeats_the_contacts() {
+        use crate::neighbors::NeighborList;
+        let diameters = bidisperse(400, 1.0, 1.2);
+        let (cell, grains) = random_loose(&diameters, 1.0, 0.3, 5).unwrap();
+        let skin = 0.1;
+        let single = NeighborList::build(&cell, &grains, skin).pairs.len();
+        let (big, tiled) = tile(&cell, &grains, [2, 1, 3]).unwrap();
+        assert_eq!(tiled.len(), 6 * grains.len());
+        assert!((big.volume() - 6.0 * cell.volume()).abs() < 1e-9 * big.volume());
+        assert_eq!(
+            NeighborList::build(&big, &tiled, skin).pairs.len(),
+            6 * single
+        );
+        let sheared = ShearCell {
+            shear_rate: 0.1,
+            ..cell
+        };
+        assert!(tile(&sheared, &grains, [2, 1, 1]).is_err());
+        assert!(tile(&cell, &grains, [0, 1, 1]).is_err());
     }
 }

@@ -2,7 +2,7 @@
 //! constant normal stress, with the measurements Eqs. 5, 7 and 8 need.
 
 use crate::SimError;
-use crate::packing::{bidisperse, random_loose};
+use crate::packing::{bidisperse, random_loose, spatial_order};
 use crate::presets::Preset;
 use crate::simulation::{Confinement, PressureControl, Simulation};
 use granular_core::{DampingModel, NormalModel, TangentialModel};
@@ -156,6 +156,9 @@ pub fn prepare(
     }
     let diameters = bidisperse(particles, preset.small_diameter, preset.large_diameter);
     let (cell, grains) = random_loose(&diameters, preset.density, 0.3, seed)?;
+    // Spatial order, on bins of the neighbour search's size: the compression is affine and the
+    // shear moves rows of grains as one, so neighbours stay close in memory through the run.
+    let grains = spatial_order(&cell, &grains, 2.0 * preset.large_diameter);
     let dt = dt_fraction * contact_time(preset, 1.0);
     let mut sim = Simulation::new(preset.law()?, cell, grains, dt, 0.1 * preset.small_diameter)?;
     // Relaxation over ~ 20 contact times per unit of relative pressure error.

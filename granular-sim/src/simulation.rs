@@ -21,21 +21,56 @@ use granular_core::{
 use rayon::prelude::*;
 use std::collections::HashMap;
 
-/// What one pair gave in a force evaluation. Short-lived (one buffer, reused every step), so
-/// the size difference of the variants costs nothing worth a box per contact.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy)]
-enum PairOutcome {
-    /// Not in overlap: its history (if any) was dropped, releasing this energy.
-    Open { released: f64 },
-    /// In contact.
-    Touching {
-        i: usize,
-        j: usize,
-        out: granular_core::ContactOutcome,
-        branch: Vector,
-        tangential_velocity: Vector,
-    },
+/// What one pair in contact gave in a force evaluation: what the force scatter needs, and what
+/// [`Simulation::contact_records`] reports. Pairs not in contact leave `touching` false.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairForce {
+    touching: bool,
+    i: u32,
+    j: u32,
+    force: Vector,
+    torque_i: Vector,
+    torque_j: Vector,
+    branch: Vector,
+    /// Stored elastic energy after the evaluation.
+    elastic: f64,
+    /// Net loss rate (see [`ContactRecord::dissipation`]).
+    dissipation: f64,
+    /// Stiffness-change work over dt.
+    stiffness: f64,
+    /// Sliding power (Eq. 8).
+    sliding: f64,
+}
+
+/// Pairs per chunk of the parallel pair loop. Fixed, so that the sums (formed per chunk in pair
+/// order, then over chunks in order) do not depend on the number of threads.
+const PAIR_CHUNK: usize = 2048;
+
+/// Sums of one chunk of pairs.
+#[derive(Debug, Clone, Copy, Default)]
+struct ChunkSums {
+    contacts: ContactSums,
+    /// Spring energy of histories dropped by contacts that opened.
+    released: f64,
+}
+
+fn add_ledger(sum: &mut ContactLedger, c: &ContactLedger) {
+    sum.normal_elastic += c.normal_elastic;
+    sum.tangential_elastic += c.tangential_elastic;
+    sum.normal_viscous_power += c.normal_viscous_power;
+    sum.tangential_viscous_power += c.tangential_viscous_power;
+    sum.coulomb_sliding += c.coulomb_sliding;
+    sum.stiffness_change += c.stiffness_change;
+    sum.history_projection += c.history_projection;
+}
+
+/// Velocity buffers of a step, kept between steps so that a step allocates nothing.
+#[derive(Debug, Clone, Default)]
+struct StepScratch {
+    /// Half-step velocities and spins.
+    half: (Vec<Vector>, Vec<Vector>),
+    /// Predicted full-step velocities and spins (what the dashpots see).
+    predicted: (Vec<Vector>, Vec<Vector>),
 }
 
 /// Sums over the contacts of one force evaluation.
@@ -108,9 +143,15 @@ pub struct Simulation<N, D, T: TangentialModel> {
     contact_counts: Vec<u32>,
     /// Pressure control, if any.
     pub pressure_control: Option<PressureControl>,
-    /// Reused buffer of the pair loop.
+    /// Reused buffer of the pair loop, one record per pair.
     #[serde(skip)]
-    outcomes: Vec<Result<PairOutcome, granular_core::ParameterError>>,
+    pair_forces: Vec<PairForce>,
+    /// Reused buffer of the pair loop, one packed grain per grain.
+    #[serde(skip)]
+    pair_grains: Vec<PairGrain>,
+    /// Reused velocity buffers of the step (half-step and predicted velocities and spins).
+    #[serde(skip)]
+    scratch: StepScratch,
     /// Work of the tangential forces of sliding contacts since the ledger was opened (the
     /// sliding dissipation of Eq. 8), integrated over the kicks like the ledger's powers.
     pub sliding_dissipation: f64,
@@ -168,7 +209,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             boundary_power: 0.0,
             contact_counts: vec![0; n],
             pressure_control: None,
-            outcomes: Vec::new(),
+            pair_forces: Vec::new(),
+            pair_grains: Vec::new(),
+            scratch: StepScratch::default(),
             sliding_dissipation: 0.0,
             global_damping: 0.0,
             pressure_work: 0.0,
@@ -178,7 +221,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             simulation.grains.velocity.clone(),
             simulation.grains.angular_velocity.clone(),
         );
-        simulation.evaluate_forces(&velocities, &velocities, false)?;
+        simulation.evaluate_forces(
+            (&velocities.0, &velocities.1),
+            (&velocities.0, &velocities.1),
+            false,
+        )?;
         simulation.boundary_power = simulation.boundary_power_now();
         simulation.open_ledger();
         Ok(simulation)
@@ -331,8 +378,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 .map(|w| self.force[w].dot(&walls.velocity(w)))
                 .sum::<f64>(),
             None => {
-                -self.cell.shear_rate
-                    * (self.contacts.stress[(1, 0)] + self.kinetic_stress()[(1, 0)])
+                let g = &self.grains;
+                let kinetic: f64 = (0..self.free())
+                    .map(|i| {
+                        let v = g.velocity[i] - self.cell.streaming_velocity(g.position[i].y);
+                        g.mass[i] * v.y * v.x
+                    })
+                    .sum();
+                -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + kinetic)
             }
         }
     }
@@ -341,53 +394,62 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// `step` velocities (when `advance`).
     fn evaluate_forces(
         &mut self,
-        rate: &(Vec<Vector>, Vec<Vector>),
-        step: &(Vec<Vector>, Vec<Vector>),
+        rate: (&[Vector], &[Vector]),
+        step: (&[Vector], &[Vector]),
         advance: bool,
     ) -> Result<(), SimError> {
-        // Pairs in parallel (rayon), each writing only its own history; the sums are then
-        // reduced in pair order, so the result does not depend on the number of threads.
+        // Pairs in parallel (rayon) by fixed chunks, each writing only its own histories and
+        // records; the sums are formed per chunk in pair order and then over chunks in order,
+        // so the result does not depend on the number of threads.
         let (grains, cell, law, dt) = (&self.grains, &self.cell, &self.law, self.dt);
         let free = self.free();
-        let mut outcomes = std::mem::take(&mut self.outcomes);
-        self.neighbors
+        let friction = law.tangential.friction();
+        let mut records = std::mem::take(&mut self.pair_forces);
+        records.resize(self.neighbors.pairs.len(), PairForce::default());
+        let mut packed = std::mem::take(&mut self.pair_grains);
+        packed.clear();
+        packed.extend((0..grains.len()).map(|i| PairGrain {
+            position: grains.position[i],
+            radius: grains.radius[i],
+            mass: if i < free {
+                grains.mass[i]
+            } else {
+                f64::INFINITY
+            },
+            rate_velocity: rate.0[i],
+            rate_spin: rate.1[i],
+            step_velocity: step.0[i],
+            step_spin: step.1[i],
+        }));
+        let packed_grains = &packed;
+        let chunks: Vec<Result<ChunkSums, granular_core::ParameterError>> = self
+            .neighbors
             .pairs
-            .par_iter()
-            .zip(self.histories.par_iter_mut())
-            .map(
-                |(&(i, j), history)| -> Result<PairOutcome, granular_core::ParameterError> {
-                    let (i, j) = (i as usize, j as usize);
+            .par_chunks(PAIR_CHUNK)
+            .zip(self.histories.par_chunks_mut(PAIR_CHUNK))
+            .zip(records.par_chunks_mut(PAIR_CHUNK))
+            .map(|((pairs, histories), records)| {
+                let mut sums = ChunkSums::default();
+                for ((&(i, j), history), record) in pairs.iter().zip(histories).zip(records) {
+                    let (gi, gj) = (&packed_grains[i as usize], &packed_grains[j as usize]);
                     let (separation, shift, velocity_shift) =
-                        cell.minimum_image(&grains.position[i], &grains.position[j]);
-                    if separation.norm() >= grains.radius[i] + grains.radius[j] {
-                        let released = if *history != T::History::default() {
-                            law.release(history)
-                        } else {
-                            0.0
-                        };
-                        *history = T::History::default();
-                        return Ok(PairOutcome::Open { released });
+                        cell.minimum_image(&gi.position, &gj.position);
+                    let reach = gi.radius + gj.radius;
+                    if separation.norm_squared() >= reach * reach {
+                        if *history != T::History::default() {
+                            sums.released += law.release(history);
+                            *history = T::History::default();
+                        }
+                        record.touching = false;
+                        continue;
                     }
-                    let bi = body(
-                        grains,
-                        i,
-                        (&rate.0, &rate.1),
-                        Vector::zeros(),
-                        Vector::zeros(),
-                        free,
-                    );
-                    let bj = body(grains, j, (&rate.0, &rate.1), shift, velocity_shift, free);
-                    let kinematics = ContactKinematics::between(&bi, &bj, dt)?;
+                    let bi = gi.body(true, Vector::zeros(), Vector::zeros());
+                    let bj = gj.body(true, shift, velocity_shift);
+                    // Every grain's state is checked finite once a step (Simulation::step).
+                    let kinematics = ContactKinematics::between_finite(&bi, &bj, dt)?;
                     let kinematics = if advance {
-                        let si = body(
-                            grains,
-                            i,
-                            (&step.0, &step.1),
-                            Vector::zeros(),
-                            Vector::zeros(),
-                            free,
-                        );
-                        let sj = body(grains, j, (&step.0, &step.1), shift, velocity_shift, free);
+                        let si = gi.body(false, Vector::zeros(), Vector::zeros());
+                        let sj = gj.body(false, shift, velocity_shift);
                         kinematics.with_step_velocities(&si, &sj)
                     } else {
                         ContactKinematics {
@@ -396,59 +458,56 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         }
                     };
                     let out = law.evaluate(&kinematics, history);
-                    Ok(PairOutcome::Touching {
+                    let c = &out.ledger;
+                    let sliding = sliding_power(friction, &out, &kinematics.tangential_velocity);
+                    *record = PairForce {
+                        touching: true,
                         i,
                         j,
-                        out,
+                        force: out.force,
+                        torque_i: out.torque_i,
+                        torque_j: out.torque_j,
                         branch: kinematics.branch,
-                        tangential_velocity: kinematics.tangential_velocity,
-                    })
-                },
-            )
-            .collect_into_vec(&mut outcomes);
+                        elastic: c.normal_elastic + c.tangential_elastic,
+                        dissipation: c.normal_viscous_power
+                            + c.tangential_viscous_power
+                            + (c.coulomb_sliding + c.history_projection - c.stiffness_change) / dt,
+                        stiffness: c.stiffness_change / dt,
+                        sliding,
+                    };
+                    let totals = &mut sums.contacts;
+                    totals.stress += stress_contribution(&kinematics.branch, &out.force);
+                    totals.contacts += 1;
+                    totals.sliding_power += sliding;
+                    add_ledger(&mut totals.ledger, c);
+                }
+                Ok(sums)
+            })
+            .collect();
         self.force.iter_mut().for_each(|f| *f = Vector::zeros());
         self.torque.iter_mut().for_each(|t| *t = Vector::zeros());
         self.contact_counts.iter_mut().for_each(|c| *c = 0);
         let mut sums = ContactSums::default();
-        for outcome in &outcomes {
-            let outcome = match outcome {
-                Ok(outcome) => outcome,
-                Err(error) => return Err((*error).into()),
-            };
-            match outcome {
-                PairOutcome::Open { released } => self.ledger.history_discarded += released,
-                PairOutcome::Touching {
-                    i,
-                    j,
-                    out,
-                    branch,
-                    tangential_velocity,
-                } => {
-                    let (i, j) = (*i, *j);
-                    self.force[i] += out.force;
-                    self.force[j] -= out.force;
-                    self.torque[i] += out.torque_i;
-                    self.torque[j] += out.torque_j;
-                    sums.stress += stress_contribution(branch, &out.force);
-                    sums.contacts += 1;
-                    sums.sliding_power +=
-                        sliding_power(self.law.tangential.friction(), out, tangential_velocity);
-                    self.contact_counts[i] += 1;
-                    self.contact_counts[j] += 1;
-                    let l = &mut sums.ledger;
-                    let c = &out.ledger;
-                    l.normal_elastic += c.normal_elastic;
-                    l.tangential_elastic += c.tangential_elastic;
-                    l.normal_viscous_power += c.normal_viscous_power;
-                    l.tangential_viscous_power += c.tangential_viscous_power;
-                    l.coulomb_sliding += c.coulomb_sliding;
-                    l.stiffness_change += c.stiffness_change;
-                    l.history_projection += c.history_projection;
-                }
-            }
+        for chunk in chunks {
+            let chunk = chunk?;
+            self.ledger.history_discarded += chunk.released;
+            sums.stress += chunk.contacts.stress;
+            sums.contacts += chunk.contacts.contacts;
+            sums.sliding_power += chunk.contacts.sliding_power;
+            add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
+        }
+        for r in records.iter().filter(|r| r.touching) {
+            let (i, j) = (r.i as usize, r.j as usize);
+            self.force[i] += r.force;
+            self.force[j] -= r.force;
+            self.torque[i] += r.torque_i;
+            self.torque[j] += r.torque_j;
+            self.contact_counts[i] += 1;
+            self.contact_counts[j] += 1;
         }
         self.contacts = sums;
-        self.outcomes = outcomes;
+        self.pair_forces = records;
+        self.pair_grains = packed;
         if let Some(walls) = &mut self.walls {
             walls.top_force = self.force[walls.top_start..].iter().map(|f| f.y).sum();
         }
@@ -486,10 +545,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.add_contact_power(&previous, 0.5 * dt);
         self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
         self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
-        let mut half = (
-            self.grains.velocity.clone(),
-            self.grains.angular_velocity.clone(),
-        );
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let StepScratch { half, predicted } = &mut scratch;
+        half.0.clone_from(&self.grains.velocity);
+        half.1.clone_from(&self.grains.angular_velocity);
         for i in 0..n {
             half.0[i] += self.force[i] * (0.5 * dt / self.grains.mass[i]);
             half.1[i] += self.torque[i] * (0.5 * dt / self.grains.inertia(i));
@@ -544,7 +603,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.rebuild_neighbors();
         }
         // Predicted full-step velocities for the dashpots.
-        let mut predicted = half.clone();
+        predicted.0.clone_from(&half.0);
+        predicted.1.clone_from(&half.1);
         for i in 0..n {
             predicted.0[i] += self.force[i] * (0.5 * dt / self.grains.mass[i]);
             predicted.1[i] += self.torque[i] * (0.5 * dt / self.grains.inertia(i));
@@ -553,13 +613,17 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
             set_wall_velocities(&walls, &mut predicted.0, &mut predicted.1);
         }
-        self.evaluate_forces(&predicted, &half, true)?;
+        self.evaluate_forces((&predicted.0, &predicted.1), (&half.0, &half.1), true)?;
         // Second half kick with the new forces.
         for i in 0..n {
             self.grains.velocity[i] = half.0[i] + self.force[i] * (0.5 * dt / self.grains.mass[i]);
             self.grains.angular_velocity[i] =
                 half.1[i] + self.torque[i] * (0.5 * dt / self.grains.inertia(i));
-            if !self.grains.velocity[i].iter().all(|c| c.is_finite()) {
+            if !(self.grains.velocity[i].iter().all(|c| c.is_finite())
+                && self.grains.angular_velocity[i]
+                    .iter()
+                    .all(|c| c.is_finite()))
+            {
                 return Err(SimError::NonFinite {
                     what: "velocity",
                     grain: i,
@@ -591,6 +655,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.kinetic_rotation = rotation;
         self.time += dt;
         self.steps += 1;
+        self.scratch = scratch;
         Ok(())
     }
 
@@ -757,7 +822,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.grains.velocity.clone(),
             self.grains.angular_velocity.clone(),
         );
-        self.evaluate_forces(&velocities, &velocities, false)?;
+        self.evaluate_forces(
+            (&velocities.0, &velocities.1),
+            (&velocities.0, &velocities.1),
+            false,
+        )?;
         self.boundary_power = self.boundary_power_now();
         self.sliding_dissipation = 0.0;
         self.open_ledger();
@@ -840,36 +909,21 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// The contacts of the last force evaluation, in pair order.
     pub fn contact_records(&self) -> impl Iterator<Item = ContactRecord> + '_ {
-        let friction = self.law.tangential.friction();
-        self.outcomes
-            .iter()
-            .filter_map(move |outcome| match outcome {
-                Ok(PairOutcome::Touching {
-                    i,
-                    j,
-                    out,
-                    branch,
-                    tangential_velocity,
-                }) => {
-                    let (ri, rj) = (self.grains.radius[*i], self.grains.radius[*j]);
-                    let c = &out.ledger;
-                    Some(ContactRecord {
-                        i: *i,
-                        j: *j,
-                        branch: *branch,
-                        force: out.force,
-                        point: self.grains.position[*i] - branch * (ri / (ri + rj)),
-                        elastic: c.normal_elastic + c.tangential_elastic,
-                        dissipation: c.normal_viscous_power
-                            + c.tangential_viscous_power
-                            + (c.coulomb_sliding + c.history_projection - c.stiffness_change)
-                                / self.dt,
-                        stiffness: c.stiffness_change / self.dt,
-                        sliding: sliding_power(friction, out, tangential_velocity),
-                    })
-                }
-                _ => None,
-            })
+        self.pair_forces.iter().filter(|r| r.touching).map(|r| {
+            let (i, j) = (r.i as usize, r.j as usize);
+            let (ri, rj) = (self.grains.radius[i], self.grains.radius[j]);
+            ContactRecord {
+                i,
+                j,
+                branch: r.branch,
+                force: r.force,
+                point: self.grains.position[i] - r.branch * (ri / (ri + rj)),
+                elastic: r.elastic,
+                dissipation: r.dissipation,
+                stiffness: r.stiffness,
+                sliding: r.sliding,
+            }
+        })
     }
 
     /// Pairs in the neighbour list.
@@ -882,6 +936,20 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.histories
             .iter_mut()
             .for_each(|h| *h = T::History::default());
+    }
+
+    /// Change the neighbour-list skin; the list is rebuilt at once, histories carried over.
+    pub fn set_skin(&mut self, skin: f64) -> Result<(), SimError> {
+        if !(skin.is_finite() && skin > 0.0) {
+            return Err(granular_core::ParameterError::NotPositive {
+                name: "skin",
+                value: skin,
+            }
+            .into());
+        }
+        self.neighbors.skin = skin;
+        self.rebuild_neighbors();
+        Ok(())
     }
 
     /// Number of neighbour-list builds so far.
@@ -938,21 +1006,37 @@ fn set_wall_velocities(walls: &Walls, velocity: &mut [Vector], spin: &mut [Vecto
     }
 }
 
-/// The body of grain `i` with the given velocities and spins, at its image `shift` moving
-/// `velocity_shift`; grains from `free` on belong to a rigid wall and count as infinitely massive.
-fn body(
-    g: &Grains,
-    i: usize,
-    (velocity, spin): (&[Vector], &[Vector]),
-    shift: Vector,
-    velocity_shift: Vector,
-    free: usize,
-) -> Body {
-    Body {
-        position: g.position[i] + shift,
-        velocity: velocity[i] + velocity_shift,
-        angular_velocity: spin[i],
-        radius: g.radius[i],
-        mass: if i < free { g.mass[i] } else { f64::INFINITY },
+/// What the pair loop reads of one grain, packed together: the position and radius first (all
+/// an open pair needs), then the dashpots' and the history's velocities. Gathered once a step,
+/// it costs the pair loop one or two cache lines per grain instead of one per array.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairGrain {
+    position: Vector,
+    radius: f64,
+    /// Infinite for wall grains.
+    mass: f64,
+    rate_velocity: Vector,
+    rate_spin: Vector,
+    step_velocity: Vector,
+    step_spin: Vector,
+}
+
+impl PairGrain {
+    /// The body with the dashpots' (`rate`) or the history's velocities, at its image `shift`
+    /// moving `velocity_shift`.
+    #[inline(always)]
+    fn body(&self, rate: bool, shift: Vector, velocity_shift: Vector) -> Body {
+        let (velocity, spin) = if rate {
+            (self.rate_velocity, self.rate_spin)
+        } else {
+            (self.step_velocity, self.step_spin)
+        };
+        Body {
+            position: self.position + shift,
+            velocity: velocity + velocity_shift,
+            angular_velocity: spin,
+            radius: self.radius,
+            mass: self.mass,
+        }
     }
 }

@@ -44,6 +44,109 @@ enum Command {
     Bench(BenchArgs),
     /// Write data.lammps and in.lammps for LAMMPS to run the same S steps of the same system.
     ExportLammps(ExportArgs),
+    /// Speed against error: dt from t_c/10 to t_c/200 and skins from 0.025 d to 0.4 d on a
+    /// sheared DS1 packing, and binary collisions; tables, JSON and Pareto plots.
+    Accuracy(AccuracyArgs),
+    /// Cost of a neighbour build and of a step per grain against N (a prepared 1000-grain
+    /// packing tiled to each size, sheared at I = 0.1).
+    Scaling(ScalingArgs),
+}
+
+#[derive(clap::Args)]
+struct AccuracyArgs {
+    /// Preset (ds1, ds2, ds3).
+    #[arg(long, default_value = "ds1")]
+    preset: String,
+    /// Grains of the sheared packing.
+    #[arg(long, default_value_t = 1000)]
+    particles: usize,
+    /// Strain of each shear run.
+    #[arg(long, default_value_t = 1.0)]
+    strain: f64,
+    /// 300 grains, strain 0.2 (a minute).
+    #[arg(long)]
+    quick: bool,
+    /// Threads of the force loop.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Folder for accuracy.json, accuracy.md and the plots.
+    #[arg(long, default_value = "runs/accuracy")]
+    out: std::path::PathBuf,
+}
+
+#[derive(clap::Args)]
+struct ScalingArgs {
+    /// Preset (ds1, ds2, ds3).
+    #[arg(long, default_value = "ds1")]
+    preset: String,
+    /// Sizes (grains), each rounded to a tiling of the 1000-grain packing.
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
+    sizes: Vec<usize>,
+    /// Steps timed at each size.
+    #[arg(long, default_value_t = 20)]
+    steps: u64,
+    /// Threads of the force loop.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// One JSON object per size, one per line.
+    #[arg(long)]
+    json: bool,
+}
+
+fn run_accuracy(args: &AccuracyArgs) -> Result<(), SimError> {
+    use granular_sim::accuracy;
+    let preset = Preset::named(&args.preset)?;
+    let (particles, strain) = if args.quick {
+        (300, 0.2)
+    } else {
+        (args.particles, args.strain)
+    };
+    let collisions = accuracy::collisions(&preset, &accuracy::DT_FRACTIONS)?;
+    let shear = with_threads(args.threads, || {
+        accuracy::shear(
+            &preset,
+            particles,
+            strain,
+            &accuracy::DT_FRACTIONS,
+            &accuracy::SKINS,
+        )
+    })?;
+    accuracy::write(&args.out, &collisions, &shear)?;
+    println!(
+        "# granular accuracy: {} grains, strain {strain} per run, {} thread(s); written to {}\n{}",
+        particles,
+        args.threads,
+        args.out.display(),
+        accuracy::markdown(&collisions, &shear)
+    );
+    Ok(())
+}
+
+fn run_scaling(args: &ScalingArgs) -> Result<(), SimError> {
+    let preset = Preset::named(&args.preset)?;
+    let rows = with_threads(args.threads, || {
+        granular_sim::bench::scaling(&preset, &args.sizes, args.steps)
+    })?;
+    if !args.json {
+        println!(
+            "# granular scaling: {} thread(s), {} steps each\n| N | neighbour build, ns per grain | step, ns per grain | contacts per grain |\n|---|---|---|---|",
+            args.threads, args.steps
+        );
+    }
+    for r in rows {
+        if args.json {
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| SimError::Invalid(e.to_string()))?
+            );
+        } else {
+            println!(
+                "| {} | {:.0} | {:.0} | {:.2} |",
+                r.particles, r.build_ns_per_grain, r.step_ns_per_grain, r.contacts_per_grain
+            );
+        }
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -826,6 +929,8 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => run_reproduce(args),
         Command::Bench(args) => run_bench(args),
         Command::ExportLammps(args) => run_export(args),
+        Command::Accuracy(args) => run_accuracy(args),
+        Command::Scaling(args) => run_scaling(args),
         Command::Fit(args) => granular_sim::fit_command::run(&FitRequest {
             model: args.model,
             file: args.file.clone(),

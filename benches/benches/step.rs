@@ -1,0 +1,52 @@
+//! The simulator per grain: one neighbour-list build and one velocity-Verlet step of a sheared
+//! DS1 packing at N = 1e3, 1e4, 1e5 (a prepared 1000-grain packing at P = 1 tiled, in
+//! homogeneous shear at the rate of I = 0.1). Criterion's throughput is in grains, so its
+//! "elements per second" is particle-steps per second: flat in N when the cost is linear.
+//! N = 1e6 is `granular scaling --sizes 1000000` (a command, not a benchmark: ~1 GB).
+#![allow(missing_docs)]
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use granular_sim::bench::{SKIN, copies_for, tiled_shear};
+use granular_sim::neighbors::NeighborList;
+use granular_sim::presets::Preset;
+use granular_sim::shear::prepare;
+use std::hint::black_box;
+
+fn simulator(c: &mut Criterion) {
+    let preset = Preset::named("ds1").unwrap();
+    let base = prepare(&preset, 1000, 1, 0.02).unwrap();
+    let mut build = c.benchmark_group("neighbour_build");
+    build.sample_size(10);
+    let sizes = [1_000usize, 10_000, 100_000];
+    let states: Vec<_> = sizes
+        .iter()
+        .map(|&n| tiled_shear(&preset, &base, copies_for(n, 1000), 0.1).unwrap())
+        .collect();
+    for sim in &states {
+        let n = sim.grains.len();
+        build.throughput(Throughput::Elements(n as u64));
+        build.bench_with_input(BenchmarkId::from_parameter(n), sim, |b, sim| {
+            b.iter(|| {
+                black_box(NeighborList::build(
+                    &sim.cell,
+                    &sim.grains,
+                    SKIN * preset.small_diameter,
+                ))
+            })
+        });
+    }
+    build.finish();
+    let mut step = c.benchmark_group("step");
+    step.sample_size(10);
+    for mut sim in states {
+        let n = sim.grains.len();
+        step.throughput(Throughput::Elements(n as u64));
+        step.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter(|| sim.step().unwrap())
+        });
+    }
+    step.finish();
+}
+
+criterion_group!(benches, simulator);
+criterion_main!(benches);
