@@ -12,6 +12,7 @@
 use crate::cell::ShearCell;
 use crate::grains::Grains;
 use granular_core::Vector;
+use rayon::prelude::*;
 
 /// A Verlet list of pairs `(i, j)`, `i < j`, in increasing order (deterministic).
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -49,17 +50,14 @@ impl NeighborList {
         &mut self,
         grains: &Grains,
         dt: f64,
-        flow: impl Fn(f64) -> Vector,
+        flow: impl Fn(f64) -> Vector + Sync,
         shear_rate: f64,
     ) {
-        for ((d, v), p) in self
-            .displacement
-            .iter_mut()
+        self.displacement
+            .par_iter_mut()
             .zip(&grains.velocity)
             .zip(&grains.position)
-        {
-            *d += (v - flow(p.y)) * dt;
-        }
+            .for_each(|((d, v), p)| *d += (v - flow(p.y)) * dt);
         self.sheared += shear_rate.abs() * dt;
     }
 
@@ -73,9 +71,10 @@ impl NeighborList {
     pub fn stale(&self) -> bool {
         let largest = self
             .displacement
-            .iter()
-            .map(|d| d.norm())
-            .fold(0.0, f64::max);
+            .par_iter()
+            .map(|d| d.norm_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
         2.0 * largest + self.reach * (self.sheared + self.strain) > self.skin
     }
 

@@ -149,6 +149,9 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// Reused buffer of the pair loop, one packed grain per grain.
     #[serde(skip)]
     pair_grains: Vec<PairGrain>,
+    /// Per-part buffers of the parallel force scatter.
+    #[serde(skip)]
+    scatter: Vec<ScatterPart>,
     /// Reused velocity buffers of the step (half-step and predicted velocities and spins).
     #[serde(skip)]
     scratch: StepScratch,
@@ -211,6 +214,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pressure_control: None,
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
+            scatter: Vec::new(),
             scratch: StepScratch::default(),
             sliding_dissipation: 0.0,
             global_damping: 0.0,
@@ -286,14 +290,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// with Lees-Edwards images, in the laboratory between walls) and of rotation.
     pub fn kinetic_energy(&self) -> (f64, f64) {
         let g = &self.grains;
-        let translation = (0..self.free())
-            .map(|i| {
-                0.5 * g.mass[i] * (g.velocity[i] - self.ledger_flow(g.position[i].y)).norm_squared()
-            })
-            .sum();
-        let rotation = (0..self.free())
-            .map(|i| 0.5 * g.inertia(i) * g.angular_velocity[i].norm_squared())
-            .sum();
+        let translation = chunked_sum(self.free(), |i| {
+            0.5 * g.mass[i] * (g.velocity[i] - self.ledger_flow(g.position[i].y)).norm_squared()
+        });
+        let rotation = chunked_sum(self.free(), |i| {
+            0.5 * g.inertia(i) * g.angular_velocity[i].norm_squared()
+        });
         (translation, rotation)
     }
 
@@ -379,12 +381,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 .sum::<f64>(),
             None => {
                 let g = &self.grains;
-                let kinetic: f64 = (0..self.free())
-                    .map(|i| {
-                        let v = g.velocity[i] - self.cell.streaming_velocity(g.position[i].y);
-                        g.mass[i] * v.y * v.x
-                    })
-                    .sum();
+                let kinetic = chunked_sum(self.free(), |i| {
+                    let v = g.velocity[i] - self.cell.streaming_velocity(g.position[i].y);
+                    g.mass[i] * v.y * v.x
+                });
                 -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + kinetic)
             }
         }
@@ -408,7 +408,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         records.resize(self.neighbors.pairs.len(), PairForce::default());
         let mut packed = std::mem::take(&mut self.pair_grains);
         packed.clear();
-        packed.extend((0..grains.len()).map(|i| PairGrain {
+        packed.par_extend((0..grains.len()).into_par_iter().map(|i| PairGrain {
             position: grains.position[i],
             radius: grains.radius[i],
             mass: if i < free {
@@ -484,9 +484,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 Ok(sums)
             })
             .collect();
-        self.force.iter_mut().for_each(|f| *f = Vector::zeros());
-        self.torque.iter_mut().for_each(|t| *t = Vector::zeros());
-        self.contact_counts.iter_mut().for_each(|c| *c = 0);
         let mut sums = ContactSums::default();
         for chunk in chunks {
             let chunk = chunk?;
@@ -496,15 +493,48 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             sums.sliding_power += chunk.contacts.sliding_power;
             add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
         }
-        for r in records.iter().filter(|r| r.touching) {
-            let (i, j) = (r.i as usize, r.j as usize);
-            self.force[i] += r.force;
-            self.force[j] -= r.force;
-            self.torque[i] += r.torque_i;
-            self.torque[j] += r.torque_j;
-            self.contact_counts[i] += 1;
-            self.contact_counts[j] += 1;
-        }
+        // The scatter in SCATTER_PARTS fixed parts of the pair list, each into its own
+        // buffers (in parallel), then added part by part: thread-count independent.
+        let n = grains.len();
+        let mut parts = std::mem::take(&mut self.scatter);
+        parts.resize_with(SCATTER_PARTS, ScatterPart::default);
+        let per = records.len().div_ceil(SCATTER_PARTS).max(1);
+        let records_ref = &records;
+        parts.par_iter_mut().enumerate().for_each(|(k, part)| {
+            part.force.clear();
+            part.force.resize(n, Vector::zeros());
+            part.torque.clear();
+            part.torque.resize(n, Vector::zeros());
+            part.count.clear();
+            part.count.resize(n, 0);
+            let range = (k * per).min(records_ref.len())..((k + 1) * per).min(records_ref.len());
+            for r in records_ref[range].iter().filter(|r| r.touching) {
+                let (i, j) = (r.i as usize, r.j as usize);
+                part.force[i] += r.force;
+                part.force[j] -= r.force;
+                part.torque[i] += r.torque_i;
+                part.torque[j] += r.torque_j;
+                part.count[i] += 1;
+                part.count[j] += 1;
+            }
+        });
+        let parts_ref = &parts;
+        self.force
+            .par_iter_mut()
+            .zip(self.torque.par_iter_mut())
+            .zip(self.contact_counts.par_iter_mut())
+            .enumerate()
+            .for_each(|(g, ((force, torque), count))| {
+                *force = parts_ref[0].force[g];
+                *torque = parts_ref[0].torque[g];
+                *count = parts_ref[0].count[g];
+                for part in &parts_ref[1..] {
+                    *force += part.force[g];
+                    *torque += part.torque[g];
+                    *count += part.count[g];
+                }
+            });
+        self.scatter = parts;
         self.contacts = sums;
         self.pair_forces = records;
         self.pair_grains = packed;
@@ -547,12 +577,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
         let mut scratch = std::mem::take(&mut self.scratch);
         let StepScratch { half, predicted } = &mut scratch;
-        half.0.clone_from(&self.grains.velocity);
-        half.1.clone_from(&self.grains.angular_velocity);
-        for i in 0..n {
-            half.0[i] += self.force[i] * (0.5 * dt / self.grains.mass[i]);
-            half.1[i] += self.torque[i] * (0.5 * dt / self.grains.inertia(i));
-        }
+        half.0.resize(n, Vector::zeros());
+        half.1.resize(n, Vector::zeros());
+        kick(
+            (&mut half.0, &mut half.1),
+            (&self.grains.velocity, &self.grains.angular_velocity),
+            (&self.force, &self.torque),
+            &self.grains,
+            0.5 * dt,
+        );
         let area = self.cell.length.x * self.cell.length.z;
         if let Some(walls) = &mut self.walls {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
@@ -560,9 +593,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             set_wall_velocities(walls, &mut half.0, &mut half.1);
         }
         // Drift, shear the images, and wrap (crossing y shifts x and v_x).
-        for i in 0..n {
-            self.grains.position[i] += half.0[i] * dt;
-        }
+        self.grains
+            .position
+            .par_iter_mut()
+            .zip(half.0.par_iter())
+            .for_each(|(p, v)| *p += v * dt);
         self.cell.advance(dt);
         if let Some(walls) = &self.walls {
             let ceiling = walls.top_surface + (walls.bottom_surface).max(1.0);
@@ -576,17 +611,25 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 )));
             }
         }
-        for i in 0..n {
-            let mut v = half.0[i];
-            self.cell.wrap(&mut self.grains.position[i], &mut v);
-            half.0[i] = v;
-            if !self.grains.position[i].iter().all(|c| c.is_finite()) {
-                return Err(SimError::NonFinite {
-                    what: "position",
-                    grain: i,
-                    step: self.steps as usize,
-                });
-            }
+        let cell = self.cell;
+        self.grains
+            .position
+            .par_iter_mut()
+            .zip(half.0.par_iter_mut())
+            .for_each(|(p, v)| {
+                cell.wrap(p, v);
+            });
+        if let Some(i) = self
+            .grains
+            .position
+            .par_iter()
+            .position_first(|p| !p.iter().all(|c| c.is_finite()))
+        {
+            return Err(SimError::NonFinite {
+                what: "position",
+                grain: i,
+                step: self.steps as usize,
+            });
         }
         if let Some(control) = self.pressure_control {
             self.control_pressure(&control, &mut half.0)?;
@@ -603,33 +646,43 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.rebuild_neighbors();
         }
         // Predicted full-step velocities for the dashpots.
-        predicted.0.clone_from(&half.0);
-        predicted.1.clone_from(&half.1);
-        for i in 0..n {
-            predicted.0[i] += self.force[i] * (0.5 * dt / self.grains.mass[i]);
-            predicted.1[i] += self.torque[i] * (0.5 * dt / self.grains.inertia(i));
-        }
+        predicted.0.resize(n, Vector::zeros());
+        predicted.1.resize(n, Vector::zeros());
+        kick(
+            (&mut predicted.0, &mut predicted.1),
+            (&half.0, &half.1),
+            (&self.force, &self.torque),
+            &self.grains,
+            0.5 * dt,
+        );
         if let Some(mut walls) = self.walls {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
             set_wall_velocities(&walls, &mut predicted.0, &mut predicted.1);
         }
         self.evaluate_forces((&predicted.0, &predicted.1), (&half.0, &half.1), true)?;
         // Second half kick with the new forces.
-        for i in 0..n {
-            self.grains.velocity[i] = half.0[i] + self.force[i] * (0.5 * dt / self.grains.mass[i]);
-            self.grains.angular_velocity[i] =
-                half.1[i] + self.torque[i] * (0.5 * dt / self.grains.inertia(i));
-            if !(self.grains.velocity[i].iter().all(|c| c.is_finite())
+        let mut velocity = std::mem::take(&mut self.grains.velocity);
+        let mut spin = std::mem::take(&mut self.grains.angular_velocity);
+        kick(
+            (&mut velocity, &mut spin),
+            (&half.0, &half.1),
+            (&self.force, &self.torque),
+            &self.grains,
+            0.5 * dt,
+        );
+        self.grains.velocity = velocity;
+        self.grains.angular_velocity = spin;
+        if let Some(i) = (0..n).into_par_iter().position_first(|i| {
+            !(self.grains.velocity[i].iter().all(|c| c.is_finite())
                 && self.grains.angular_velocity[i]
                     .iter()
                     .all(|c| c.is_finite()))
-            {
-                return Err(SimError::NonFinite {
-                    what: "velocity",
-                    grain: i,
-                    step: self.steps as usize,
-                });
-            }
+        }) {
+            return Err(SimError::NonFinite {
+                what: "velocity",
+                grain: i,
+                step: self.steps as usize,
+            });
         }
         if let Some(walls) = &mut self.walls {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
@@ -996,6 +1049,53 @@ pub struct ContactRecord {
     pub stiffness: f64,
     /// Sliding part of it (Eq. 8).
     pub sliding: f64,
+}
+
+/// `out = base + h (F / m, T / I)` for every grain, in parallel.
+fn kick(
+    out: (&mut [Vector], &mut [Vector]),
+    base: (&[Vector], &[Vector]),
+    (force, torque): (&[Vector], &[Vector]),
+    grains: &Grains,
+    h: f64,
+) {
+    let (mass, radius) = (&grains.mass, &grains.radius);
+    out.0
+        .par_iter_mut()
+        .zip(out.1.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (v, w))| {
+            *v = base.0[i] + force[i] * (h / mass[i]);
+            *w = base.1[i] + torque[i] * (h / (0.4 * mass[i] * radius[i] * radius[i]));
+        });
+}
+
+/// Grains per chunk of the parallel sums over grains (fixed, so that the sums do not depend on
+/// the number of threads; one chunk, the serial order, up to this many grains).
+const GRAIN_CHUNK: usize = 4096;
+
+/// `sum over i < n of term(i)`, by fixed chunks in parallel, the chunks added in order.
+fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
+    let partial: Vec<f64> = (0..n.div_ceil(GRAIN_CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            (c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n))
+                .map(&term)
+                .sum::<f64>()
+        })
+        .collect();
+    partial.iter().sum()
+}
+
+/// Parts the per-pair force scatter is split into (fixed, for thread-count independence).
+const SCATTER_PARTS: usize = 2;
+
+/// One part's per-grain sums of the force scatter.
+#[derive(Debug, Clone, Default)]
+struct ScatterPart {
+    force: Vec<Vector>,
+    torque: Vec<Vector>,
+    count: Vec<u32>,
 }
 
 /// Wall grains move with their wall and do not spin.
