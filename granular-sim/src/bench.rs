@@ -289,6 +289,11 @@ pub struct ScalingRow {
 /// 1000-grain packing tiled, in shear at I = 0.1), `steps` steps each.
 pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<ScalingRow>, SimError> {
     const BASE: usize = 1000;
+    if steps == 0 {
+        return Err(SimError::Invalid(
+            "--steps 0: at least one step is needed to time it".into(),
+        ));
+    }
     let base = prepare(preset, BASE, 1, 0.02)?;
     sizes
         .iter()

@@ -174,7 +174,13 @@ pub fn tile(
 /// a row, on bins about `width` wide. Neighbours then sit close in memory, and stay close under
 /// shear along x (a row moves as one). The order of grains within a bin is kept.
 pub fn spatial_order(cell: &ShearCell, grains: &Grains, width: f64) -> Grains {
-    let bins = |a: usize| ((cell.length[a] / width).floor() as usize).max(1);
+    // A width that is not a positive number gives one bin (the order is kept).
+    let width = if width.is_finite() && width > 0.0 {
+        width
+    } else {
+        f64::INFINITY
+    };
+    let bins = |a: usize| ((cell.length[a] / width).floor() as usize).clamp(1, 1 << 20);
     let (bx, by, bz) = (bins(0), bins(1), bins(2));
     let bin = |x: f64, a: usize, count: usize| {
         let t = (x / cell.length[a]).rem_euclid(1.0);
@@ -240,5 +246,38 @@ mod tests {
         };
         assert!(tile(&sheared, &grains, [2, 1, 1]).is_err());
         assert!(tile(&cell, &grains, [0, 1, 1]).is_err());
+    }
+
+    /// Spatial order is a renumbering (the same grains) that brings neighbours close in
+    /// memory: the mean index distance of neighbour pairs falls from 780 (about N/3, random)
+    /// to 134 for 2000 grains (7 slabs of bins: neighbours across a slab sit about N/7 apart,
+    /// within one much closer); asserted below a quarter. Seeded, so deterministic.
+    #[test]
+    fn spatial_order_renumbers_and_brings_neighbours_close() {
+        use crate::neighbors::NeighborList;
+        let diameters = bidisperse(2000, 1.0, 1.2);
+        let (cell, grains) = random_loose(&diameters, 1.0, 0.3, 9).unwrap();
+        let ordered = spatial_order(&cell, &grains, 2.4);
+        let mut a: Vec<(u64, u64, u64)> = grains
+            .position
+            .iter()
+            .map(|p| (p.x.to_bits(), p.y.to_bits(), p.z.to_bits()))
+            .collect();
+        let mut b: Vec<(u64, u64, u64)> = ordered
+            .position
+            .iter()
+            .map(|p| (p.x.to_bits(), p.y.to_bits(), p.z.to_bits()))
+            .collect();
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b);
+        let spread = |g: &Grains| {
+            let pairs = NeighborList::build(&cell, g, 0.2).pairs;
+            pairs.iter().map(|&(i, j)| f64::from(j - i)).sum::<f64>() / pairs.len() as f64
+        };
+        let (before, after) = (spread(&grains), spread(&ordered));
+        println!("mean index distance of neighbours: {before:.0} -> {after:.0}");
+        assert!(after < 0.25 * before, "index distance {before} -> {after}");
+        assert_eq!(spatial_order(&cell, &grains, -1.0), grains);
     }
 }
