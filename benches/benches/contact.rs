@@ -1,10 +1,13 @@
 //! ns per contact evaluation, for every combination of normal law (Hooke, Hertz), damping
 //! (undamped, viscoelastic, Tsuji, linear dashpot) and tangential model (frictionless, history
 //! spring, Mindlin): what "model only what a scene needs" saves, measured. One contact in
-//! overlap, sliding obliquely and spinning, as in a sheared packing.
+//! overlap, sliding obliquely and spinning, as in a sheared packing: `<law>` evaluates that one
+//! contact over and over (each evaluation waits for the last one's history: latency), and
+//! `batch/<law>` evaluates 1024 different contacts, each with its own history, one after the
+//! other as the pair loop does (independent evaluations overlap in the core: throughput).
 #![allow(missing_docs)]
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use granular_core::{
     Body, ContactKinematics, ContactLaw, DampingModel, Frictionless, Hertz, HistorySpring, Hooke,
     LinearDashpot, Mindlin, NormalModel, TangentialModel, Tsuji, Undamped, Vector, Viscoelastic,
@@ -95,9 +98,84 @@ fn with_damping<N: NormalModel>(c: &mut Criterion, prefix: &str, normal: N, stif
     );
 }
 
+/// Contacts of a batch: overlaps from 1e-4 to 1e-2 of the radius, oblique approach and
+/// sliding, spinning, all different (a fixed sequence).
+fn batch_kinematics(count: usize) -> Vec<ContactKinematics> {
+    (0..count)
+        .map(|k| {
+            let a = k as f64 / count as f64;
+            let angle = std::f64::consts::TAU * a;
+            let gap = 1.0 - 1e-4 - 1e-2 * a;
+            let j = Body::sphere(Vector::zeros(), 0.5, 0.52).unwrap();
+            let i = Body::sphere(
+                Vector::new(
+                    gap * angle.cos(),
+                    gap * angle.sin() * 0.8,
+                    gap * angle.sin() * 0.6,
+                ),
+                0.5,
+                0.52,
+            )
+            .unwrap()
+            .with_velocity(Vector::new(-0.1 + 0.2 * a, 0.05, 0.01 - 0.02 * a))
+            .with_angular_velocity(Vector::new(0.1 * a, 0.0, 0.3));
+            ContactKinematics::between(&i, &j, 1e-4).unwrap()
+        })
+        .collect()
+}
+
+fn bench_batch<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    c: &mut Criterion,
+    name: &str,
+    law: ContactLaw<N, D, T>,
+) {
+    const COUNT: usize = 1024;
+    let contacts = batch_kinematics(COUNT);
+    let mut histories = [T::History::default(); COUNT];
+    let mut group = c.benchmark_group("batch");
+    group.throughput(Throughput::Elements(COUNT as u64));
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            let mut total = Vector::zeros();
+            for (k, h) in black_box(&contacts).iter().zip(histories.iter_mut()) {
+                total += law.evaluate(k, h).force;
+            }
+            black_box(total)
+        })
+    });
+    group.finish();
+}
+
 fn contact(c: &mut Criterion) {
     with_damping(c, "hooke", Hooke::new(2000.0).unwrap(), 571.4);
     with_damping(c, "hertz", Hertz::new(1e5).unwrap(), 2.857e4);
+    let hooke = Hooke::new(2000.0).unwrap();
+    let hertz = Hertz::new(1e5).unwrap();
+    let damping = Viscoelastic::new(2000.0).unwrap();
+    bench_batch(
+        c,
+        "hooke_undamped_frictionless",
+        ContactLaw::new(hooke, Undamped, Frictionless),
+    );
+    bench_batch(
+        c,
+        "hooke_linear_frictionless",
+        ContactLaw::new(hooke, LinearDashpot::new(300.0).unwrap(), Frictionless),
+    );
+    bench_batch(
+        c,
+        "hertz_viscoelastic_frictionless",
+        ContactLaw::new(hertz, damping, Frictionless),
+    );
+    bench_batch(
+        c,
+        "hertz_viscoelastic_history",
+        ContactLaw::new(
+            hertz,
+            damping,
+            HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
+        ),
+    );
 }
 
 criterion_group!(benches, contact);

@@ -157,6 +157,7 @@ fn shear_run(
     // every dt from t_c/50 to t_c/200 at 300 grains, against 9e-4 -> 1e-4 without it), which
     // would hide the time-step error this command measures.
     sim.pressure_control = None;
+    sim.record_contacts = false;
     sim.open_ledger();
     let steps = (strain / (sim.cell.shear_rate * sim.dt)).ceil() as u64;
     let every = (steps / 500).max(1);

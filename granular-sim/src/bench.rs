@@ -84,6 +84,8 @@ pub fn time_steps(
     steps: u64,
     threads: usize,
 ) -> Result<BenchReport, SimError> {
+    // Timed steps keep no per-contact records (neither does LAMMPS).
+    sim.record_contacts = false;
     let builds = sim.neighbor_builds();
     let (mut mu, mut pressure, mut coordination, mut samples) = (0.0, 0.0, 0.0, 0.0);
     let (mut mu_contact, mut pressure_contact) = (0.0, 0.0);
@@ -299,6 +301,7 @@ pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<Scali
         .iter()
         .map(|&particles| {
             let mut sim = tiled_shear(preset, &base, copies_for(particles, BASE), 0.1)?;
+            sim.record_contacts = false;
             let n = sim.grains.len();
             let started = std::time::Instant::now();
             let builds = 3;

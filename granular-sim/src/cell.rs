@@ -56,7 +56,10 @@ impl ShearCell {
         let mut shift = Vector::zeros();
         let mut velocity = Vector::zeros();
         // y first: crossing it moves the image in x.
-        let ny = nearest_integer(d.y / l.y);
+        // Multiplications by the inverse lengths (hoisted out of a pair loop) instead of
+        // divisions: they round differently only where a separation is half a cell length,
+        // where either image is as near.
+        let ny = nearest_integer(d.y * (1.0 / l.y));
         if ny != 0.0 {
             d.y -= ny * l.y;
             d.x -= ny * self.shear_offset;
@@ -64,10 +67,10 @@ impl ShearCell {
             shift.x += ny * self.shear_offset;
             velocity.x += ny * self.image_velocity();
         }
-        let nx = nearest_integer(d.x / l.x);
+        let nx = nearest_integer(d.x * (1.0 / l.x));
         d.x -= nx * l.x;
         shift.x += nx * l.x;
-        let nz = nearest_integer(d.z / l.z);
+        let nz = nearest_integer(d.z * (1.0 / l.z));
         d.z -= nz * l.z;
         shift.z += nz * l.z;
         (d, shift, velocity)
@@ -77,6 +80,13 @@ impl ShearCell {
     /// by `gammadot Ly`. Returns the number of y crossings (positive upward).
     pub fn wrap(&self, position: &mut Vector, velocity: &mut Vector) -> i32 {
         let l = self.length;
+        // Most grains stay inside over a step: nothing to do, and no libm floor or fmod.
+        if (0.0..l.x).contains(&position.x)
+            && (0.0..l.y).contains(&position.y)
+            && (0.0..l.z).contains(&position.z)
+        {
+            return 0;
+        }
         let ny = (position.y / l.y).floor();
         if ny != 0.0 {
             position.y -= ny * l.y;

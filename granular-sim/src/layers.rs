@@ -7,6 +7,7 @@
 //! local mean flow is the weighted least-squares line `v_x = a + gammadot y` over the layer's
 //! grains; `T_p` and the kinetic stress are taken relative to it.
 
+use crate::SimError;
 use crate::simulation::Simulation;
 use granular_core::{DampingModel, NormalModel, TangentialModel, Tensor, Vector};
 use serde::Serialize;
@@ -144,7 +145,7 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &Simulation<N, D, T>,
     y0: f64,
     y1: f64,
-) -> LayerSample {
+) -> Result<LayerSample, SimError> {
     let g = &sim.grains;
     let free = sim.free();
     // With Lees-Edwards images a grain or a branch near y = 0 or Ly also lies in the image
@@ -202,7 +203,7 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
             * (0.5 * g.mass[i] * v.norm_squared()
                 + 0.5 * g.inertia(i) * g.angular_velocity[i].norm_squared());
     }
-    for c in sim.contact_records() {
+    for c in sim.contact_records()? {
         let yi = g.position[c.i].y;
         let w: f64 = images
             .iter()
@@ -220,14 +221,14 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
     }
     out.contact_stress /= volume;
     out.kinetic_stress /= volume;
-    out
+    Ok(out)
 }
 
 /// `layers` equal layers across the flowing region (between the walls, or the whole cell).
 pub fn profile<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &Simulation<N, D, T>,
     layers: usize,
-) -> Vec<LayerSample> {
+) -> Result<Vec<LayerSample>, SimError> {
     let (low, high) = match &sim.walls {
         Some(w) => (w.bottom_surface, w.top_surface),
         None => (0.0, sim.cell.length.y),
@@ -245,7 +246,7 @@ pub fn profile<N: NormalModel, D: DampingModel, T: TangentialModel>(
 pub fn middle<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &Simulation<N, D, T>,
     fraction: f64,
-) -> LayerSample {
+) -> Result<LayerSample, SimError> {
     let (low, high) = match &sim.walls {
         Some(w) => (w.bottom_surface, w.top_surface),
         None => (0.0, sim.cell.length.y),

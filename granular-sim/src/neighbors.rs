@@ -44,20 +44,15 @@ impl NeighborList {
         list
     }
 
-    /// Record one step of length `dt` of a mean flow `flow(y)` with shear rate `shear_rate`
-    /// (the grains' velocities are used relative to the flow).
-    pub fn advance(
-        &mut self,
-        grains: &Grains,
-        dt: f64,
-        flow: impl Fn(f64) -> Vector + Sync,
-        shear_rate: f64,
-    ) {
-        self.displacement
-            .par_iter_mut()
-            .zip(&grains.velocity)
-            .zip(&grains.position)
-            .for_each(|((d, v), p)| *d += (v - flow(p.y)) * dt);
+    /// The displacement of each grain relative to the mean flow since the build, for the step
+    /// to add `(v - u(y)) dt` to (the caller then reports the shear of the step with
+    /// [`NeighborList::record_shear`]).
+    pub fn displacements_mut(&mut self) -> &mut [Vector] {
+        &mut self.displacement
+    }
+
+    /// Record one step of length `dt` of a mean flow with shear rate `shear_rate`.
+    pub fn record_shear(&mut self, shear_rate: f64, dt: f64) {
         self.sheared += shear_rate.abs() * dt;
     }
 
@@ -67,15 +62,21 @@ impl NeighborList {
         self.strain += strain.abs();
     }
 
+    /// Whether a pair not in the list may have come within contact, given the largest squared
+    /// displacement of a grain since the build.
+    pub fn stale_given(&self, largest_squared_displacement: f64) -> bool {
+        2.0 * largest_squared_displacement.sqrt() + self.reach * (self.sheared + self.strain)
+            > self.skin
+    }
+
     /// Whether a pair not in the list may have come within contact.
     pub fn stale(&self) -> bool {
         let largest = self
             .displacement
             .par_iter()
             .map(|d| d.norm_squared())
-            .reduce(|| 0.0, f64::max)
-            .sqrt();
-        2.0 * largest + self.reach * (self.sheared + self.strain) > self.skin
+            .reduce(|| 0.0, f64::max);
+        self.stale_given(largest)
     }
 
     /// Rebuild from the current positions.
@@ -110,42 +111,71 @@ impl NeighborList {
             ((x / width[a]).floor() as isize).rem_euclid(bins[a] as isize) as usize
         };
         let flat = |b: [usize; 3]| (b[0] * bins[1] + b[1]) * bins[2] + b[2];
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); bins[0] * bins[1] * bins[2]];
-        for (i, p) in grains.position.iter().enumerate() {
-            members[flat([bin_along(0, p.x), bin_along(1, p.y), bin_along(2, p.z)])].push(i as u32);
+        let bin_of = |p: &Vector| flat([bin_along(0, p.x), bin_along(1, p.y), bin_along(2, p.z)]);
+        // The grains of each bin, in grain order: a counting sort into one flat array.
+        let bin_count = bins[0] * bins[1] * bins[2];
+        let home: Vec<usize> = grains.position.par_iter().map(bin_of).collect();
+        let mut start = vec![0usize; bin_count + 1];
+        for &b in &home {
+            start[b + 1] += 1;
         }
-        let mut candidates = Vec::new();
-        for (i, p) in grains.position.iter().enumerate() {
-            candidates.clear();
-            let by = bin_along(1, p.y) as isize;
-            let bz = bin_along(2, p.z) as isize;
-            for dy in -1..=1isize {
-                let row = by + dy;
-                // Across the y boundary the image row is displaced by the offset.
-                let crossing = row.div_euclid(bins[1] as isize) as f64;
-                let y_bin = row.rem_euclid(bins[1] as isize) as usize;
-                let bx = bin_along(0, p.x - crossing * cell.shear_offset) as isize;
-                for dx in -1..=1isize {
-                    let x_bin = (bx + dx).rem_euclid(bins[0] as isize) as usize;
-                    for dz in -1..=1isize {
-                        let z_bin = (bz + dz).rem_euclid(bins[2] as isize) as usize;
-                        candidates.extend(
-                            members[flat([x_bin, y_bin, z_bin])]
-                                .iter()
-                                .copied()
-                                .filter(|&j| j as usize > i),
-                        );
+        for b in 0..bin_count {
+            start[b + 1] += start[b];
+        }
+        let mut filled = start.clone();
+        let mut members = vec![0u32; n];
+        for (i, &b) in home.iter().enumerate() {
+            members[filled[b]] = i as u32;
+            filled[b] += 1;
+        }
+        let bin_members = |b: usize| &members[start[b]..start[b + 1]];
+        // Grains by fixed chunks in parallel, each chunk's pairs in order, the chunks joined in
+        // order: the list does not depend on the number of threads.
+        const GRAINS_PER_TASK: usize = 512;
+        let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(GRAINS_PER_TASK))
+            .into_par_iter()
+            .map(|c| {
+                let mut pairs = Vec::new();
+                let mut candidates = Vec::new();
+                for i in c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n) {
+                    let p = &grains.position[i];
+                    candidates.clear();
+                    let by = bin_along(1, p.y) as isize;
+                    let bz = bin_along(2, p.z) as isize;
+                    for dy in -1..=1isize {
+                        let row = by + dy;
+                        // Across the y boundary the image row is displaced by the offset.
+                        let crossing = row.div_euclid(bins[1] as isize) as f64;
+                        let y_bin = row.rem_euclid(bins[1] as isize) as usize;
+                        let bx = bin_along(0, p.x - crossing * cell.shear_offset) as isize;
+                        for dx in -1..=1isize {
+                            let x_bin = (bx + dx).rem_euclid(bins[0] as isize) as usize;
+                            for dz in -1..=1isize {
+                                let z_bin = (bz + dz).rem_euclid(bins[2] as isize) as usize;
+                                candidates.extend(
+                                    bin_members(flat([x_bin, y_bin, z_bin]))
+                                        .iter()
+                                        .copied()
+                                        .filter(|&j| j as usize > i),
+                                );
+                            }
+                        }
                     }
+                    candidates.sort_unstable();
+                    candidates.dedup();
+                    pairs.extend(
+                        candidates
+                            .iter()
+                            .filter(|&&j| within(i, j as usize))
+                            .map(|&j| (i as u32, j)),
+                    );
                 }
-            }
-            candidates.sort_unstable();
-            candidates.dedup();
-            pairs.extend(
-                candidates
-                    .iter()
-                    .filter(|&&j| within(i, j as usize))
-                    .map(|&j| (i as u32, j)),
-            );
+                pairs
+            })
+            .collect();
+        pairs.reserve(chunks.iter().map(Vec::len).sum());
+        for chunk in chunks {
+            pairs.extend(chunk);
         }
         self.pairs = pairs;
     }

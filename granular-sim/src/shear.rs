@@ -477,10 +477,12 @@ impl ShearState {
                 }
             }
             Stage::Measuring => {
+                // Per-contact records only for the steps that are sampled.
+                sim.record_contacts = self.done % self.sample_every == 0;
                 sim.step()?;
                 self.measured_steps += 1;
                 if self.done % self.sample_every == 0 {
-                    self.sample(sim);
+                    self.sample(sim)?;
                 }
                 self.done += 1;
                 if self.done == self.per_block {
@@ -516,7 +518,7 @@ impl ShearState {
     fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
         &mut self,
         sim: &Simulation<N, D, T>,
-    ) {
+    ) -> Result<(), SimError> {
         let stress = sim.stress();
         let contact = sim.contact_sums();
         let volume = sim.cell.volume();
@@ -538,13 +540,14 @@ impl ShearState {
             0.0
         };
         self.samples += 1.0;
-        let layers = crate::layers::profile(sim, PROFILE_LAYERS);
+        let layers = crate::layers::profile(sim, PROFILE_LAYERS)?;
         if self.profile.is_empty() {
             self.profile = vec![ProfileRow::default(); layers.len()];
         }
         for (row, layer) in self.profile.iter_mut().zip(&layers) {
             row.add(layer);
         }
+        Ok(())
     }
 
     /// The layer profiles averaged over the measurement.

@@ -19,7 +19,6 @@ use granular_core::{
     TangentialModel, Tensor, Vector, stress_contribution,
 };
 use rayon::prelude::*;
-use std::collections::HashMap;
 
 /// What one pair in contact gave in a force evaluation: what the force scatter needs, and what
 /// [`Simulation::contact_records`] reports. Pairs not in contact leave `touching` false.
@@ -29,8 +28,6 @@ struct PairForce {
     i: u32,
     j: u32,
     force: Vector,
-    torque_i: Vector,
-    torque_j: Vector,
     branch: Vector,
     /// Stored elastic energy after the evaluation.
     elastic: f64,
@@ -54,6 +51,27 @@ struct ChunkSums {
     released: f64,
 }
 
+impl ChunkSums {
+    /// Add one pair's term.
+    #[inline]
+    fn add(&mut self, term: &PairSum) {
+        match term {
+            PairSum::Released(energy) => self.released += energy,
+            PairSum::Contact {
+                stress,
+                ledger,
+                sliding,
+            } => {
+                let totals = &mut self.contacts;
+                totals.stress += stress;
+                totals.contacts += 1;
+                totals.sliding_power += sliding;
+                add_ledger(&mut totals.ledger, ledger);
+            }
+        }
+    }
+}
+
 fn add_ledger(sum: &mut ContactLedger, c: &ContactLedger) {
     sum.normal_elastic += c.normal_elastic;
     sum.tangential_elastic += c.tangential_elastic;
@@ -62,15 +80,6 @@ fn add_ledger(sum: &mut ContactLedger, c: &ContactLedger) {
     sum.coulomb_sliding += c.coulomb_sliding;
     sum.stiffness_change += c.stiffness_change;
     sum.history_projection += c.history_projection;
-}
-
-/// Velocity buffers of a step, kept between steps so that a step allocates nothing.
-#[derive(Debug, Clone, Default)]
-struct StepScratch {
-    /// Half-step velocities and spins.
-    half: (Vec<Vector>, Vec<Vector>),
-    /// Predicted full-step velocities and spins (what the dashpots see).
-    predicted: (Vec<Vector>, Vec<Vector>),
 }
 
 /// Sums over the contacts of one force evaluation.
@@ -152,9 +161,19 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// Per-part buffers of the parallel force scatter.
     #[serde(skip)]
     scatter: Vec<ScatterPart>,
-    /// Reused velocity buffers of the step (half-step and predicted velocities and spins).
+    /// The velocities at the start of the step, kept for the pressure control.
     #[serde(skip)]
-    scratch: StepScratch,
+    previous_velocity: Vec<Vector>,
+    /// Whether force evaluations keep the per-contact records of
+    /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
+    #[serde(skip, default = "keep_records")]
+    pub record_contacts: bool,
+    /// Force evaluations so far (since the simulation was made or loaded).
+    #[serde(skip)]
+    evaluations: u64,
+    /// The evaluation whose contacts the records hold.
+    #[serde(skip)]
+    recorded_at: Option<u64>,
     /// Work of the tangential forces of sliding contacts since the ledger was opened (the
     /// sliding dissipation of Eq. 8), integrated over the kicks like the ledger's powers.
     pub sliding_dissipation: f64,
@@ -215,7 +234,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
             scatter: Vec::new(),
-            scratch: StepScratch::default(),
+            previous_velocity: Vec::new(),
+            record_contacts: true,
+            evaluations: 0,
+            recorded_at: None,
             sliding_dissipation: 0.0,
             global_damping: 0.0,
             pressure_work: 0.0,
@@ -390,22 +412,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
     }
 
-    /// Forces at the current positions: dashpots with `rate` velocities, histories advanced with
-    /// `step` velocities (when `advance`).
-    fn evaluate_forces(
-        &mut self,
-        rate: (&[Vector], &[Vector]),
-        step: (&[Vector], &[Vector]),
-        advance: bool,
-    ) -> Result<(), SimError> {
-        // Pairs in parallel (rayon) by fixed chunks, each writing only its own histories and
-        // records; the sums are formed per chunk in pair order and then over chunks in order,
-        // so the result does not depend on the number of threads.
-        let (grains, cell, law, dt) = (&self.grains, &self.cell, &self.law, self.dt);
-        let free = self.free();
-        let friction = law.tangential.friction();
-        let mut records = std::mem::take(&mut self.pair_forces);
-        records.resize(self.neighbors.pairs.len(), PairForce::default());
+    /// Pack what the pair loop reads of each grain: dashpots see the `rate` velocities,
+    /// histories advance with the `step` velocities.
+    fn pack_grains(&mut self, rate: (&[Vector], &[Vector]), step: (&[Vector], &[Vector])) {
+        let (grains, free) = (&self.grains, self.free());
         let mut packed = std::mem::take(&mut self.pair_grains);
         packed.clear();
         packed.par_extend((0..grains.len()).into_par_iter().map(|i| PairGrain {
@@ -421,269 +431,289 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             step_velocity: step.0[i],
             step_spin: step.1[i],
         }));
-        let packed_grains = &packed;
-        let chunks: Vec<Result<ChunkSums, granular_core::ParameterError>> = self
-            .neighbors
-            .pairs
-            .par_chunks(PAIR_CHUNK)
-            .zip(self.histories.par_chunks_mut(PAIR_CHUNK))
-            .zip(records.par_chunks_mut(PAIR_CHUNK))
-            .map(|((pairs, histories), records)| {
-                let mut sums = ChunkSums::default();
-                for ((&(i, j), history), record) in pairs.iter().zip(histories).zip(records) {
-                    let (gi, gj) = (&packed_grains[i as usize], &packed_grains[j as usize]);
-                    let (separation, shift, velocity_shift) =
-                        cell.minimum_image(&gi.position, &gj.position);
-                    let reach = gi.radius + gj.radius;
-                    if separation.norm_squared() >= reach * reach {
-                        if *history != T::History::default() {
-                            sums.released += law.release(history);
-                            *history = T::History::default();
-                        }
-                        record.touching = false;
-                        continue;
-                    }
-                    let bi = gi.body(true, Vector::zeros(), Vector::zeros());
-                    let bj = gj.body(true, shift, velocity_shift);
-                    // Every grain's state is checked finite once a step (Simulation::step).
-                    let kinematics = ContactKinematics::between_finite(&bi, &bj, dt)?;
-                    let kinematics = if advance {
-                        let si = gi.body(false, Vector::zeros(), Vector::zeros());
-                        let sj = gj.body(false, shift, velocity_shift);
-                        kinematics.with_step_velocities(&si, &sj)
-                    } else {
-                        ContactKinematics {
-                            tangential_increment: Vector::zeros(),
-                            ..kinematics
-                        }
-                    };
-                    let out = law.evaluate(&kinematics, history);
-                    let c = &out.ledger;
-                    let sliding = sliding_power(friction, &out, &kinematics.tangential_velocity);
-                    *record = PairForce {
-                        touching: true,
-                        i,
-                        j,
-                        force: out.force,
-                        torque_i: out.torque_i,
-                        torque_j: out.torque_j,
-                        branch: kinematics.branch,
-                        elastic: c.normal_elastic + c.tangential_elastic,
-                        dissipation: c.normal_viscous_power
-                            + c.tangential_viscous_power
-                            + (c.coulomb_sliding + c.history_projection - c.stiffness_change) / dt,
-                        stiffness: c.stiffness_change / dt,
-                        sliding,
-                    };
-                    let totals = &mut sums.contacts;
-                    totals.stress += stress_contribution(&kinematics.branch, &out.force);
-                    totals.contacts += 1;
-                    totals.sliding_power += sliding;
-                    add_ledger(&mut totals.ledger, c);
-                }
-                Ok(sums)
-            })
-            .collect();
-        let mut sums = ContactSums::default();
-        for chunk in chunks {
-            let chunk = chunk?;
-            self.ledger.history_discarded += chunk.released;
-            sums.stress += chunk.contacts.stress;
-            sums.contacts += chunk.contacts.contacts;
-            sums.sliding_power += chunk.contacts.sliding_power;
-            add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
-        }
-        // The scatter in SCATTER_PARTS fixed parts of the pair list, each into its own
-        // buffers (in parallel), then added part by part: thread-count independent.
-        let n = grains.len();
-        let mut parts = std::mem::take(&mut self.scatter);
-        parts.resize_with(SCATTER_PARTS, ScatterPart::default);
-        let per = records.len().div_ceil(SCATTER_PARTS).max(1);
-        let records_ref = &records;
-        parts.par_iter_mut().enumerate().for_each(|(k, part)| {
-            part.force.clear();
-            part.force.resize(n, Vector::zeros());
-            part.torque.clear();
-            part.torque.resize(n, Vector::zeros());
-            part.count.clear();
-            part.count.resize(n, 0);
-            let range = (k * per).min(records_ref.len())..((k + 1) * per).min(records_ref.len());
-            for r in records_ref[range].iter().filter(|r| r.touching) {
-                let (i, j) = (r.i as usize, r.j as usize);
-                part.force[i] += r.force;
-                part.force[j] -= r.force;
-                part.torque[i] += r.torque_i;
-                part.torque[j] += r.torque_j;
-                part.count[i] += 1;
-                part.count[j] += 1;
-            }
-        });
-        let parts_ref = &parts;
+        self.pair_grains = packed;
+    }
+
+    /// Forces at the current positions from velocities `rate` and `step`, outside a step.
+    fn evaluate_forces(
+        &mut self,
+        rate: (&[Vector], &[Vector]),
+        step: (&[Vector], &[Vector]),
+        advance: bool,
+    ) -> Result<(), SimError> {
+        self.pack_grains(rate, step);
+        self.evaluate_pairs(advance)?;
+        let parts = std::mem::take(&mut self.scatter);
         self.force
             .par_iter_mut()
             .zip(self.torque.par_iter_mut())
             .zip(self.contact_counts.par_iter_mut())
             .enumerate()
             .for_each(|(g, ((force, torque), count))| {
-                *force = parts_ref[0].force[g];
-                *torque = parts_ref[0].torque[g];
-                *count = parts_ref[0].count[g];
-                for part in &parts_ref[1..] {
-                    *force += part.force[g];
-                    *torque += part.torque[g];
-                    *count += part.count[g];
-                }
+                (*force, *torque, *count) = gather(&parts, g);
             });
         self.scatter = parts;
-        self.contacts = sums;
-        self.pair_forces = records;
-        self.pair_grains = packed;
+        self.sum_top_force();
+        Ok(())
+    }
+
+    /// The vertical contact force on the top wall.
+    fn sum_top_force(&mut self) {
         if let Some(walls) = &mut self.walls {
             walls.top_force = self.force[walls.top_start..].iter().map(|f| f.y).sum();
         }
+    }
+
+    /// The pair loop over the packed grains: forces scattered into the parts' per-grain
+    /// buffers (gathered by the caller with [`gather`]), histories advanced (when `advance`),
+    /// the contact sums formed, records kept when [`Simulation::record_contacts`] is set.
+    ///
+    /// The pairs are split into [`SCATTER_PARTS`] fixed parts run in parallel, each scattering
+    /// into its own buffers in pair order; the sums are formed by fixed chunks of
+    /// [`PAIR_CHUNK`] pairs in pair order and then over chunks in order (a chunk cut by a part
+    /// boundary is finished from the later part's per-pair terms). Nothing depends on the
+    /// number of threads.
+    fn evaluate_pairs(&mut self, advance: bool) -> Result<(), SimError> {
+        let (cell, law, dt) = (&self.cell, &self.law, self.dt);
+        let friction = law.tangential.friction();
+        let n = self.grains.len();
+        let pairs = &self.neighbors.pairs;
+        let recording = self.record_contacts;
+        let mut records = std::mem::take(&mut self.pair_forces);
+        records.clear();
+        if recording {
+            records.resize(pairs.len(), PairForce::default());
+        }
+        let mut parts = std::mem::take(&mut self.scatter);
+        parts.resize_with(SCATTER_PARTS, ScatterPart::default);
+        let per = pairs.len().div_ceil(SCATTER_PARTS).max(1);
+        let packed = &self.pair_grains;
+        // Each part's pairs, histories and records.
+        let mut work = Vec::with_capacity(SCATTER_PARTS);
+        let (mut histories, mut rest_records) = (&mut self.histories[..], &mut records[..]);
+        for (k, part) in parts.iter_mut().enumerate() {
+            let range = (k * per).min(pairs.len())..((k + 1) * per).min(pairs.len());
+            let (own, more) = histories.split_at_mut(range.len());
+            histories = more;
+            let own_records = if recording {
+                let (own, more) = rest_records.split_at_mut(range.len());
+                rest_records = more;
+                Some(own)
+            } else {
+                None
+            };
+            work.push((range, own, own_records, part));
+        }
+        work.par_iter_mut()
+            .for_each(|(range, histories, records, part)| {
+                part.clear(n);
+                let start = range.start;
+                // Pairs before `own_from` finish the chunk the previous part began.
+                let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
+                for (offset, (&(i, j), history)) in pairs[range.clone()]
+                    .iter()
+                    .zip(histories.iter_mut())
+                    .enumerate()
+                {
+                    let index = start + offset;
+                    let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                    let (separation, shift, velocity_shift) =
+                        cell.minimum_image(&gi.position, &gj.position);
+                    let reach = gi.radius + gj.radius;
+                    let term = if separation.norm_squared() >= reach * reach {
+                        if *history == T::History::default() {
+                            continue;
+                        }
+                        let released = law.release(history);
+                        *history = T::History::default();
+                        PairSum::Released(released)
+                    } else {
+                        let bi = gi.body(true, Vector::zeros(), Vector::zeros());
+                        let bj = gj.body(true, shift, velocity_shift);
+                        // Every grain's state is checked finite once a step (Simulation::step).
+                        let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
+                            Ok(k) => k,
+                            Err(e) => {
+                                part.error = Some(e);
+                                return;
+                            }
+                        };
+                        let kinematics = if advance {
+                            let si = gi.body(false, Vector::zeros(), Vector::zeros());
+                            let sj = gj.body(false, shift, velocity_shift);
+                            kinematics.with_step_velocities(&si, &sj)
+                        } else {
+                            ContactKinematics {
+                                tangential_increment: Vector::zeros(),
+                                ..kinematics
+                            }
+                        };
+                        let out = law.evaluate(&kinematics, history);
+                        let c = &out.ledger;
+                        let sliding =
+                            sliding_power(friction, &out, &kinematics.tangential_velocity);
+                        let (iu, ju) = (i as usize, j as usize);
+                        let load_i = &mut part.load[iu];
+                        load_i.force += out.force;
+                        load_i.torque += out.torque_i;
+                        load_i.count += 1;
+                        let load_j = &mut part.load[ju];
+                        load_j.force -= out.force;
+                        load_j.torque += out.torque_j;
+                        load_j.count += 1;
+                        if let Some(records) = records.as_deref_mut() {
+                            records[offset] = PairForce {
+                                touching: true,
+                                i,
+                                j,
+                                force: out.force,
+                                branch: kinematics.branch,
+                                elastic: c.normal_elastic + c.tangential_elastic,
+                                dissipation: c.normal_viscous_power
+                                    + c.tangential_viscous_power
+                                    + (c.coulomb_sliding + c.history_projection
+                                        - c.stiffness_change)
+                                        / dt,
+                                stiffness: c.stiffness_change / dt,
+                                sliding,
+                            };
+                        }
+                        PairSum::Contact {
+                            stress: stress_contribution(&kinematics.branch, &out.force),
+                            ledger: *c,
+                            sliding,
+                        }
+                    };
+                    if index < own_from {
+                        part.carried.push(term);
+                    } else {
+                        let chunk = (index - own_from) / PAIR_CHUNK;
+                        if part.chunks.len() <= chunk {
+                            part.chunks.resize(chunk + 1, ChunkSums::default());
+                        }
+                        part.chunks[chunk].add(&term);
+                    }
+                }
+                // Chunks without a term still count (in order) so that the part's chunks are
+                // the chunks its range begins.
+                let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
+                part.chunks
+                    .resize(begun.max(part.chunks.len()), ChunkSums::default());
+            });
+        drop(work);
+        self.pair_forces = records;
+        self.evaluations += 1;
+        if recording {
+            self.recorded_at = Some(self.evaluations);
+        }
+        if let Some(e) = parts.iter_mut().find_map(|p| p.error.take()) {
+            self.scatter = parts;
+            return Err(e.into());
+        }
+        // Chunks in pair order: a part's carried terms finish the chunk open before it.
+        let mut sums = ContactSums::default();
+        let mut open: Option<ChunkSums> = None;
+        let mut close = |chunk: ChunkSums, ledger: &mut EnergyLedger| {
+            ledger.history_discarded += chunk.released;
+            sums.stress += chunk.contacts.stress;
+            sums.contacts += chunk.contacts.contacts;
+            sums.sliding_power += chunk.contacts.sliding_power;
+            add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
+        };
+        for part in &parts {
+            if !part.carried.is_empty() {
+                let chunk = open.get_or_insert_with(ChunkSums::default);
+                for term in &part.carried {
+                    chunk.add(term);
+                }
+            }
+            for chunk in &part.chunks {
+                if let Some(finished) = open.take() {
+                    close(finished, &mut self.ledger);
+                }
+                open = Some(*chunk);
+            }
+        }
+        if let Some(finished) = open {
+            close(finished, &mut self.ledger);
+        }
+        self.contacts = sums;
+        self.scatter = parts;
         Ok(())
     }
 
     /// Carry the histories over a neighbour-list rebuild, keyed by the pair.
     fn rebuild_neighbors(&mut self) {
-        let kept: HashMap<(u32, u32), T::History> = self
-            .neighbors
-            .pairs
-            .iter()
-            .zip(&self.histories)
-            .filter(|(_, h)| **h != T::History::default())
-            .map(|(p, h)| (*p, *h))
+        let mut old: Vec<((u32, u32), T::History)> = std::mem::take(&mut self.neighbors.pairs)
+            .into_iter()
+            .zip(std::mem::take(&mut self.histories))
+            .filter(|(_, h)| *h != T::History::default())
             .collect();
+        if !old.is_sorted_by_key(|(p, _)| *p) {
+            old.sort_unstable_by_key(|(p, _)| *p);
+        }
         self.neighbors.rebuild(&self.cell, &self.grains);
         let free = self.free() as u32;
         // Wall grains do not act on each other (pairs are (i, j) with i < j, walls last).
         self.neighbors.pairs.retain(|&(i, _)| i < free);
+        // Both lists are in increasing pair order: carry the histories over by a merge.
+        let mut k = 0;
         self.histories = self
             .neighbors
             .pairs
             .iter()
-            .map(|p| kept.get(p).copied().unwrap_or_default())
+            .map(|pair| {
+                while k < old.len() && old[k].0 < *pair {
+                    k += 1;
+                }
+                match old.get(k) {
+                    Some((p, h)) if p == pair => *h,
+                    _ => T::History::default(),
+                }
+            })
             .collect();
     }
 
     /// One velocity-Verlet step.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
-        let n = self.grains.len();
         // First half kick with the old forces, and the first half of their work.
         let previous = self.contacts.ledger;
         self.ledger.add_contact_power(&previous, 0.5 * dt);
         self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
         self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
-        let mut scratch = std::mem::take(&mut self.scratch);
-        let StepScratch { half, predicted } = &mut scratch;
-        half.0.resize(n, Vector::zeros());
-        half.1.resize(n, Vector::zeros());
-        kick(
-            (&mut half.0, &mut half.1),
-            (&self.grains.velocity, &self.grains.angular_velocity),
-            (&self.force, &self.torque),
-            &self.grains,
-            0.5 * dt,
-        );
         let area = self.cell.length.x * self.cell.length.z;
         if let Some(walls) = &mut self.walls {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
             walls.top_surface += walls.top_velocity * dt;
-            set_wall_velocities(walls, &mut half.0, &mut half.1);
         }
-        // Drift, shear the images, and wrap (crossing y shifts x and v_x).
-        self.grains
-            .position
-            .par_iter_mut()
-            .zip(half.0.par_iter())
-            .for_each(|(p, v)| *p += v * dt);
+        if self.pressure_control.is_some() {
+            self.previous_velocity.clone_from(&self.grains.velocity);
+        }
+        // The images shear over the step; grains drift and wrap (crossing y shifts x and v_x).
         self.cell.advance(dt);
-        if let Some(walls) = &self.walls {
-            let ceiling = walls.top_surface + (walls.bottom_surface).max(1.0);
-            if let Some(i) = (0..walls.free).find(|&i| {
-                let y = self.grains.position[i].y;
-                !(0.0..ceiling).contains(&y)
-            }) {
-                return Err(SimError::Invalid(format!(
-                    "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
-                    self.steps, self.grains.position[i].y, walls.bottom_surface, walls.top_surface
-                )));
-            }
-        }
-        let cell = self.cell;
-        self.grains
-            .position
-            .par_iter_mut()
-            .zip(half.0.par_iter_mut())
-            .for_each(|(p, v)| {
-                cell.wrap(p, v);
-            });
-        if let Some(i) = self
-            .grains
-            .position
-            .par_iter()
-            .position_first(|p| !p.iter().all(|c| c.is_finite()))
-        {
-            return Err(SimError::NonFinite {
-                what: "position",
-                grain: i,
-                step: self.steps as usize,
-            });
-        }
+        self.kick_drift_wrap()?;
         if let Some(control) = self.pressure_control {
-            self.control_pressure(&control, &mut half.0)?;
+            // The control reads the stress with the velocities of the step's start (kept in
+            // `previous_velocity` before the kick) and strains the half-step ones.
+            let mut half = std::mem::replace(
+                &mut self.grains.velocity,
+                std::mem::take(&mut self.previous_velocity),
+            );
+            let controlled = self.control_pressure(&control, &mut half);
+            self.previous_velocity = std::mem::replace(&mut self.grains.velocity, half);
+            controlled?;
         }
-        self.grains.velocity.clone_from(&half.0);
-        let (walls, cell) = (self.walls, self.cell);
-        let flow = |y: f64| match &walls {
-            Some(walls) => walls.mean_flow(y),
-            None => cell.streaming_velocity(y),
-        };
-        self.neighbors
-            .advance(&self.grains, dt, flow, self.shear_rate());
-        if self.neighbors.stale() {
+        // Neighbour bookkeeping, the dashpots' predicted full-step velocities, the packing.
+        let largest = self.track_and_pack();
+        self.neighbors.record_shear(self.shear_rate(), dt);
+        if self.neighbors.stale_given(largest) {
             self.rebuild_neighbors();
         }
-        // Predicted full-step velocities for the dashpots.
-        predicted.0.resize(n, Vector::zeros());
-        predicted.1.resize(n, Vector::zeros());
-        kick(
-            (&mut predicted.0, &mut predicted.1),
-            (&half.0, &half.1),
-            (&self.force, &self.torque),
-            &self.grains,
-            0.5 * dt,
-        );
-        if let Some(mut walls) = self.walls {
-            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
-            set_wall_velocities(&walls, &mut predicted.0, &mut predicted.1);
-        }
-        self.evaluate_forces((&predicted.0, &predicted.1), (&half.0, &half.1), true)?;
-        // Second half kick with the new forces.
-        let mut velocity = std::mem::take(&mut self.grains.velocity);
-        let mut spin = std::mem::take(&mut self.grains.angular_velocity);
-        kick(
-            (&mut velocity, &mut spin),
-            (&half.0, &half.1),
-            (&self.force, &self.torque),
-            &self.grains,
-            0.5 * dt,
-        );
-        self.grains.velocity = velocity;
-        self.grains.angular_velocity = spin;
-        if let Some(i) = (0..n).into_par_iter().position_first(|i| {
-            !(self.grains.velocity[i].iter().all(|c| c.is_finite())
-                && self.grains.angular_velocity[i]
-                    .iter()
-                    .all(|c| c.is_finite()))
-        }) {
-            return Err(SimError::NonFinite {
-                what: "velocity",
-                grain: i,
-                step: self.steps as usize,
-            });
-        }
+        self.evaluate_pairs(true)?;
+        // Second half kick with the new forces (and, without walls or damping, the sums of the
+        // kinetic energy and of the boundary power in the same pass).
+        let sums = self.gather_and_kick()?;
         if let Some(walls) = &mut self.walls {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
             set_wall_velocities(
@@ -695,7 +725,21 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         if self.global_damping > 0.0 {
             self.damp_globally();
         }
-        self.boundary_power = self.boundary_power_now();
+        let (translation, rotation) = match sums {
+            Some(GrainSums {
+                boundary_kinetic,
+                translation,
+                rotation,
+            }) => {
+                self.boundary_power =
+                    -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + boundary_kinetic);
+                (translation, rotation)
+            }
+            None => {
+                self.boundary_power = self.boundary_power_now();
+                self.kinetic_energy()
+            }
+        };
         let current = self.contacts.ledger;
         self.ledger.add_contact_power(&current, 0.5 * dt);
         self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
@@ -703,13 +747,210 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.normal_elastic = 0.0;
         self.ledger.tangential_elastic = 0.0;
         self.ledger.add_contact_step(&current);
-        let (translation, rotation) = self.kinetic_energy();
         self.ledger.kinetic_translation = translation;
         self.ledger.kinetic_rotation = rotation;
         self.time += dt;
         self.steps += 1;
-        self.scratch = scratch;
         Ok(())
+    }
+
+    /// Half kick with the old forces (wall grains take their wall's velocity), drift, wrap into
+    /// the (already advanced) cell, in one pass over the grains; errors when a grain left the
+    /// gap between the walls or its position is no longer finite.
+    fn kick_drift_wrap(&mut self) -> Result<(), SimError> {
+        let (dt, h, free, cell, walls) =
+            (self.dt, 0.5 * self.dt, self.free(), self.cell, self.walls);
+        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
+        let Grains {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+        } = &mut self.grains;
+        let (radius, mass, force, torque) = (&*radius, &*mass, &self.force, &self.torque);
+        // Per chunk: the first grain out of the gap, the first with a non-finite position.
+        let flags: Vec<(Option<usize>, Option<usize>)> = position
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+            .enumerate()
+            .map(|(c, ((position, velocity), spin))| {
+                let (mut left, mut broken) = (None, None);
+                for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate() {
+                    let i = c * GRAIN_CHUNK + k;
+                    *v += force[i] * (h / mass[i]);
+                    *w += torque[i] * (h / (0.4 * mass[i] * radius[i] * radius[i]));
+                    if let Some(walls) = &walls
+                        && i >= free
+                    {
+                        *v = walls.velocity(i);
+                        *w = Vector::zeros();
+                    }
+                    *p += *v * dt;
+                    if let Some(ceiling) = ceiling
+                        && i < free
+                        && left.is_none()
+                        && !(0.0..ceiling).contains(&p.y)
+                    {
+                        left = Some(i);
+                    }
+                    cell.wrap(p, v);
+                    if broken.is_none() && !p.iter().all(|c| c.is_finite()) {
+                        broken = Some(i);
+                    }
+                }
+                (left, broken)
+            })
+            .collect();
+        if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
+            return Err(SimError::Invalid(format!(
+                "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
+                self.steps, self.grains.position[i].y, walls.bottom_surface, walls.top_surface
+            )));
+        }
+        if let Some(i) = flags.iter().find_map(|f| f.1) {
+            return Err(SimError::NonFinite {
+                what: "position",
+                grain: i,
+                step: self.steps as usize,
+            });
+        }
+        Ok(())
+    }
+
+    /// One pass over the grains: their displacement relative to the mean flow for the
+    /// neighbour list, the predicted full-step velocities (half kick with the old forces; the
+    /// walls' at the top wall's predicted speed), and the packed grains of the pair loop (the
+    /// dashpots see the predicted velocities, the histories the half-step ones). Returns the
+    /// largest squared displacement since the list was built.
+    fn track_and_pack(&mut self) -> f64 {
+        let (dt, h, free, cell) = (self.dt, 0.5 * self.dt, self.free(), self.cell);
+        let area = cell.length.x * cell.length.z;
+        let walls = self.walls;
+        let predicted_walls = walls.map(|mut w| {
+            w.top_velocity += h * w.top_acceleration(w.top_force, area);
+            w
+        });
+        let n = self.grains.len();
+        let mut packed = std::mem::take(&mut self.pair_grains);
+        packed.resize(n, PairGrain::default());
+        let g = &self.grains;
+        let (force, torque) = (&self.force, &self.torque);
+        let largest = packed
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(
+                self.neighbors
+                    .displacements_mut()
+                    .par_chunks_mut(GRAIN_CHUNK),
+            )
+            .enumerate()
+            .map(|(c, (packed, displacement))| {
+                let mut largest: f64 = 0.0;
+                for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
+                    let i = c * GRAIN_CHUNK + k;
+                    let (p, v, w) = (g.position[i], g.velocity[i], g.angular_velocity[i]);
+                    let flow = match &walls {
+                        Some(walls) => walls.mean_flow(p.y),
+                        None => cell.streaming_velocity(p.y),
+                    };
+                    *d += (v - flow) * dt;
+                    largest = largest.max(d.norm_squared());
+                    let (mut rate_velocity, mut rate_spin) = (
+                        v + force[i] * (h / g.mass[i]),
+                        w + torque[i] * (h / (0.4 * g.mass[i] * g.radius[i] * g.radius[i])),
+                    );
+                    if let Some(walls) = &predicted_walls
+                        && i >= free
+                    {
+                        rate_velocity = walls.velocity(i);
+                        rate_spin = Vector::zeros();
+                    }
+                    *out = PairGrain {
+                        position: p,
+                        radius: g.radius[i],
+                        mass: if i < free { g.mass[i] } else { f64::INFINITY },
+                        rate_velocity,
+                        rate_spin,
+                        step_velocity: v,
+                        step_spin: w,
+                    };
+                }
+                largest
+            })
+            .reduce(|| 0.0, f64::max);
+        self.pair_grains = packed;
+        largest
+    }
+
+    /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
+    /// the second half kick, the finiteness check; without walls or global damping also the
+    /// kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
+    /// and [`Self::boundary_power_now`] sum, by the same chunks in the same order).
+    fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
+        let h = 0.5 * self.dt;
+        let summing = self.walls.is_none() && self.global_damping <= 0.0;
+        let cell = self.cell;
+        let parts = std::mem::take(&mut self.scatter);
+        let Grains {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+        } = &mut self.grains;
+        let (position, radius, mass) = (&*position, &*radius, &*mass);
+        let chunks: Vec<(Option<usize>, GrainSums)> = self
+            .force
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(self.torque.par_chunks_mut(GRAIN_CHUNK))
+            .zip(self.contact_counts.par_chunks_mut(GRAIN_CHUNK))
+            .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+            .enumerate()
+            .map(|(c, ((((force, torque), count), velocity), spin))| {
+                let mut broken = None;
+                let mut sums = GrainSums::default();
+                for k in 0..force.len() {
+                    let i = c * GRAIN_CHUNK + k;
+                    (force[k], torque[k], count[k]) = gather(&parts, i);
+                    let (v, w) = (&mut velocity[k], &mut spin[k]);
+                    let inertia = 0.4 * mass[i] * radius[i] * radius[i];
+                    *v += force[k] * (h / mass[i]);
+                    *w += torque[k] * (h / inertia);
+                    if broken.is_none()
+                        && !(v.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite()))
+                    {
+                        broken = Some(i);
+                    }
+                    if summing {
+                        let peculiar = *v - cell.streaming_velocity(position[i].y);
+                        sums.boundary_kinetic += mass[i] * peculiar.y * peculiar.x;
+                        sums.translation += 0.5 * mass[i] * peculiar.norm_squared();
+                        sums.rotation += 0.5 * inertia * w.norm_squared();
+                    }
+                }
+                (broken, sums)
+            })
+            .collect();
+        self.scatter = parts;
+        self.sum_top_force();
+        if let Some(i) = chunks.iter().find_map(|c| c.0) {
+            return Err(SimError::NonFinite {
+                what: "velocity",
+                grain: i,
+                step: self.steps as usize,
+            });
+        }
+        Ok(summing.then(|| {
+            let mut total = GrainSums::default();
+            for (_, chunk) in &chunks {
+                total.boundary_kinetic += chunk.boundary_kinetic;
+                total.translation += chunk.translation;
+                total.rotation += chunk.rotation;
+            }
+            total
+        }))
     }
 
     /// Strain the cell by the pressure error over one step (positions affinely, peculiar
@@ -960,9 +1201,17 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.force[i]
     }
 
-    /// The contacts of the last force evaluation, in pair order.
-    pub fn contact_records(&self) -> impl Iterator<Item = ContactRecord> + '_ {
-        self.pair_forces.iter().filter(|r| r.touching).map(|r| {
+    /// The contacts of the last force evaluation, in pair order. Errors when that evaluation
+    /// kept no records ([`Simulation::record_contacts`] was off).
+    pub fn contact_records(&self) -> Result<impl Iterator<Item = ContactRecord> + '_, SimError> {
+        if self.recorded_at != Some(self.evaluations) {
+            return Err(SimError::Invalid(format!(
+                "the last force evaluation (step {}) kept no contact records: set \
+                 record_contacts before the step",
+                self.steps
+            )));
+        }
+        Ok(self.pair_forces.iter().filter(|r| r.touching).map(|r| {
             let (i, j) = (r.i as usize, r.j as usize);
             let (ri, rj) = (self.grains.radius[i], self.grains.radius[j]);
             ContactRecord {
@@ -976,7 +1225,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 stiffness: r.stiffness,
                 sliding: r.sliding,
             }
-        })
+        }))
     }
 
     /// Pairs in the neighbour list.
@@ -1051,28 +1300,26 @@ pub struct ContactRecord {
     pub sliding: f64,
 }
 
-/// `out = base + h (F / m, T / I)` for every grain, in parallel.
-fn kick(
-    out: (&mut [Vector], &mut [Vector]),
-    base: (&[Vector], &[Vector]),
-    (force, torque): (&[Vector], &[Vector]),
-    grains: &Grains,
-    h: f64,
-) {
-    let (mass, radius) = (&grains.mass, &grains.radius);
-    out.0
-        .par_iter_mut()
-        .zip(out.1.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (v, w))| {
-            *v = base.0[i] + force[i] * (h / mass[i]);
-            *w = base.1[i] + torque[i] * (h / (0.4 * mass[i] * radius[i] * radius[i]));
-        });
+/// Grains per chunk of the parallel passes and sums over grains (fixed, so that the sums, per
+/// chunk in grain order and then over chunks in order, do not depend on the number of threads;
+/// one chunk, the serial order, up to this many grains).
+const GRAIN_CHUNK: usize = 1024;
+
+/// Serde's default of [`Simulation::record_contacts`].
+fn keep_records() -> bool {
+    true
 }
 
-/// Grains per chunk of the parallel sums over grains (fixed, so that the sums do not depend on
-/// the number of threads; one chunk, the serial order, up to this many grains).
-const GRAIN_CHUNK: usize = 4096;
+/// What the pass after the pair loop sums over the grains.
+#[derive(Debug, Clone, Copy, Default)]
+struct GrainSums {
+    /// `sum m v'_y v'_x` (the kinetic part of the boundary power over `-gammadot`).
+    boundary_kinetic: f64,
+    /// Kinetic energy of translation relative to the streaming velocity.
+    translation: f64,
+    /// Kinetic energy of rotation.
+    rotation: f64,
+}
 
 /// `sum over i < n of term(i)`, by fixed chunks in parallel, the chunks added in order.
 fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
@@ -1090,12 +1337,68 @@ fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
 /// Parts the per-pair force scatter is split into (fixed, for thread-count independence).
 const SCATTER_PARTS: usize = 2;
 
-/// One part's per-grain sums of the force scatter.
+/// One part of the pair loop: its per-grain sums of the force scatter and its chunk sums.
 #[derive(Debug, Clone, Default)]
 struct ScatterPart {
-    force: Vec<Vector>,
-    torque: Vec<Vector>,
-    count: Vec<u32>,
+    /// Per grain, in grain order.
+    load: Vec<GrainLoad>,
+    /// Sums of the chunks that begin in this part, in order.
+    chunks: Vec<ChunkSums>,
+    /// Terms of the pairs at the start of the part that finish a chunk begun before it.
+    carried: Vec<PairSum>,
+    /// The first contact the kinematics refused.
+    error: Option<granular_core::ParameterError>,
+}
+
+impl ScatterPart {
+    /// Zeroed for `n` grains.
+    fn clear(&mut self, n: usize) {
+        self.load.clear();
+        self.load.resize(n, GrainLoad::default());
+        self.chunks.clear();
+        self.carried.clear();
+        self.error = None;
+    }
+}
+
+/// What one part's contacts put on one grain: one cache line, so that scattering a contact's
+/// force to its second grain (anywhere in memory) costs one miss, not one per array.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+struct GrainLoad {
+    force: Vector,
+    torque: Vector,
+    count: u32,
+}
+
+/// Force, torque and contact count of grain `g`, the parts added in order.
+#[inline]
+fn gather(parts: &[ScatterPart], g: usize) -> (Vector, Vector, u32) {
+    let GrainLoad {
+        mut force,
+        mut torque,
+        mut count,
+    } = parts[0].load[g];
+    for part in &parts[1..] {
+        let load = &part.load[g];
+        force += load.force;
+        torque += load.torque;
+        count += load.count;
+    }
+    (force, torque, count)
+}
+
+/// What one pair adds to its chunk's sums.
+#[derive(Debug, Clone, Copy)]
+enum PairSum {
+    /// A contact that opened dropped this spring energy.
+    Released(f64),
+    /// A contact in overlap.
+    Contact {
+        stress: Tensor,
+        ledger: ContactLedger,
+        sliding: f64,
+    },
 }
 
 /// Wall grains move with their wall and do not spin.

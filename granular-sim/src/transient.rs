@@ -292,9 +292,11 @@ pub fn transient(preset: &Preset, run: &TransientRun) -> Result<TransientReport,
         let window_start = sim.time;
         let mut samples = Vec::new();
         for s in 0..per_window {
+            // Per-contact records only for the steps that are sampled.
+            sim.record_contacts = s % sample_every == 0;
             sim.step()?;
             if s % sample_every == 0 {
-                samples.push(middle(&sim, run.layer_fraction));
+                samples.push(middle(&sim, run.layer_fraction)?);
             }
         }
         let layer = average(&samples);
@@ -549,13 +551,14 @@ pub fn shear_walls(
         let mut samples = Vec::new();
         let mut rattler_free = 0.0;
         for s in 0..per_block {
+            sim.record_contacts = s % sample_every == 0;
             sim.step()?;
             if s % sample_every == 0 {
-                samples.push(middle(&sim, layer_fraction));
+                samples.push(middle(&sim, layer_fraction)?);
                 rattler_free += sim.coordination_without_rattlers();
                 for (row, layer) in profile
                     .iter_mut()
-                    .zip(crate::layers::profile(&sim, crate::shear::PROFILE_LAYERS))
+                    .zip(crate::layers::profile(&sim, crate::shear::PROFILE_LAYERS)?)
                 {
                     row.add(&layer);
                 }

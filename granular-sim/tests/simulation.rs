@@ -208,3 +208,74 @@ fn restart_from_a_checkpoint_is_bit_identical() {
     .unwrap_err();
     assert!(error.to_string().contains("not a checkpoint"), "{error}");
 }
+
+/// The pair loop in its fixed parts and chunks (a list of several chunks whose length is not a
+/// multiple of one, so that a chunk is cut by the part boundary): the contact sums equal those
+/// formed directly from the per-contact records, 1 and 2 threads agree bit for bit, and a run
+/// that keeps no records follows the same trajectory and refuses to report records it has not
+/// kept.
+#[test]
+fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
+    let law = Preset::named("ds1").unwrap().law().unwrap();
+    let (mut cell, mut grains) = random_loose(&bidisperse(4000, 1.0, 1.2), 1.0, 0.3, 7).unwrap();
+    let mut random = Random::new(11);
+    cell.shear_rate = 0.5;
+    for i in 0..grains.len() {
+        let v = Vector::new(random.uniform() - 0.5, random.uniform() - 0.5, 0.0) * 4.0;
+        grains.velocity[i] = v + cell.streaming_velocity(grains.position[i].y);
+    }
+    let run = |threads: usize, record: bool| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut sim =
+                Simulation::new(law, cell, grains.clone(), 0.02 * contact_time(), 0.5).unwrap();
+            sim.record_contacts = record;
+            for _ in 0..300 {
+                sim.step().unwrap();
+            }
+            sim
+        })
+    };
+    let one = run(1, true);
+    let pairs = one.neighbor_pairs();
+    assert!(
+        pairs > 3 * 2048 && pairs % 2048 != 0,
+        "{pairs} pairs: want several chunks"
+    );
+    let sums = one.contact_sums();
+    let records: Vec<_> = one.contact_records().unwrap().collect();
+    assert!(sums.contacts > 100, "{} contacts", sums.contacts);
+    assert_eq!(records.len(), sums.contacts);
+    let stress: granular_core::Tensor = records
+        .iter()
+        .map(|c| granular_core::stress_contribution(&c.branch, &c.force))
+        .sum();
+    // The same terms summed in another order: equal to a few ulps of the largest term times
+    // the number of terms.
+    let scale = records
+        .iter()
+        .map(|c| c.branch.norm() * c.force.norm())
+        .fold(0.0, f64::max);
+    let tolerance = 4.0 * f64::EPSILON * scale * records.len() as f64;
+    assert!(
+        (stress - sums.stress).amax() <= tolerance,
+        "chunked stress {} against direct {} (tolerance {tolerance:e})",
+        sums.stress,
+        stress
+    );
+    let elastic: f64 = records.iter().map(|c| c.elastic).sum();
+    let booked = sums.ledger.normal_elastic + sums.ledger.tangential_elastic;
+    assert!((elastic - booked).abs() <= 1e-12 * elastic.abs().max(1e-300));
+    let two = run(2, true);
+    assert!(one.grains == two.grains, "1 and 2 threads differ");
+    assert_eq!(one.ledger, two.ledger);
+    assert_eq!(one.contact_sums(), two.contact_sums());
+    let unrecorded = run(2, false);
+    assert!(unrecorded.grains == one.grains, "records changed the run");
+    assert_eq!(unrecorded.contact_sums(), one.contact_sums());
+    let refused = unrecorded.contact_records().err().unwrap().to_string();
+    assert!(refused.contains("kept no contact records"), "{refused}");
+}

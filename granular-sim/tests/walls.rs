@@ -66,7 +66,7 @@ fn walls_hold_their_grains_and_the_top_wall_the_pressure() {
     for s in 0..steps {
         sim.step().unwrap();
         if s > steps / 2 && s % 20 == 0 {
-            pressure += middle(&sim, 0.6).pressure();
+            pressure += middle(&sim, 0.6).unwrap().pressure();
             on_wall += sim.walls.unwrap().top_force / area;
             samples += 1.0;
         }

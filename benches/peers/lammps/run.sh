@@ -22,8 +22,9 @@ printf '| N | granular 1 thread | LAMMPS 1 proc | ratio | granular 2 threads | L
 printf '|---|---|---|---|---|---|---|---|---|---|\n'
 for n in "${sizes[@]}"; do
     dir="$work/n$n"
-    "$bin" export-lammps --particles "$n" --steps "$steps" --out "$dir" > /dev/null
-    both=$("$bin" bench --particles "$n" --steps "$steps" --threads 1,2 --json)
+    # One preparation per size: export-lammps writes the steady state, bench reads it.
+    "$bin" export-lammps --particles "$n" --steps "$steps" --out "$dir" --state "$dir/state.json" > /dev/null
+    both=$("$bin" bench --particles "$n" --steps "$steps" --threads 1,2 --json --state "$dir/state.json")
     g1=$(echo "$both" | sed -n 1p)
     g2=$(echo "$both" | sed -n 2p)
     (cd "$dir" && lmp -in in.lammps -log none > one.txt)

@@ -166,6 +166,38 @@ struct StateArgs {
     /// Packing seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Checkpoint of the steady state: read when the file exists (its grain count must match),
+    /// written after preparing it otherwise, so that repeated runs skip the preparation.
+    #[arg(long)]
+    state: Option<std::path::PathBuf>,
+}
+
+impl StateArgs {
+    /// The steady state, from the checkpoint when there is one.
+    fn steady(&self, preset: &Preset) -> Result<granular_sim::runner::PresetSimulation, SimError> {
+        let prepare =
+            || granular_sim::bench::steady_state(preset, self.particles, self.seed, self.inertial);
+        let Some(path) = &self.state else {
+            return prepare();
+        };
+        if path.exists() {
+            let sim = granular_sim::runner::PresetSimulation::load(path)?;
+            if sim.grains.len() != self.particles || sim.law != preset.law()? {
+                return Err(SimError::Invalid(format!(
+                    "state {} holds {} grains of another run; --particles {} --preset {} asked \
+                     (delete the file to prepare it afresh)",
+                    path.display(),
+                    sim.grains.len(),
+                    self.particles,
+                    self.preset
+                )));
+            }
+            return Ok(sim);
+        }
+        let sim = prepare()?;
+        sim.save(path)?;
+        Ok(sim)
+    }
 }
 
 #[derive(clap::Args)]
@@ -193,9 +225,7 @@ fn run_bench(args: &BenchArgs) -> Result<(), SimError> {
     let s = &args.state;
     let preset = Preset::named(&s.preset)?;
     let first = args.threads.first().copied().unwrap_or(1);
-    let state = with_threads(first, || {
-        granular_sim::bench::steady_state(&preset, s.particles, s.seed, s.inertial)
-    })?;
+    let state = with_threads(first, || s.steady(&preset))?;
     for &threads in &args.threads {
         let mut sim = state.clone();
         let report = with_threads(threads, || {
@@ -236,7 +266,7 @@ fn print_bench(report: &granular_sim::bench::BenchReport, json: bool) -> Result<
 fn run_export(args: &ExportArgs) -> Result<(), SimError> {
     let s = &args.state;
     let preset = Preset::named(&s.preset)?;
-    let sim = granular_sim::bench::steady_state(&preset, s.particles, s.seed, s.inertial)?;
+    let sim = s.steady(&preset)?;
     granular_sim::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
     println!(
         "wrote {} and {}: run with `lmp -in in.lammps` in that folder",
