@@ -39,8 +39,9 @@ struct PairForce {
     sliding: f64,
 }
 
-/// Pairs per chunk of the parallel pair loop. Fixed, so that the sums (formed per chunk in pair
-/// order, then over chunks in order) do not depend on the number of threads.
+/// Pairs per chunk of the pair loop's sums. Fixed, so that the sums (formed per chunk in pair
+/// order, then over chunks in order) do not depend on the number of threads, nor on the
+/// [`SCATTER_PARTS`] the loop runs in.
 const PAIR_CHUNK: usize = 2048;
 
 /// Sums of one chunk of pairs.
@@ -1303,7 +1304,7 @@ pub struct ContactRecord {
 /// Grains per chunk of the parallel passes and sums over grains (fixed, so that the sums, per
 /// chunk in grain order and then over chunks in order, do not depend on the number of threads;
 /// one chunk, the serial order, up to this many grains).
-const GRAIN_CHUNK: usize = 1024;
+const GRAIN_CHUNK: usize = 512;
 
 /// Serde's default of [`Simulation::record_contacts`].
 fn keep_records() -> bool {
@@ -1334,7 +1335,9 @@ fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
     partial.iter().sum()
 }
 
-/// Parts the per-pair force scatter is split into (fixed, for thread-count independence).
+/// Parts the pair loop is split into, run in parallel, each scattering into its own per-grain
+/// buffers (fixed, for thread-count independence: the forces are the parts' sums added in
+/// order). Two parts use two threads; more would cost every thread count a buffer each.
 const SCATTER_PARTS: usize = 2;
 
 /// One part of the pair loop: its per-grain sums of the force scatter and its chunk sums.
