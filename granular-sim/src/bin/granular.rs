@@ -195,6 +195,12 @@ impl StateArgs {
             return Ok(sim);
         }
         let sim = prepare()?;
+        if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
+            std::fs::create_dir_all(folder).map_err(|e| SimError::Output {
+                path: folder.display().to_string(),
+                message: e.to_string(),
+            })?;
+        }
         sim.save(path)?;
         Ok(sim)
     }
