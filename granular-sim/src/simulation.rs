@@ -780,8 +780,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 let (mut left, mut broken) = (None, None);
                 for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate() {
                     let i = c * GRAIN_CHUNK + k;
-                    *v += force[i] * (h / mass[i]);
-                    *w += torque[i] * (h / (0.4 * mass[i] * radius[i] * radius[i]));
+                    (*v, *w) = half_kick((*v, *w), (force[i], torque[i]), mass[i], radius[i], h);
                     if let Some(walls) = &walls
                         && i >= free
                     {
@@ -857,10 +856,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     };
                     *d += (v - flow) * dt;
                     largest = largest.max(d.norm_squared());
-                    let (mut rate_velocity, mut rate_spin) = (
-                        v + force[i] * (h / g.mass[i]),
-                        w + torque[i] * (h / (0.4 * g.mass[i] * g.radius[i] * g.radius[i])),
-                    );
+                    let (mut rate_velocity, mut rate_spin) =
+                        half_kick((v, w), (force[i], torque[i]), g.mass[i], g.radius[i], h);
                     if let Some(walls) = &predicted_walls
                         && i >= free
                     {
@@ -916,9 +913,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     let i = c * GRAIN_CHUNK + k;
                     (force[k], torque[k], count[k]) = gather(&parts, i);
                     let (v, w) = (&mut velocity[k], &mut spin[k]);
-                    let inertia = 0.4 * mass[i] * radius[i] * radius[i];
-                    *v += force[k] * (h / mass[i]);
-                    *w += torque[k] * (h / inertia);
+                    (*v, *w) = half_kick((*v, *w), (force[k], torque[k]), mass[i], radius[i], h);
                     if broken.is_none()
                         && !(v.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite()))
                     {
@@ -928,6 +923,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         let peculiar = *v - cell.streaming_velocity(position[i].y);
                         sums.boundary_kinetic += mass[i] * peculiar.y * peculiar.x;
                         sums.translation += 0.5 * mass[i] * peculiar.norm_squared();
+                        let inertia = 0.4 * mass[i] * radius[i] * radius[i];
                         sums.rotation += 0.5 * inertia * w.norm_squared();
                     }
                 }
@@ -1305,6 +1301,21 @@ pub struct ContactRecord {
 /// chunk in grain order and then over chunks in order, do not depend on the number of threads;
 /// one chunk, the serial order, up to this many grains).
 const GRAIN_CHUNK: usize = 512;
+
+/// `(v + F h / m, w + T h / I)`, `I = 2 m R^2 / 5` (a solid sphere): one half kick of one grain.
+#[inline(always)]
+fn half_kick(
+    (velocity, spin): (Vector, Vector),
+    (force, torque): (Vector, Vector),
+    mass: f64,
+    radius: f64,
+    h: f64,
+) -> (Vector, Vector) {
+    (
+        velocity + force * (h / mass),
+        spin + torque * (h / (0.4 * mass * radius * radius)),
+    )
+}
 
 /// Serde's default of [`Simulation::record_contacts`].
 fn keep_records() -> bool {
