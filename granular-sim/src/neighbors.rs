@@ -69,16 +69,6 @@ impl NeighborList {
             > self.skin
     }
 
-    /// Whether a pair not in the list may have come within contact.
-    pub fn stale(&self) -> bool {
-        let largest = self
-            .displacement
-            .par_iter()
-            .map(|d| d.norm_squared())
-            .reduce(|| 0.0, f64::max);
-        self.stale_given(largest)
-    }
-
     /// Rebuild from the current positions.
     pub fn rebuild(&mut self, cell: &ShearCell, grains: &Grains) {
         let n = grains.len();

@@ -266,9 +266,15 @@ fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
         sums.stress,
         stress
     );
+    // The stored energy likewise: a few ulps of the largest term per term summed.
     let elastic: f64 = records.iter().map(|c| c.elastic).sum();
     let booked = sums.ledger.normal_elastic + sums.ledger.tangential_elastic;
-    assert!((elastic - booked).abs() <= 1e-12 * elastic.abs().max(1e-300));
+    let largest = records.iter().map(|c| c.elastic.abs()).fold(0.0, f64::max);
+    let bound = 4.0 * f64::EPSILON * largest * records.len() as f64;
+    assert!(
+        (elastic - booked).abs() <= bound,
+        "chunked elastic energy {booked} against direct {elastic} (bound {bound:e})"
+    );
     let two = run(2, true);
     assert!(one.grains == two.grains, "1 and 2 threads differ");
     assert_eq!(one.ledger, two.ledger);
