@@ -146,6 +146,59 @@ fn bench_batch<N: NormalModel, D: DampingModel, T: TangentialModel>(
     group.finish();
 }
 
+/// `batch/<law>_stuck`: the same contacts with a hundredth of the tangential velocity, and the
+/// step's tangential displacement reversed every other pass, so that every spring stays below
+/// the Coulomb limit: the branch a stuck contact takes (no square root, no division), against
+/// the sliding branch that `batch/<law>` settles into as its springs grow.
+fn bench_batch_stuck<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    c: &mut Criterion,
+    name: &str,
+    law: ContactLaw<N, D, T>,
+) {
+    const COUNT: usize = 1024;
+    let forward: Vec<ContactKinematics> = batch_kinematics(COUNT)
+        .into_iter()
+        .map(|k| ContactKinematics {
+            tangential_velocity: k.tangential_velocity * 0.01,
+            tangential_increment: k.tangential_increment * 0.01,
+            ..k
+        })
+        .collect();
+    let backward: Vec<ContactKinematics> = forward
+        .iter()
+        .map(|k| ContactKinematics {
+            tangential_increment: -k.tangential_increment,
+            ..*k
+        })
+        .collect();
+    let mut histories = [T::History::default(); COUNT];
+    for pass in [&forward, &backward, &forward] {
+        for (k, h) in pass.iter().zip(histories.iter_mut()) {
+            let out = law.evaluate(k, h);
+            let limit = law.tangential.friction() * out.normal_force.abs();
+            assert!(
+                out.tangential_force.norm() < limit,
+                "a contact of the stuck batch slides"
+            );
+        }
+    }
+    let mut group = c.benchmark_group("batch");
+    group.throughput(Throughput::Elements(COUNT as u64));
+    let mut reversed = false;
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            let pass = if reversed { &backward } else { &forward };
+            reversed = !reversed;
+            let mut total = Vector::zeros();
+            for (k, h) in black_box(pass).iter().zip(histories.iter_mut()) {
+                total += law.evaluate(k, h).force;
+            }
+            black_box(total)
+        })
+    });
+    group.finish();
+}
+
 fn contact(c: &mut Criterion) {
     with_damping(c, "hooke", Hooke::new(2000.0).unwrap(), 571.4);
     with_damping(c, "hertz", Hertz::new(1e5).unwrap(), 2.857e4);
@@ -170,6 +223,15 @@ fn contact(c: &mut Criterion) {
     bench_batch(
         c,
         "hertz_viscoelastic_history",
+        ContactLaw::new(
+            hertz,
+            damping,
+            HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
+        ),
+    );
+    bench_batch_stuck(
+        c,
+        "hertz_viscoelastic_history_stuck",
         ContactLaw::new(
             hertz,
             damping,

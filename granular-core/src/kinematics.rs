@@ -157,11 +157,12 @@ impl ContactKinematics {
         if distance.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
             return Err(ParameterError::CoincidentCentres { distance });
         }
-        let normal = branch / distance;
+        // One division for the normal, one for the effective mass and radius together: the
+        // divider, not the multipliers, bounds a contact's throughput.
+        let normal = branch * (1.0 / distance);
         let overlap = i.radius + j.radius - distance;
         check_depth(overlap, i.radius.min(j.radius))?;
-        let effective_mass = effective(i.mass, j.mass);
-        let effective_radius = i.radius * j.radius / (i.radius + j.radius);
+        let (effective_mass, effective_radius) = effective_pair(i, j);
         let mut kinematics = Self {
             normal,
             branch,
@@ -280,6 +281,23 @@ impl ContactKinematics {
     /// Overlap rate `d overlap / dt = -v_n`.
     pub fn overlap_rate(&self) -> f64 {
         -self.normal_velocity
+    }
+}
+
+/// `(m_i m_j / (m_i + m_j), R_i R_j / (R_i + R_j))` with one division,
+/// `1 / ((m_i + m_j)(R_i + R_j))`, when both masses are finite.
+#[inline]
+fn effective_pair(i: &Body, j: &Body) -> (f64, f64) {
+    let radius_sum = i.radius + j.radius;
+    if i.mass.is_finite() && j.mass.is_finite() {
+        let mass_sum = i.mass + j.mass;
+        let inverse = 1.0 / (mass_sum * radius_sum);
+        (
+            i.mass * j.mass * radius_sum * inverse,
+            i.radius * j.radius * mass_sum * inverse,
+        )
+    } else {
+        (effective(i.mass, j.mass), i.radius * j.radius / radius_sum)
     }
 }
 

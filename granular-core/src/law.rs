@@ -112,9 +112,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
             .scale(kinematics.overlap, kinematics.effective_radius);
         let (normal_force, elastic) = self.normal_force(kinematics, scale);
         let mut ledger = ContactLedger {
-            normal_elastic: self
-                .normal
-                .elastic_energy(kinematics.overlap, kinematics.effective_radius),
+            normal_elastic: self.normal.elastic_energy_at(
+                kinematics.overlap,
+                kinematics.effective_radius,
+                scale,
+            ),
             normal_viscous_power: -(normal_force - elastic) * kinematics.normal_velocity,
             ..ContactLedger::default()
         };

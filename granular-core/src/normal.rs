@@ -17,6 +17,12 @@ pub trait NormalModel: Copy + core::fmt::Debug + Send + Sync {
     fn scale(&self, overlap: f64, effective_radius: f64) -> f64;
     /// Stored elastic energy `U_n = integral of s k_n overlap d(overlap)`.
     fn elastic_energy(&self, overlap: f64, effective_radius: f64) -> f64;
+    /// [`NormalModel::elastic_energy`] given the scale `s` this contact was evaluated with
+    /// (what the contact law has at hand: Hertz then needs no further square root).
+    #[inline]
+    fn elastic_energy_at(&self, overlap: f64, effective_radius: f64, _scale: f64) -> f64 {
+        self.elastic_energy(overlap, effective_radius)
+    }
     /// Contact stiffness `d F_n / d overlap` (for the stability limit).
     fn tangent_stiffness(&self, overlap: f64, effective_radius: f64) -> f64;
     /// Elastic contact duration and maximum overlap of an undamped head-on impact at `speed`.
@@ -95,6 +101,12 @@ impl NormalModel for Hertz {
             * overlap
             * overlap
             * libm::sqrt(overlap)
+    }
+    /// `U_n = (2/5) k_n s overlap^2` with `s = sqrt(overlap R_eff)`.
+    #[inline]
+    fn elastic_energy_at(&self, overlap: f64, _effective_radius: f64, scale: f64) -> f64 {
+        let overlap = overlap.max(0.0);
+        0.4 * self.stiffness * scale * overlap * overlap
     }
     fn tangent_stiffness(&self, overlap: f64, effective_radius: f64) -> f64 {
         1.5 * self.stiffness * libm::sqrt(effective_radius * overlap.max(0.0))

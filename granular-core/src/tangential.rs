@@ -27,19 +27,22 @@ pub enum HistoryFrame {
 }
 
 impl HistoryFrame {
-    /// Carry `history` into the plane normal to `normal`.
+    /// Carry `history` into the plane normal to `normal`. Returns the carried history and the
+    /// squared length it lost, `|history|^2 - |carried|^2`: the squared normal component
+    /// `(history . n)^2` when projected (no cancellation), 0 when rotated.
     #[inline]
-    fn carry(self, history: Vector, normal: &Vector) -> Vector {
-        let projected = history - normal * history.dot(normal);
+    fn carry(self, history: Vector, normal: &Vector) -> (Vector, f64) {
+        let along = history.dot(normal);
+        let projected = history - normal * along;
         match self {
-            Self::Project => projected,
+            Self::Project => (projected, along * along),
             Self::Rotate => {
                 let kept = history.norm();
                 let now = projected.norm();
                 if now > 0.0 {
-                    projected * (kept / now)
+                    (projected * (kept / now), 0.0)
                 } else {
-                    projected
+                    (projected, along * along)
                 }
             }
         }
@@ -163,9 +166,8 @@ impl TangentialModel for HistorySpring {
         let held = history.displacement;
         let old_scale = history.scale;
         // 1. frame: energy taken by the projection, at the old stiffness.
-        let framed = self.frame.carry(held, &k.normal);
-        ledger.history_projection =
-            0.5 * old_scale * kt * (held.norm_squared() - framed.norm_squared());
+        let (framed, lost) = self.frame.carry(held, &k.normal);
+        ledger.history_projection = 0.5 * old_scale * kt * lost;
         // 3. displacement of this step.
         let trial = framed + k.tangential_increment;
         // 4. trial force.
@@ -173,13 +175,14 @@ impl TangentialModel for HistorySpring {
         let viscous = k.tangential_velocity * (scale * damping_rate);
         let mut force = -(trial * (scale * kt) + viscous);
         // 5. Coulomb: rescale so that -s (k_t xi + m gamma_t v_t) equals the truncated force.
+        // Compared squared: a stuck contact takes no square root and no division.
         let limit = self.friction * normal_force.abs();
-        let magnitude = force.norm();
         let mut displacement = trial;
-        if magnitude > limit {
+        if force.norm_squared() > limit * limit {
             if trial.norm_squared() > 0.0 {
-                let ratio = limit / magnitude;
-                let lag = k.tangential_velocity * (damping_rate / kt);
+                let ratio = limit / force.norm();
+                // gamma_t / k_t is the law's constant: the pair loop hoists the division.
+                let lag = k.tangential_velocity * (k.effective_mass * (self.gamma_t / kt));
                 displacement = (trial + lag) * ratio - lag;
                 force *= ratio;
             } else {
@@ -194,8 +197,12 @@ impl TangentialModel for HistorySpring {
         ledger.stiffness_change =
             0.25 * (scale - old_scale) * kt * (displacement.norm_squared() + framed.norm_squared());
         // Coulomb sliding: the mean spring force times the slip `trial - xi` (0 while stuck).
-        let mean = (framed + displacement) * (0.25 * (scale + old_scale) * kt);
-        ledger.coulomb_sliding = mean.dot(&(trial - displacement));
+        ledger.coulomb_sliding = if displacement == trial {
+            0.0
+        } else {
+            let mean = (framed + displacement) * (0.25 * (scale + old_scale) * kt);
+            mean.dot(&(trial - displacement))
+        };
         ledger.tangential_viscous_power =
             scale * damping_rate * k.tangential_velocity.norm_squared();
         history.displacement = displacement;
@@ -290,9 +297,13 @@ impl TangentialModel for Mindlin {
         let old_radius = history.contact_radius;
         let held = history.force;
         // 1. frame.
-        let framed = self.frame.carry(held, &k.normal);
+        let (framed, lost) = self.frame.carry(held, &k.normal);
         let framed_energy = self.energy(&framed, old_radius);
-        ledger.history_projection = self.energy(&held, old_radius) - framed_energy;
+        ledger.history_projection = if old_radius > 0.0 {
+            lost / (2.0 * self.stiffness * old_radius)
+        } else {
+            0.0
+        };
         // 2. contact radius a_old -> a: rescale the held force when it shrinks.
         let rescaled = if radius < old_radius {
             framed * (radius / old_radius)

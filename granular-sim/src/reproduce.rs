@@ -210,6 +210,57 @@ pub fn agrees(a: &Agreement) -> bool {
         || a.unexplained.mean.abs() <= 3.0 * a.unexplained.error
 }
 
+/// Family-wise false-alarm probability of finding 1's point criteria: the chance that they
+/// fail where Eq. 5 equals Eq. 7 at every point.
+pub const FINDING_1_FALSE_ALARM: f64 = 0.01;
+
+/// Finding 1's point criteria for a set of `points` points whose errors each come from `blocks`
+/// blocks. Where Eq. 5 equals Eq. 7, a difference over its block standard error is Student-t
+/// with `blocks - 1` degrees of freedom: beyond three errors with probability
+/// `beyond_three` (0.040 for 5 blocks), so that over 24 points one or more lie outside three
+/// errors with probability 0.62. The criteria: at most `most_outside` points outside three
+/// errors (binomial tail beyond it at most [`FINDING_1_FALSE_ALARM`]), and no point beyond
+/// `bound` errors (per point `1 - (1 - 0.01)^(1/points)`, two-sided).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointCriteria {
+    /// Probability that one point lies beyond three errors.
+    pub beyond_three: f64,
+    /// The most points that may lie outside three errors.
+    pub most_outside: usize,
+    /// The number of errors no point may exceed.
+    pub bound: f64,
+}
+
+/// [`PointCriteria`] for `points` points with errors from `blocks` blocks (at least 2).
+pub fn point_criteria(points: usize, blocks: usize) -> PointCriteria {
+    let dof = (blocks.max(2) - 1) as f64;
+    let p = 2.0 * (1.0 - granular_fit::stats::student_t_cdf(3.0, dof));
+    // Binomial tail P(X > k) for n = points: the smallest k with tail <= the false alarm.
+    let n = points as i32;
+    let mut term = (1.0 - p).powi(n); // P(X = 0)
+    let mut cumulative = term;
+    let mut most_outside = 0;
+    while 1.0 - cumulative > FINDING_1_FALSE_ALARM && most_outside < points {
+        let j = most_outside as f64;
+        term *= (f64::from(n) - j) / (j + 1.0) * p / (1.0 - p);
+        cumulative += term;
+        most_outside += 1;
+    }
+    let per_point = 1.0 - (1.0 - FINDING_1_FALSE_ALARM).powf(1.0 / points.max(1) as f64);
+    PointCriteria {
+        beyond_three: p,
+        most_outside,
+        bound: granular_fit::stats::student_t_quantile(1.0 - 0.5 * per_point, dof),
+    }
+}
+
+/// Finding 1 at a point, far side: both the difference and, with the pressure control's
+/// share, the unexplained part lie beyond `bound` standard errors.
+pub fn beyond(a: &Agreement, bound: f64) -> bool {
+    a.difference.mean.abs() > bound * a.difference.error
+        && a.unexplained.mean.abs() > bound * a.unexplained.error
+}
+
 /// Finding 1: Eq. 5 against Eq. 7 at every point of a sweep.
 pub fn agreement(points: &[ShearSummary]) -> Vec<Agreement> {
     points
@@ -418,4 +469,27 @@ pub fn shift(lower: &[ShearSummary], upper: &[ShearSummary]) -> Vec<(f64, Estima
             )
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Against an independent computation (Student t with 4 degrees of freedom by quadrature of
+    /// its density, binomial sums in Python): P(|t| > 3) = 0.039942; P(X > 4) = 0.00228 and
+    /// P(X > 3) = 0.01425 of 24 points; 0.00393 and 0.02142 of 27; the 1% family-wise bound over
+    /// 24 points 10.788.
+    #[test]
+    fn finding_1_point_criteria_match_the_distributions() {
+        let c = point_criteria(24, 5);
+        assert!((c.beyond_three - 0.039942).abs() < 1e-5, "{c:?}");
+        assert_eq!(c.most_outside, 4);
+        assert!((c.bound - 10.788).abs() < 2e-3, "{c:?}");
+        assert_eq!(point_criteria(27, 5).most_outside, 4);
+        // More blocks, tighter: with 20 blocks p = 0.007362, P(X > 1) = 0.0134 and
+        // P(X > 2) = 0.00072 of 24.
+        let many = point_criteria(24, 20);
+        assert!((many.beyond_three - 0.007362).abs() < 1e-5, "{many:?}");
+        assert_eq!(many.most_outside, 2);
+    }
 }

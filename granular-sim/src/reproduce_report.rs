@@ -213,7 +213,9 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         md,
         "| set | I | Eq. 5 | Eq. 7 total | Eq. 7 contact | kinetic share | Eq. 5 - Eq. 7 | pressure control | unexplained | within 3 SE | within 0.01 |\n|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let (mut all, mut within, mut total) = (true, 0, 0);
+    let (mut all, mut within, mut total, mut outside) = (true, 0, 0, 0);
+    let points: usize = data.sweeps.iter().map(|(_, sweep)| sweep.len()).sum();
+    let criteria = crate::reproduce::point_criteria(points, plan.template.blocks);
     let mut means = Vec::new();
     for (name, sweep) in &data.sweeps {
         let m = crate::reproduce::mean_difference(sweep);
@@ -222,7 +224,8 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         for a in agreement(sweep) {
             let ok = crate::reproduce::agrees(&a);
             let small = a.difference.mean.abs() <= 0.01;
-            all &= ok;
+            outside += usize::from(!ok);
+            all &= !crate::reproduce::beyond(&a, criteria.bound);
             total += 1;
             within += usize::from(small);
             let _ = writeln!(
@@ -254,11 +257,18 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
          takes energy out of the flow when the pressure fluctuates; its share is largest for \
          DS2 at high I. Eq. 5 plus that share less Eq. 7 is the unexplained column: the \
          integrator's residual.\n\n\
-         Finding 1 (at every point Eq. 5 - Eq. 7 within three of its block standard errors, or \
-         Eq. 5 plus the pressure control's share within three standard errors of Eq. 7; each \
-         set's mean difference within 0.01 and three of its standard errors): **{}**.\n",
+         Finding 1 (Eq. 5 - Eq. 7 within three of its block standard errors, or Eq. 5 plus the \
+         pressure control's share within three standard errors of Eq. 7, at all points but as \
+         many as chance leaves outside: with {} blocks a point lies outside three errors with \
+         probability {:.3} where the two are equal, so at most {} of {total} with probability \
+         99%; here {outside}; none beyond {:.1} errors, the 1% family-wise bound; each set's mean \
+         difference within 0.01 and three of its standard errors): **{}**.\n",
         means.join("; "),
-        verdict(all)
+        plan.template.blocks,
+        criteria.beyond_three,
+        criteria.most_outside,
+        criteria.bound,
+        verdict(all && outside <= criteria.most_outside)
     );
     // 2 and 6
     let _ = writeln!(

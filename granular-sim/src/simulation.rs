@@ -1264,9 +1264,9 @@ fn sliding_power(
     out: &granular_core::ContactOutcome,
     tangential_velocity: &Vector,
 ) -> f64 {
-    let limit = friction * out.normal_force.abs();
-    let magnitude = out.tangential_force.norm();
-    if magnitude > 0.0 && magnitude >= limit * (1.0 - 1e-9) {
+    let threshold = friction * out.normal_force.abs() * (1.0 - 1e-9);
+    let magnitude_squared = out.tangential_force.norm_squared();
+    if magnitude_squared > 0.0 && magnitude_squared >= threshold * threshold {
         -out.tangential_force.dot(tangential_velocity)
     } else {
         0.0

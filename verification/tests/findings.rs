@@ -6,8 +6,9 @@
 //! every test prints its numbers, so a failure is a measurement.
 
 use granular_sim::reproduce::{
-    Data, Plan, agreement, agrees, collect, coordination_scaling, crossover, dissipation_scaling,
-    late_mu_t, mean_difference, mean_shift, rate_strengthening, shift, viscous_share,
+    Data, Plan, agreement, agrees, beyond, collect, coordination_scaling, crossover,
+    dissipation_scaling, late_mu_t, mean_difference, mean_shift, point_criteria,
+    rate_strengthening, shift, viscous_share,
 };
 use granular_sim::shear::ShearSummary;
 use std::sync::OnceLock;
@@ -26,11 +27,15 @@ fn sweep(preset: &str) -> &'static [ShearSummary] {
     data().sweep(preset).expect("a sweep of every preset")
 }
 
-/// Eq. 5 (energy) agrees with Eq. 7 (total stress) at every I of every set within three
-/// standard errors of their block-by-block difference, or, where the pressure control takes
-/// energy out of the flow (DS2 at I = 1 with 300 grains: +0.024 +- 0.009, the raw difference
-/// -0.045 +- 0.014), with Eq. 5 plus that share within three standard errors of Eq. 7
-/// (-0.022 +- 0.012 there); and the mean difference over each sweep
+/// Eq. 5 (energy) agrees with Eq. 7 (total stress) point by point within three standard errors
+/// of their block-by-block difference, or, where the pressure control takes energy out of the
+/// flow (DS2 at I = 1 with 300 grains: +0.024 +- 0.009, the raw difference -0.045 +- 0.014),
+/// with Eq. 5 plus that share within three standard errors of Eq. 7 (-0.022 +- 0.012 there).
+/// Each standard error comes from 5 blocks, so a ratio to it is Student-t with 4 degrees of
+/// freedom, beyond 3 with probability 0.040 where the two agree exactly: of the 24 points one
+/// or more lie outside three errors with probability 0.62. So the test allows as many points
+/// outside three errors as chance gives with probability 99% (4 of 24) and none beyond the 1%
+/// family-wise bound (10.8 errors) ([`point_criteria`]). And the mean difference over each sweep
 /// (its systematic part) lies within 0.01 and within three of its standard errors. (At single
 /// points the error of the difference at 300 grains reaches 0.01 at high I, so 0.01 there is not
 /// a resolvable criterion; the 500-grain reproduction reports it point by point.) The kinetic stress
@@ -39,9 +44,14 @@ fn sweep(preset: &str) -> &'static [ShearSummary] {
 #[test]
 fn finding_1_eq5_agrees_with_eq7() {
     let mut failures = Vec::new();
+    let (mut outside, mut total) = (Vec::new(), 0);
+    let points_in_plan = data().plan.presets.len() * data().plan.inertial.len();
+    let criteria = point_criteria(points_in_plan, data().plan.template.blocks);
+    println!("point criteria for {points_in_plan} points: {criteria:?}");
     for preset in ["ds1", "ds2", "ds3"] {
         let points = agreement(sweep(preset));
         for a in &points {
+            total += 1;
             println!(
                 "{preset} I {:.4}: Eq. 5 {:.4} +- {:.4}, Eq. 7 total {:.4} +- {:.4}, contact {:.4}; \
                  difference {:+.4} +- {:.4}; kinetic share {:+.4} +- {:.4}",
@@ -64,11 +74,15 @@ fn finding_1_eq5_agrees_with_eq7() {
                 a.unexplained.mean,
                 a.unexplained.error
             );
+            let point = format!(
+                "{preset} at I = {:.4}: {:+.4} +- {:.4} (with the control's share {:+.4} +- {:.4})",
+                a.inertial, d.mean, d.error, a.unexplained.mean, a.unexplained.error
+            );
             if !agrees(a) {
-                failures.push(format!(
-                    "{preset} at I = {:.4}: {:+.4} +- {:.4}",
-                    a.inertial, d.mean, d.error
-                ));
+                outside.push(point.clone());
+            }
+            if beyond(a, criteria.bound) {
+                failures.push(point);
             }
         }
         let m = mean_difference(sweep(preset));
@@ -97,6 +111,18 @@ fn finding_1_eq5_agrees_with_eq7() {
             first.kinetic_share,
             first.eq7_total.error
         );
+    }
+    println!(
+        "points outside three errors: {} of {total}: {outside:?}",
+        outside.len()
+    );
+    assert_eq!(total, points_in_plan);
+    if outside.len() > criteria.most_outside {
+        failures.push(format!(
+            "{} points outside three errors (at most {}): {outside:?}",
+            outside.len(),
+            criteria.most_outside
+        ));
     }
     assert!(
         failures.is_empty(),
