@@ -394,15 +394,15 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
     }
     // 7
     let t = &data.transient;
-    let n = t.windows.len() as f64;
-    let tracks = t.mean_difference.abs() < 3.0 * t.difference_scatter / n.sqrt();
+    let tracks = t.tracks();
     let late = crate::reproduce::late_mu_t(t);
     let _ = writeln!(
         md,
         "## 7. Transient I = {} to {} (DS1, rough walls): Eq. 6 tracks Eq. 7, beta rises and \
          decays, mu_t negligible\n\n\
-         Mean Eq. 6 - Eq. 7 over {} windows: {:+.4} (standard error {:.4}; scatter {:.4}; Eq. 7's \
-         own scatter {:.4}): **{}**. Largest |mu_t| {:.3} against final mu_ss {:.3} (the \
+         Mean Eq. 6 - Eq. 7 over {} windows: {:+.4} (standard error {:.4} from {} batches of \
+         consecutive windows, bound {:.4} = the 99% Student-t quantile times it; scatter {:.4}; \
+         Eq. 7's own scatter {:.4}): **{}**. Largest |mu_t| {:.3} against final mu_ss {:.3} (the \
          first windows, where the step's shock raises the layer's pressure to 9 and the Eq. 11 \
          form, monotonic from t = 0, cannot follow the stored energy's rise and fall); over the \
          second half of the record the largest |mu_t| is {:.4}, below Eq. 7's scatter: **{}**. \
@@ -412,7 +412,9 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         t.run.to,
         t.windows.len(),
         t.mean_difference,
-        t.difference_scatter / n.sqrt(),
+        t.difference_error,
+        t.difference_batches,
+        t.tracking_bound(),
         t.difference_scatter,
         t.eq7_scatter,
         verdict(tracks),

@@ -167,6 +167,13 @@ pub struct TransientReport {
     pub eq7_scatter: f64,
     /// Standard deviation of `mu_eq6 - mu_eq7_total` over the windows.
     pub difference_scatter: f64,
+    /// Standard error of `mean_difference` from the means of [`DIFFERENCE_BATCHES`] batches of
+    /// consecutive windows: neighbouring windows are correlated (lag-1 autocorrelation 0.37 and
+    /// 0.45 in two realisations of the quick reproduction), so `scatter / sqrt(windows)` would
+    /// understate it (0.0118 and 0.0128 there, against 0.0230 and 0.0298 by batches).
+    pub difference_error: f64,
+    /// Number of batches `difference_error` comes from.
+    pub difference_batches: usize,
     /// Largest `|mu_t|` over the windows.
     pub largest_mu_t: f64,
     /// Mean `mu_ss` over the last quarter of the windows (the new steady state).
@@ -175,6 +182,49 @@ pub struct TransientReport {
     pub energy_residual_fraction: f64,
     /// Steps of the whole run.
     pub steps: u64,
+}
+
+/// Batches of consecutive windows for [`TransientReport::difference_error`].
+pub const DIFFERENCE_BATCHES: usize = 8;
+
+impl TransientReport {
+    /// Finding 7's bound on `|mean_difference|`: the two-sided 99% Student-t quantile with
+    /// `difference_batches - 1` degrees of freedom times `difference_error` (3.50 errors for 8
+    /// batches).
+    pub fn tracking_bound(&self) -> f64 {
+        let dof = (self.difference_batches.max(2) - 1) as f64;
+        granular_fit::stats::student_t_quantile(0.995, dof) * self.difference_error
+    }
+
+    /// Finding 7's first claim: Eq. 6 tracks Eq. 7, their mean difference within
+    /// [`TransientReport::tracking_bound`].
+    pub fn tracks(&self) -> bool {
+        self.mean_difference.abs() <= self.tracking_bound()
+    }
+}
+
+/// Standard error of the mean of a correlated series: the standard deviation of the means of
+/// `batches` runs of consecutive values (the last run takes the remainder), over
+/// `sqrt(batches)`. NaN with fewer values than two batches need.
+pub fn batch_mean_error(values: &[f64], batches: usize) -> f64 {
+    if batches < 2 || values.len() < batches {
+        return f64::NAN;
+    }
+    let size = values.len() / batches;
+    let means: Vec<f64> = (0..batches)
+        .map(|b| {
+            let end = if b + 1 == batches {
+                values.len()
+            } else {
+                (b + 1) * size
+            };
+            let run = &values[b * size..end];
+            run.iter().sum::<f64>() / run.len() as f64
+        })
+        .collect();
+    let mean = means.iter().sum::<f64>() / batches as f64;
+    let variance = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (batches as f64 - 1.0);
+    (variance / batches as f64).sqrt()
 }
 
 fn average(samples: &[LayerSample]) -> LayerSample {
@@ -365,6 +415,8 @@ pub fn transient(preset: &Preset, run: &TransientRun) -> Result<TransientReport,
         .sum::<f64>()
         / (n - 1.0))
         .sqrt();
+    let difference_batches = DIFFERENCE_BATCHES.min(differences.len() / 2).max(2);
+    let difference_error = batch_mean_error(&differences, difference_batches);
     let eq7: Vec<f64> = windows.iter().map(|w| w.mu_eq7_total).collect();
     let eq7_scatter = running_scatter(&eq7, 5);
     let last = &windows[windows.len() * 3 / 4..];
@@ -386,6 +438,8 @@ pub fn transient(preset: &Preset, run: &TransientRun) -> Result<TransientReport,
         mean_difference,
         eq7_scatter,
         difference_scatter,
+        difference_error,
+        difference_batches,
         final_mu_ss,
         energy_residual_fraction: sim.residual_fraction(),
         steps: sim.steps,
@@ -609,4 +663,21 @@ pub fn shear_walls(
         summary,
         profile.iter().map(crate::shear::ProfileRow::mean).collect(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::batch_mean_error;
+
+    /// Batch means 1, 2, 3, 4: standard deviation sqrt(5/3), error sqrt(5/3) / 2 = 0.645497.
+    /// The last batch takes the remainder; too few values give NaN.
+    #[test]
+    fn batch_mean_error_is_the_error_of_the_batch_means() {
+        let values = [1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0, 4.0];
+        assert!((batch_mean_error(&values, 4) - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
+        let uneven = [1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0, 4.0, 4.0];
+        assert!((batch_mean_error(&uneven, 4) - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
+        assert!(batch_mean_error(&values[..3], 4).is_nan());
+        assert!(batch_mean_error(&values, 1).is_nan());
+    }
 }

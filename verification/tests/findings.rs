@@ -262,8 +262,9 @@ fn finding_6_ds3_above_ds1() {
     assert!(a.value > 0.0 && b.value > 0.0);
 }
 
-/// The transient: Eq. 6 tracks Eq. 7 in the middle layer (their mean difference within three
-/// of its standard errors); beta rises and decays (Eq. 10 with a positive peak inside the
+/// The transient: Eq. 6 tracks Eq. 7 in the middle layer (their mean difference within the
+/// two-sided 99% Student-t bound of its standard error, the error from 8 batches of consecutive
+/// windows, since neighbouring windows are correlated; `TransientReport::tracks`); beta rises and decays (Eq. 10 with a positive peak inside the
 /// record); mu_t over the second half of the record stays below the scatter of Eq. 7 itself.
 /// (In the first windows it does not: the step's shock raises the layer pressure ninefold and
 /// the monotonic Eq. 11 cannot follow the stored energy's rise and fall.)
@@ -287,12 +288,13 @@ fn finding_7_transient_eq6_tracks_eq7() {
     if let Some(f) = &report.stored_fit {
         println!("stored-energy fit {:?}", f.parameters);
     }
-    let n = report.windows.len() as f64;
     assert!(
-        report.mean_difference.abs() < 3.0 * report.difference_scatter / n.sqrt(),
-        "mean difference {} against its standard error {}",
+        report.tracks(),
+        "mean difference {} against its standard error {} ({} batches): bound {}",
         report.mean_difference,
-        report.difference_scatter / n.sqrt()
+        report.difference_error,
+        report.difference_batches,
+        report.tracking_bound()
     );
     let beta = report.beta_fit.as_ref().expect("the Eq. 10 fit");
     assert!(beta.parameters[0].lower > 0.0, "{:?}", beta.parameters);
