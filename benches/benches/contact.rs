@@ -4,7 +4,8 @@
 //! overlap, sliding obliquely and spinning, as in a sheared packing: `<law>` evaluates that one
 //! contact over and over (each evaluation waits for the last one's history: latency), and
 //! `batch/<law>` evaluates 1024 different contacts, each with its own history, one after the
-//! other as the pair loop does (independent evaluations overlap in the core: throughput).
+//! other as the pair loop does (independent evaluations overlap in the core: throughput);
+//! `batch/<law>_unbooked` the same through `ContactLaw::forces`, which books no ledger.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -124,7 +125,21 @@ fn batch_kinematics(count: usize) -> Vec<ContactKinematics> {
         .collect()
 }
 
-fn bench_batch<N: NormalModel, D: DampingModel, T: TangentialModel>(
+/// The force of one evaluation, with the ledger booked or (`ContactLaw::forces`) not.
+#[inline(always)]
+fn force_of<const BOOKED: bool, N: NormalModel, D: DampingModel, T: TangentialModel>(
+    law: &ContactLaw<N, D, T>,
+    k: &ContactKinematics,
+    h: &mut T::History,
+) -> Vector {
+    if BOOKED {
+        law.evaluate(k, h).force
+    } else {
+        law.forces(k, h).force
+    }
+}
+
+fn bench_batch<const BOOKED: bool, N: NormalModel, D: DampingModel, T: TangentialModel>(
     c: &mut Criterion,
     name: &str,
     law: ContactLaw<N, D, T>,
@@ -138,7 +153,7 @@ fn bench_batch<N: NormalModel, D: DampingModel, T: TangentialModel>(
         b.iter(|| {
             let mut total = Vector::zeros();
             for (k, h) in black_box(&contacts).iter().zip(histories.iter_mut()) {
-                total += law.evaluate(k, h).force;
+                total += force_of::<BOOKED, _, _, _>(&law, k, h);
             }
             black_box(total)
         })
@@ -150,7 +165,7 @@ fn bench_batch<N: NormalModel, D: DampingModel, T: TangentialModel>(
 /// step's tangential displacement reversed every other pass, so that every spring stays below
 /// the Coulomb limit: the branch a stuck contact takes (no square root, no division), against
 /// the sliding branch that `batch/<law>` settles into as its springs grow.
-fn bench_batch_stuck<N: NormalModel, D: DampingModel, T: TangentialModel>(
+fn bench_batch_stuck<const BOOKED: bool, N: NormalModel, D: DampingModel, T: TangentialModel>(
     c: &mut Criterion,
     name: &str,
     law: ContactLaw<N, D, T>,
@@ -191,7 +206,7 @@ fn bench_batch_stuck<N: NormalModel, D: DampingModel, T: TangentialModel>(
             reversed = !reversed;
             let mut total = Vector::zeros();
             for (k, h) in black_box(pass).iter().zip(histories.iter_mut()) {
-                total += law.evaluate(k, h).force;
+                total += force_of::<BOOKED, _, _, _>(&law, k, h);
             }
             black_box(total)
         })
@@ -205,22 +220,22 @@ fn contact(c: &mut Criterion) {
     let hooke = Hooke::new(2000.0).unwrap();
     let hertz = Hertz::new(1e5).unwrap();
     let damping = Viscoelastic::new(2000.0).unwrap();
-    bench_batch(
+    bench_batch::<true, _, _, _>(
         c,
         "hooke_undamped_frictionless",
         ContactLaw::new(hooke, Undamped, Frictionless),
     );
-    bench_batch(
+    bench_batch::<true, _, _, _>(
         c,
         "hooke_linear_frictionless",
         ContactLaw::new(hooke, LinearDashpot::new(300.0).unwrap(), Frictionless),
     );
-    bench_batch(
+    bench_batch::<true, _, _, _>(
         c,
         "hertz_viscoelastic_frictionless",
         ContactLaw::new(hertz, damping, Frictionless),
     );
-    bench_batch(
+    bench_batch::<true, _, _, _>(
         c,
         "hertz_viscoelastic_history",
         ContactLaw::new(
@@ -229,9 +244,28 @@ fn contact(c: &mut Criterion) {
             HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
         ),
     );
-    bench_batch_stuck(
+    bench_batch_stuck::<true, _, _, _>(
         c,
         "hertz_viscoelastic_history_stuck",
+        ContactLaw::new(
+            hertz,
+            damping,
+            HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
+        ),
+    );
+    // The same two without the ledger (`ContactLaw::forces`): what booking energy costs.
+    bench_batch::<false, _, _, _>(
+        c,
+        "hertz_viscoelastic_history_unbooked",
+        ContactLaw::new(
+            hertz,
+            damping,
+            HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
+        ),
+    );
+    bench_batch_stuck::<false, _, _, _>(
+        c,
+        "hertz_viscoelastic_history_stuck_unbooked",
         ContactLaw::new(
             hertz,
             damping,

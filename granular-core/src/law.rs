@@ -1,8 +1,8 @@
 //! The contact law: normal + damping + tangential, evaluated in one fixed order.
 
 use crate::{
-    ContactKinematics, ContactLedger, DampingModel, NormalModel, ParameterError, RestitutionTarget,
-    TangentialModel, Vector, restitution,
+    Bookkeeping, ContactKinematics, ContactLedger, DampingModel, NormalModel, ParameterError,
+    RestitutionTarget, TangentialModel, Unbooked, Vector, restitution,
 };
 
 /// Whether the damped normal force may pull before the grains separate.
@@ -48,6 +48,21 @@ pub struct ContactOutcome {
     pub tangential_force: Vector,
     /// Ledger channels of this evaluation.
     pub ledger: ContactLedger,
+}
+
+/// The forces of one evaluation, without its ledger ([`ContactLaw::forces`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactForces {
+    /// Total force on i from j (j receives its negative).
+    pub force: Vector,
+    /// Torque on i: `-R_i n x F_t`.
+    pub torque_i: Vector,
+    /// Torque on j: `-R_j n x F_t`.
+    pub torque_j: Vector,
+    /// Normal force along n, damping included (positive repulsive).
+    pub normal_force: f64,
+    /// Tangential force on i.
+    pub tangential_force: Vector,
 }
 
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
@@ -106,31 +121,63 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         kinematics: &ContactKinematics,
         history: &mut T::History,
     ) -> ContactOutcome {
+        let mut ledger = ContactLedger::default();
+        let f = self.evaluate_booked(kinematics, history, &mut ledger);
+        ContactOutcome {
+            force: f.force,
+            torque_i: f.torque_i,
+            torque_j: f.torque_j,
+            normal_force: f.normal_force,
+            tangential_force: f.tangential_force,
+            ledger,
+        }
+    }
+
+    /// [`ContactLaw::evaluate`] without the ledger, for a code that keeps no energy budget:
+    /// the same forces, torques and history to the last bit, without the arithmetic of the
+    /// energy channels.
+    #[inline]
+    pub fn forces(
+        &self,
+        kinematics: &ContactKinematics,
+        history: &mut T::History,
+    ) -> ContactForces {
+        self.evaluate_booked(kinematics, history, &mut Unbooked)
+    }
+
+    /// [`ContactLaw::evaluate`], booking the channels into `ledger`.
+    #[inline]
+    pub fn evaluate_booked<B: Bookkeeping>(
+        &self,
+        kinematics: &ContactKinematics,
+        history: &mut T::History,
+        ledger: &mut B,
+    ) -> ContactForces {
         let n = kinematics.normal;
         let scale = self
             .normal
             .scale(kinematics.overlap, kinematics.effective_radius);
         let (normal_force, elastic) = self.normal_force(kinematics, scale);
-        let mut ledger = ContactLedger {
-            normal_elastic: self.normal.elastic_energy_at(
+        ledger.book(|l| {
+            l.normal_elastic = self.normal.elastic_energy_at(
                 kinematics.overlap,
                 kinematics.effective_radius,
                 scale,
-            ),
-            normal_viscous_power: -(normal_force - elastic) * kinematics.normal_velocity,
-            ..ContactLedger::default()
-        };
+            )
+        });
+        ledger.book(|l| {
+            l.normal_viscous_power = -(normal_force - elastic) * kinematics.normal_velocity
+        });
         let tangential_force =
             self.tangential
-                .force(history, kinematics, scale, normal_force, &mut ledger);
+                .force(history, kinematics, scale, normal_force, ledger);
         let moment = n.cross(&tangential_force);
-        ContactOutcome {
+        ContactForces {
             force: n * normal_force + tangential_force,
             torque_i: -moment * kinematics.lever_i,
             torque_j: -moment * kinematics.lever_j,
             normal_force,
             tangential_force,
-            ledger,
         }
     }
 

@@ -42,6 +42,32 @@ pub struct ContactLedger {
     pub history_projection: f64,
 }
 
+/// Where a contact evaluation books its channels, one call per channel: a [`ContactLedger`]
+/// keeps them; [`Unbooked`] keeps nothing, for a code that keeps no energy budget. Its calls are
+/// empty, so the arithmetic that feeds only them compiles away (model only what a scene
+/// needs: 8-10 ns of the history spring's 20-27 ns per contact, `benches/RESULTS.md`).
+pub trait Bookkeeping {
+    /// Write channels of this evaluation: a [`ContactLedger`] runs `write` on itself,
+    /// [`Unbooked`] drops it unrun.
+    fn book(&mut self, write: impl FnOnce(&mut ContactLedger));
+}
+
+impl Bookkeeping for ContactLedger {
+    #[inline(always)]
+    fn book(&mut self, write: impl FnOnce(&mut ContactLedger)) {
+        write(self);
+    }
+}
+
+/// Books nothing: [`crate::ContactLaw::forces`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Unbooked;
+
+impl Bookkeeping for Unbooked {
+    #[inline(always)]
+    fn book(&mut self, _: impl FnOnce(&mut ContactLedger)) {}
+}
+
 /// System-level channels. The simulator fills the kinetic energies and the boundary work; the
 /// contact channels come from [`ContactLedger`]s through [`EnergyLedger::add_contact_power`] and
 /// [`EnergyLedger::add_contact_step`].

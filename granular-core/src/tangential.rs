@@ -10,7 +10,7 @@
 //!
 //! Each step that changes the spring energy writes its own ledger channel.
 
-use crate::{ContactKinematics, ContactLedger, ParameterError, Vector, non_negative, positive};
+use crate::{Bookkeeping, ContactKinematics, ParameterError, Vector, non_negative, positive};
 
 /// How the history is carried into the tangent plane of the current normal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -57,16 +57,16 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
     const NAME: &'static str;
     /// Number of f64 the history holds (for embedding codes that allocate it).
     const HISTORY_LEN: usize;
-    /// Tangential force on i (step 1-5 above), writing the tangential ledger channels.
+    /// Tangential force on i (step 1-5 above), booking the tangential ledger channels.
     /// `scale` is the normal model's `s`, `normal_force` the normal force magnitude with its
     /// damping part (the Coulomb limit is `mu_p |normal_force|`, as LAMMPS).
-    fn force(
+    fn force<B: Bookkeeping>(
         &self,
         history: &mut Self::History,
         kinematics: &ContactKinematics,
         scale: f64,
         normal_force: f64,
-        ledger: &mut ContactLedger,
+        ledger: &mut B,
     ) -> Vector;
     /// Elastic energy the history holds.
     fn stored_energy(&self, history: &Self::History) -> f64;
@@ -88,13 +88,13 @@ impl TangentialModel for Frictionless {
     const NAME: &'static str = "none";
     const HISTORY_LEN: usize = 0;
     #[inline]
-    fn force(
+    fn force<B: Bookkeeping>(
         &self,
         _: &mut (),
         _: &ContactKinematics,
         _: f64,
         _: f64,
-        _: &mut ContactLedger,
+        _: &mut B,
     ) -> Vector {
         Vector::zeros()
     }
@@ -154,20 +154,20 @@ impl TangentialModel for HistorySpring {
     const HISTORY_LEN: usize = 4;
 
     #[inline]
-    fn force(
+    fn force<B: Bookkeeping>(
         &self,
         history: &mut SpringHistory,
         k: &ContactKinematics,
         scale: f64,
         normal_force: f64,
-        ledger: &mut ContactLedger,
+        ledger: &mut B,
     ) -> Vector {
         let kt = self.stiffness;
         let held = history.displacement;
         let old_scale = history.scale;
         // 1. frame: energy taken by the projection, at the old stiffness.
         let (framed, lost) = self.frame.carry(held, &k.normal);
-        ledger.history_projection = 0.5 * old_scale * kt * lost;
+        ledger.book(|l| l.history_projection = 0.5 * old_scale * kt * lost);
         // 3. displacement of this step.
         let trial = framed + k.tangential_increment;
         // 4. trial force.
@@ -194,20 +194,27 @@ impl TangentialModel for HistorySpring {
         // U(s, xi) - U(s_old, xi_framed) = stiffness_change + s_bar k_t xi_bar . increment - sliding
         // splits the change of spring energy into
         // 2. stiffness s_old -> s: (s - s_old) k_t (|xi|^2 + |xi_framed|^2) / 4;
-        ledger.stiffness_change =
-            0.25 * (scale - old_scale) * kt * (displacement.norm_squared() + framed.norm_squared());
+        ledger.book(|l| {
+            l.stiffness_change = 0.25
+                * (scale - old_scale)
+                * kt
+                * (displacement.norm_squared() + framed.norm_squared())
+        });
         // Coulomb sliding: the mean spring force times the slip `trial - xi` (0 while stuck).
-        ledger.coulomb_sliding = if displacement == trial {
-            0.0
-        } else {
-            let mean = (framed + displacement) * (0.25 * (scale + old_scale) * kt);
-            mean.dot(&(trial - displacement))
-        };
-        ledger.tangential_viscous_power =
-            scale * damping_rate * k.tangential_velocity.norm_squared();
+        ledger.book(|l| {
+            l.coulomb_sliding = if displacement == trial {
+                0.0
+            } else {
+                let mean = (framed + displacement) * (0.25 * (scale + old_scale) * kt);
+                mean.dot(&(trial - displacement))
+            }
+        });
+        ledger.book(|l| {
+            l.tangential_viscous_power = scale * damping_rate * k.tangential_velocity.norm_squared()
+        });
         history.displacement = displacement;
         history.scale = scale;
-        ledger.tangential_elastic = self.stored_energy(history);
+        ledger.book(|l| l.tangential_elastic = self.stored_energy(history));
         force
     }
 
@@ -285,13 +292,13 @@ impl TangentialModel for Mindlin {
     const HISTORY_LEN: usize = 4;
 
     #[inline]
-    fn force(
+    fn force<B: Bookkeeping>(
         &self,
         history: &mut MindlinHistory,
         k: &ContactKinematics,
         _scale: f64,
         normal_force: f64,
-        ledger: &mut ContactLedger,
+        ledger: &mut B,
     ) -> Vector {
         let radius = libm::sqrt(k.overlap.max(0.0) * k.effective_radius);
         let old_radius = history.contact_radius;
@@ -299,11 +306,13 @@ impl TangentialModel for Mindlin {
         // 1. frame.
         let (framed, lost) = self.frame.carry(held, &k.normal);
         let framed_energy = self.energy(&framed, old_radius);
-        ledger.history_projection = if old_radius > 0.0 {
-            lost / (2.0 * self.stiffness * old_radius)
-        } else {
-            0.0
-        };
+        ledger.book(|l| {
+            l.history_projection = if old_radius > 0.0 {
+                lost / (2.0 * self.stiffness * old_radius)
+            } else {
+                0.0
+            }
+        });
         // 2. contact radius a_old -> a: rescale the held force when it shrinks.
         let rescaled = if radius < old_radius {
             framed * (radius / old_radius)
@@ -335,14 +344,15 @@ impl TangentialModel for Mindlin {
         } else {
             0.0
         };
-        ledger.coulomb_sliding = mean_force.dot(&(trial - elastic)) * mean_compliance;
+        let sliding = mean_force.dot(&(trial - elastic)) * mean_compliance;
+        ledger.book(|l| l.coulomb_sliding = sliding);
         let new_energy = self.energy(&elastic, radius);
         let work_in = -mean_force.dot(&k.tangential_increment);
-        ledger.stiffness_change = new_energy - framed_energy - work_in + ledger.coulomb_sliding;
-        ledger.tangential_viscous_power = viscous.dot(&k.tangential_velocity);
+        ledger.book(|l| l.stiffness_change = new_energy - framed_energy - work_in + sliding);
+        ledger.book(|l| l.tangential_viscous_power = viscous.dot(&k.tangential_velocity));
         history.force = elastic;
         history.contact_radius = radius;
-        ledger.tangential_elastic = self.stored_energy(history);
+        ledger.book(|l| l.tangential_elastic = self.stored_energy(history));
         force
     }
 

@@ -336,3 +336,33 @@ fn material_constants_give_lammps_stiffnesses_and_the_target_restitution() {
             .contains("Poisson ratio = 0.5")
     );
 }
+
+proptest! {
+    /// `ContactLaw::forces` (nothing booked) gives the forces, torques and history of
+    /// `ContactLaw::evaluate` to the last bit, for each tangential model: dropping the ledger's
+    /// arithmetic changes no other value.
+    #[test]
+    fn unbooked_forces_equal_the_booked_ones_bit_for_bit((i, j) in pair(), xi in vector(1e-2), old in 0.0..0.05f64) {
+        let k = ContactKinematics::between(&i, &j, 1e-4).unwrap();
+        fn same<N: NormalModel, D: granular_core::DampingModel, T: TangentialModel>(
+            law: &ContactLaw<N, D, T>,
+            k: &ContactKinematics,
+            history: T::History,
+        ) -> Result<(), TestCaseError> {
+            let (mut booked, mut unbooked) = (history, history);
+            let out = law.evaluate(k, &mut booked);
+            let f = law.forces(k, &mut unbooked);
+            prop_assert_eq!(out.force, f.force);
+            prop_assert_eq!(out.torque_i, f.torque_i);
+            prop_assert_eq!(out.torque_j, f.torque_j);
+            prop_assert_eq!(out.normal_force.to_bits(), f.normal_force.to_bits());
+            prop_assert_eq!(out.tangential_force, f.tangential_force);
+            prop_assert_eq!(booked, unbooked);
+            Ok(())
+        }
+        same(&ds1(), &k, history(xi, &k.normal, old))?;
+        let mindlin = ContactLaw::new(Hertz::new(1e5).unwrap(), Viscoelastic::new(2000.0).unwrap(), Mindlin::new(1e5, 1000.0, 0.4).unwrap());
+        same(&mindlin, &k, granular_core::MindlinHistory { force: xi * 10.0, contact_radius: old })?;
+        same(&ContactLaw::new(Hooke::new(2000.0).unwrap(), Undamped, Frictionless), &k, ())?;
+    }
+}
