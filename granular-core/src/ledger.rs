@@ -42,10 +42,10 @@ pub struct ContactLedger {
     pub history_projection: f64,
 }
 
-/// Where a contact evaluation books its channels, one call per channel: a [`ContactLedger`]
-/// keeps them; [`Unbooked`] keeps nothing, for a code that keeps no energy budget. Its calls are
-/// empty, so the arithmetic that feeds only them compiles away (model only what a scene
-/// needs: 8-10 ns of the history spring's 20-27 ns per contact, `benches/RESULTS.md`).
+/// Where a contact evaluation books its channels, one closure per channel: a
+/// [`ContactLedger`] runs them; [`Unbooked`], for a code that keeps no energy budget, drops them
+/// unrun, so their arithmetic is never done (model only what a scene needs: 20-25% of the
+/// history spring's batch time, `benches/RESULTS.md`).
 pub trait Bookkeeping {
     /// Write channels of this evaluation: a [`ContactLedger`] runs `write` on itself,
     /// [`Unbooked`] drops it unrun.
