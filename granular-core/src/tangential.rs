@@ -29,7 +29,8 @@ pub enum HistoryFrame {
 impl HistoryFrame {
     /// Carry `history` into the plane normal to `normal`. Returns the carried history and the
     /// squared length it lost, `|history|^2 - |carried|^2`: the squared normal component
-    /// `(history . n)^2` when projected (no cancellation), 0 when rotated.
+    /// `(history . n)^2` when projected (no cancellation), 0 when rotated (all of it when the
+    /// history lies along `n` and nothing is left to rotate).
     #[inline]
     fn carry(self, history: Vector, normal: &Vector) -> (Vector, f64) {
         let along = history.dot(normal);

@@ -135,6 +135,18 @@ proptest! {
         }
     }
 
+    /// Hertz's `elastic_energy_at` (what the law books, from the scale) against
+    /// `elastic_energy` (the closed form with its own square roots): the same value, rounding
+    /// apart (about six roundings on each side: 1e-14 relative bounds them).
+    #[test]
+    fn hertz_energy_from_the_scale_is_the_energy(overlap in 1e-8..1e-1f64, radius in 0.05..1.0f64) {
+        let hertz = Hertz::new(1e5).unwrap();
+        let scale = hertz.scale(overlap, radius);
+        let booked = hertz.elastic_energy_at(overlap, radius, scale);
+        let closed = hertz.elastic_energy(overlap, radius);
+        prop_assert!((booked - closed).abs() <= 1e-14 * closed, "{booked} against {closed}");
+    }
+
     /// dU_n / d overlap equals the elastic normal force (central difference, relative 1e-6).
     #[test]
     fn elastic_energy_derivative_is_the_force(overlap in 1e-6..1e-2f64, radius in 0.1..1.0f64) {
