@@ -44,6 +44,11 @@ struct PairForce {
 /// [`SCATTER_PARTS`] the loop runs in.
 const PAIR_CHUNK: usize = 2048;
 
+/// Pairs per block of the pair loop's two passes (separations and kinematics, then the law):
+/// a block's kinematics (up to 40 KiB) stay in L1. 64 and 256 measured alike, 4-8% faster
+/// than one pass (benches/RESULTS.md).
+const PAIR_BLOCK: usize = 256;
+
 /// Sums of one chunk of pairs.
 #[derive(Debug, Clone, Copy, Default)]
 struct ChunkSums {
@@ -473,7 +478,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// into its own buffers in pair order; the sums are formed by fixed chunks of
     /// [`PAIR_CHUNK`] pairs in pair order and then over chunks in order (a chunk cut by a part
     /// boundary is finished from the later part's per-pair terms). Nothing depends on the
-    /// number of threads.
+    /// number of threads. Each part runs its pairs by blocks of [`PAIR_BLOCK`] in two passes,
+    /// separations and kinematics first, then the contact law, scatter and sums of the pairs
+    /// in overlap, in pair order: the same arithmetic in the same order as one pass.
     fn evaluate_pairs(&mut self, advance: bool) -> Result<(), SimError> {
         let (cell, law, dt) = (&self.cell, &self.law, self.dt);
         let friction = law.tangential.friction();
@@ -511,24 +518,29 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 let start = range.start;
                 // Pairs before `own_from` finish the chunk the previous part began.
                 let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
-                for (offset, (&(i, j), history)) in pairs[range.clone()]
-                    .iter()
-                    .zip(histories.iter_mut())
-                    .enumerate()
-                {
-                    let index = start + offset;
-                    let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                    let (separation, shift, velocity_shift) =
-                        cell.minimum_image(&gi.position, &gj.position);
-                    let reach = gi.radius + gj.radius;
-                    let term = if separation.norm_squared() >= reach * reach {
-                        if *history == T::History::default() {
+                let pairs = &pairs[range.clone()];
+                // Two passes per block of pairs: the separations (short, independent
+                // iterations the core overlaps), then the contacts among them. Each term
+                // still enters its chunk's sums in pair order: released energies and contact
+                // terms have separate sums.
+                let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
+                for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
+                    touching.clear();
+                    for offset in block..(block + PAIR_BLOCK).min(pairs.len()) {
+                        let (i, j) = pairs[offset];
+                        let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                        let (separation, shift, velocity_shift) =
+                            cell.minimum_image(&gi.position, &gj.position);
+                        let reach = gi.radius + gj.radius;
+                        if separation.norm_squared() >= reach * reach {
+                            let history = &mut histories[offset];
+                            if *history != T::History::default() {
+                                let released = law.release(history);
+                                *history = T::History::default();
+                                part.add(start + offset, own_from, PairSum::Released(released));
+                            }
                             continue;
                         }
-                        let released = law.release(history);
-                        *history = T::History::default();
-                        PairSum::Released(released)
-                    } else {
                         let bi = gi.body(true, Vector::zeros(), Vector::zeros());
                         let bj = gj.body(true, shift, velocity_shift);
                         // Every grain's state is checked finite once a step (Simulation::step).
@@ -549,7 +561,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                                 ..kinematics
                             }
                         };
-                        let out = law.evaluate(&kinematics, history);
+                        touching.push((offset, kinematics));
+                    }
+                    for (offset, kinematics) in &touching {
+                        let offset = *offset;
+                        let (i, j) = pairs[offset];
+                        let out = law.evaluate(kinematics, &mut histories[offset]);
                         let c = &out.ledger;
                         let sliding =
                             sliding_power(friction, &out, &kinematics.tangential_velocity);
@@ -579,20 +596,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                                 sliding,
                             };
                         }
-                        PairSum::Contact {
+                        let term = PairSum::Contact {
                             stress: stress_contribution(&kinematics.branch, &out.force),
                             ledger: *c,
                             sliding,
-                        }
-                    };
-                    if index < own_from {
-                        part.carried.push(term);
-                    } else {
-                        let chunk = (index - own_from) / PAIR_CHUNK;
-                        if part.chunks.len() <= chunk {
-                            part.chunks.resize(chunk + 1, ChunkSums::default());
-                        }
-                        part.chunks[chunk].add(&term);
+                        };
+                        part.add(start + offset, own_from, term);
                     }
                 }
                 // Chunks without a term still count (in order) so that the part's chunks are
@@ -1365,6 +1374,21 @@ struct ScatterPart {
 }
 
 impl ScatterPart {
+    /// Add the term of the pair at `index` to its chunk's sums (pairs before `own_from`
+    /// finish the chunk the previous part began: they are carried).
+    #[inline]
+    fn add(&mut self, index: usize, own_from: usize, term: PairSum) {
+        if index < own_from {
+            self.carried.push(term);
+        } else {
+            let chunk = (index - own_from) / PAIR_CHUNK;
+            if self.chunks.len() <= chunk {
+                self.chunks.resize(chunk + 1, ChunkSums::default());
+            }
+            self.chunks[chunk].add(&term);
+        }
+    }
+
     /// Zeroed for `n` grains.
     fn clear(&mut self, n: usize) {
         self.load.clear();
