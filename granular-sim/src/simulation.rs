@@ -702,7 +702,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         // The images shear over the step; grains drift and wrap (crossing y shifts x and v_x).
         self.cell.advance(dt);
-        self.kick_drift_wrap()?;
+        // Without pressure control nothing moves the grains between the drift and the
+        // packing: one pass does both.
+        let fused = self.kick_drift_wrap(self.pressure_control.is_none())?;
         if let Some(control) = self.pressure_control {
             // The control reads the stress with the velocities of the step's start (kept in
             // `previous_velocity` before the kick) and strains the half-step ones.
@@ -715,7 +717,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             controlled?;
         }
         // Neighbour bookkeeping, the dashpots' predicted full-step velocities, the packing.
-        let largest = self.track_and_pack();
+        let largest = match fused {
+            Some(largest) => largest,
+            None => self.track_and_pack(),
+        };
         self.neighbors.record_shear(self.shear_rate(), dt);
         if self.neighbors.stale_given(largest) {
             self.rebuild_neighbors();
@@ -766,11 +771,16 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// Half kick with the old forces (wall grains take their wall's velocity), drift, wrap into
     /// the (already advanced) cell, in one pass over the grains; errors when a grain left the
-    /// gap between the walls or its position is no longer finite.
-    fn kick_drift_wrap(&mut self) -> Result<(), SimError> {
+    /// gap between the walls or its position is no longer finite. With `track`, the same pass
+    /// does [`Self::track_and_pack`]'s work and returns its largest squared displacement.
+    fn kick_drift_wrap(&mut self, track: bool) -> Result<Option<f64>, SimError> {
         let (dt, h, free, cell, walls) =
             (self.dt, 0.5 * self.dt, self.free(), self.cell, self.walls);
         let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
+        let tracking = self.tracking();
+        let n = self.grains.len();
+        let mut packed = std::mem::take(&mut self.pair_grains);
+        packed.resize(n, PairGrain::default());
         let Grains {
             position,
             velocity,
@@ -779,39 +789,62 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             mass,
         } = &mut self.grains;
         let (radius, mass, force, torque) = (&*radius, &*mass, &self.force, &self.torque);
-        // Per chunk: the first grain out of the gap, the first with a non-finite position.
-        let flags: Vec<(Option<usize>, Option<usize>)> = position
+        // Per chunk: the first grain out of the gap, the first with a non-finite position, the
+        // largest squared displacement.
+        let flags: Vec<(Option<usize>, Option<usize>, f64)> = position
             .par_chunks_mut(GRAIN_CHUNK)
             .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
             .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(packed.par_chunks_mut(GRAIN_CHUNK))
+            .zip(
+                self.neighbors
+                    .displacements_mut()
+                    .par_chunks_mut(GRAIN_CHUNK),
+            )
             .enumerate()
-            .map(|(c, ((position, velocity), spin))| {
-                let (mut left, mut broken) = (None, None);
-                for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate() {
-                    let i = c * GRAIN_CHUNK + k;
-                    (*v, *w) = half_kick((*v, *w), (force[i], torque[i]), mass[i], radius[i], h);
-                    if let Some(walls) = &walls
-                        && i >= free
+            .map(
+                |(c, ((((position, velocity), spin), packed), displacement))| {
+                    let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
+                    for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate()
                     {
-                        *v = walls.velocity(i);
-                        *w = Vector::zeros();
+                        let i = c * GRAIN_CHUNK + k;
+                        (*v, *w) =
+                            half_kick((*v, *w), (force[i], torque[i]), mass[i], radius[i], h);
+                        if let Some(walls) = &walls
+                            && i >= free
+                        {
+                            *v = walls.velocity(i);
+                            *w = Vector::zeros();
+                        }
+                        *p += *v * dt;
+                        if let Some(ceiling) = ceiling
+                            && i < free
+                            && left.is_none()
+                            && !(0.0..ceiling).contains(&p.y)
+                        {
+                            left = Some(i);
+                        }
+                        cell.wrap(p, v);
+                        if broken.is_none() && !p.iter().all(|c| c.is_finite()) {
+                            broken = Some(i);
+                        }
+                        if track {
+                            let moved;
+                            (packed[k], moved) = tracking.pack(
+                                i,
+                                (*p, *v, *w),
+                                (force[i], torque[i]),
+                                (mass[i], radius[i]),
+                                &mut displacement[k],
+                            );
+                            largest = largest.max(moved);
+                        }
                     }
-                    *p += *v * dt;
-                    if let Some(ceiling) = ceiling
-                        && i < free
-                        && left.is_none()
-                        && !(0.0..ceiling).contains(&p.y)
-                    {
-                        left = Some(i);
-                    }
-                    cell.wrap(p, v);
-                    if broken.is_none() && !p.iter().all(|c| c.is_finite()) {
-                        broken = Some(i);
-                    }
-                }
-                (left, broken)
-            })
+                    (left, broken, largest)
+                },
+            )
             .collect();
+        self.pair_grains = packed;
         if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
             return Err(SimError::Invalid(format!(
                 "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
@@ -825,7 +858,24 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 step: self.steps as usize,
             });
         }
-        Ok(())
+        Ok(track.then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
+    }
+
+    /// What [`Self::track_and_pack`] needs to pack one grain.
+    fn tracking(&self) -> Tracking {
+        let area = self.cell.length.x * self.cell.length.z;
+        let h = 0.5 * self.dt;
+        Tracking {
+            dt: self.dt,
+            h,
+            free: self.free(),
+            cell: self.cell,
+            walls: self.walls,
+            predicted_walls: self.walls.map(|mut w| {
+                w.top_velocity += h * w.top_acceleration(w.top_force, area);
+                w
+            }),
+        }
     }
 
     /// One pass over the grains: their displacement relative to the mean flow for the
@@ -834,13 +884,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// dashpots see the predicted velocities, the histories the half-step ones). Returns the
     /// largest squared displacement since the list was built.
     fn track_and_pack(&mut self) -> f64 {
-        let (dt, h, free, cell) = (self.dt, 0.5 * self.dt, self.free(), self.cell);
-        let area = cell.length.x * cell.length.z;
-        let walls = self.walls;
-        let predicted_walls = walls.map(|mut w| {
-            w.top_velocity += h * w.top_acceleration(w.top_force, area);
-            w
-        });
+        let tracking = self.tracking();
         let n = self.grains.len();
         let mut packed = std::mem::take(&mut self.pair_grains);
         packed.resize(n, PairGrain::default());
@@ -858,30 +902,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 let mut largest: f64 = 0.0;
                 for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
                     let i = c * GRAIN_CHUNK + k;
-                    let (p, v, w) = (g.position[i], g.velocity[i], g.angular_velocity[i]);
-                    let flow = match &walls {
-                        Some(walls) => walls.mean_flow(p.y),
-                        None => cell.streaming_velocity(p.y),
-                    };
-                    *d += (v - flow) * dt;
-                    largest = largest.max(d.norm_squared());
-                    let (mut rate_velocity, mut rate_spin) =
-                        half_kick((v, w), (force[i], torque[i]), g.mass[i], g.radius[i], h);
-                    if let Some(walls) = &predicted_walls
-                        && i >= free
-                    {
-                        rate_velocity = walls.velocity(i);
-                        rate_spin = Vector::zeros();
-                    }
-                    *out = PairGrain {
-                        position: p,
-                        radius: g.radius[i],
-                        mass: if i < free { g.mass[i] } else { f64::INFINITY },
-                        rate_velocity,
-                        rate_spin,
-                        step_velocity: v,
-                        step_spin: w,
-                    };
+                    let moved;
+                    (*out, moved) = tracking.pack(
+                        i,
+                        (g.position[i], g.velocity[i], g.angular_velocity[i]),
+                        (force[i], torque[i]),
+                        (g.mass[i], g.radius[i]),
+                        d,
+                    );
+                    largest = largest.max(moved);
                 }
                 largest
             })
@@ -1444,6 +1473,60 @@ fn set_wall_velocities(walls: &Walls, velocity: &mut [Vector], spin: &mut [Vecto
     for i in walls.free..velocity.len() {
         velocity[i] = walls.velocity(i);
         spin[i] = Vector::zeros();
+    }
+}
+
+/// The grain-wise constants of packing one grain for the pair loop after its drift.
+#[derive(Debug, Clone, Copy)]
+struct Tracking {
+    dt: f64,
+    /// Half the step.
+    h: f64,
+    /// Grains below this index are free, the rest wall grains.
+    free: usize,
+    cell: ShearCell,
+    walls: Option<Walls>,
+    /// The walls at the top wall's predicted full-step speed.
+    predicted_walls: Option<Walls>,
+}
+
+impl Tracking {
+    /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow
+    /// advanced by one step, and its packed state (the dashpots' predicted full-step
+    /// velocities, a half kick with the old forces; wall grains at their wall's). Returns the
+    /// packed grain and the new squared displacement.
+    #[inline(always)]
+    fn pack(
+        &self,
+        i: usize,
+        (position, velocity, spin): (Vector, Vector, Vector),
+        load: (Vector, Vector),
+        (mass, radius): (f64, f64),
+        displacement: &mut Vector,
+    ) -> (PairGrain, f64) {
+        let flow = match &self.walls {
+            Some(walls) => walls.mean_flow(position.y),
+            None => self.cell.streaming_velocity(position.y),
+        };
+        *displacement += (velocity - flow) * self.dt;
+        let (mut rate_velocity, mut rate_spin) =
+            half_kick((velocity, spin), load, mass, radius, self.h);
+        if let Some(walls) = &self.predicted_walls
+            && i >= self.free
+        {
+            rate_velocity = walls.velocity(i);
+            rate_spin = Vector::zeros();
+        }
+        let grain = PairGrain {
+            position,
+            radius,
+            mass: if i < self.free { mass } else { f64::INFINITY },
+            rate_velocity,
+            rate_spin,
+            step_velocity: velocity,
+            step_spin: spin,
+        };
+        (grain, displacement.norm_squared())
     }
 }
 
