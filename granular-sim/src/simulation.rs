@@ -519,8 +519,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 // Pairs before `own_from` finish the chunk the previous part began.
                 let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
                 let pairs = &pairs[range.clone()];
-                // Two passes per block of pairs: the separations (short, independent
-                // iterations the core overlaps), then the contacts among them. Each term
+                // Two passes per block of pairs: the separations and, for the pairs in
+                // overlap, their kinematics; then the law, scatter and sums of those. Each term
                 // still enters its chunk's sums in pair order: released energies and contact
                 // terms have separate sums.
                 let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
