@@ -779,6 +779,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
         let tracking = self.tracking();
         let n = self.grains.len();
+        // `grains` is a public field: grains added or removed without a rebuild would leave
+        // the per-grain arrays short (and the passes' zips would skip grains).
+        let (forces, displaced) = (self.force.len(), self.neighbors.displacements_mut().len());
+        if forces != n || self.torque.len() != n || displaced != n {
+            return Err(SimError::Invalid(format!(
+                "{n} grains but {forces} forces and {displaced} neighbour displacements: grains \
+                 were added or removed without rebuilding the simulation"
+            )));
+        }
         let mut packed = std::mem::take(&mut self.pair_grains);
         packed.resize(n, PairGrain::default());
         let Grains {

@@ -285,3 +285,25 @@ fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
     let refused = unrecorded.contact_records().err().unwrap().to_string();
     assert!(refused.contains("kept no contact records"), "{refused}");
 }
+
+/// `Simulation::grains` is a public field: a grain pushed into it without rebuilding the
+/// simulation is an error of the next step that names the counts, not a panic or a grain left
+/// undrifted.
+#[test]
+fn grains_added_without_a_rebuild_are_an_error() {
+    let law = ContactLaw::new(Hertz::new(1e5).unwrap(), Undamped, Frictionless);
+    let (cell, grains) = gas(0.1);
+    let mut sim = Simulation::new(law, cell, grains, 0.02 * contact_time(), 0.2).unwrap();
+    sim.step().unwrap();
+    let g = &mut sim.grains;
+    g.position.push(Vector::new(1.0, 1.0, 1.0));
+    g.velocity.push(Vector::zeros());
+    g.angular_velocity.push(Vector::zeros());
+    g.radius.push(0.5);
+    g.mass.push(0.5);
+    let message = sim.step().unwrap_err().to_string();
+    assert!(
+        message.contains("301 grains but 300 forces and 300 neighbour displacements"),
+        "{message}"
+    );
+}
