@@ -6,9 +6,7 @@
 mod common;
 
 fn main() {
-    let Some(dir) = common::nist_dir() else {
-        return;
-    };
+    let dir = common::nist_dir();
     println!(
         "| problem | start | params | std errors | RSS | evaluations | MINPACK port: params | its evaluations | Gauss-Newton: params | stop |"
     );

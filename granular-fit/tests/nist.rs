@@ -18,9 +18,7 @@ fn exception(name: &str, start: usize, quantity: &str) -> bool {
 /// MINPACK port reaches 6 digits, so do we.
 #[test]
 fn nist_strd_certified_values_to_six_digits() {
-    let Some(dir) = common::nist_dir() else {
-        return;
-    };
+    let dir = common::nist_dir();
     let mut failures = Vec::new();
     let (mut worst, mut gauss_newton_failures) = ([11.0_f64; 2], Vec::new());
     for problem in common::problems(&dir) {

@@ -9,28 +9,18 @@ use granular_fit::nist::{Certification, NistModel, NistProblem, PROBLEMS};
 use granular_fit::{CurveFit, StopReason};
 use std::path::PathBuf;
 
-/// `$GRANULAR_NIST_DIR`, or `../shared/nist-strd` beside the repository. `None` (with a
-/// message) when absent outside CI; a panic when absent under `CI=true`.
-pub fn nist_dir() -> Option<PathBuf> {
+/// The NIST StRD files committed under `tests/data/`, or `$GRANULAR_NIST_DIR` when set.
+/// Missing data is a failure: a clone has the files, so a skip would hide a broken checkout.
+pub fn nist_dir() -> PathBuf {
     let dir = std::env::var_os("GRANULAR_NIST_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/nist-strd")
-        });
-    if dir.join("Misra1a.dat").is_file() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "NIST StRD data not found at {} (set GRANULAR_NIST_DIR): required under CI=true",
-            dir.display()
-        );
-    }
-    eprintln!(
-        "SKIPPED: NIST StRD data not found at {} (set GRANULAR_NIST_DIR to run this check)",
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data"));
+    assert!(
+        dir.join("Misra1a.dat").is_file(),
+        "NIST StRD data not found at {}",
         dir.display()
     );
-    None
+    dir
 }
 
 pub fn problems(dir: &std::path::Path) -> Vec<NistProblem> {
