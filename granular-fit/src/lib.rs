@@ -39,5 +39,5 @@ pub use nalgebra;
 
 pub use error::FitError;
 pub use problem::{CurveFit, Model, ResidualsOnly, forward_difference};
-pub use report::{FitOptions, FitReport, Loss, Parameter, covariance, fit, solve};
+pub use report::{FitOptions, FitReport, Loss, Parameter, covariance, fit, fit_auto, solve};
 pub use solver::{LevenbergMarquardt, LmState, StopReason};

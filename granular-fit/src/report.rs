@@ -150,6 +150,29 @@ pub fn solve<M: Model + Clone>(
     ))
 }
 
+/// [`fit`] of one x column against y from the model's own starting values
+/// ([`StartingValues`](crate::models::StartingValues)) with the given loss and the default
+/// options otherwise.
+pub fn fit_auto<M: Model + crate::models::StartingValues + Clone>(
+    model: M,
+    x: &[f64],
+    y: &[f64],
+    loss: Loss,
+) -> Result<FitReport, FitError> {
+    let start = model.start(x, y)?;
+    fit(
+        model,
+        x.to_vec(),
+        1,
+        y.to_vec(),
+        &start,
+        FitOptions {
+            loss,
+            ..FitOptions::default()
+        },
+    )
+}
+
 /// Fit `model` to rows `x` (`stride` predictors each) and `y` from `start`.
 pub fn fit<M: Model + Clone>(
     model: M,

@@ -29,9 +29,6 @@ pub enum SimError {
         /// Which step.
         step: usize,
     },
-    /// A fit was refused or failed.
-    #[error(transparent)]
-    Fit(#[from] granular_fit::FitError),
     /// An input file that cannot be read or parsed.
     #[error("{path}: {message}")]
     Input {
@@ -58,4 +55,22 @@ pub enum SimError {
         /// Time reached.
         time: f64,
     },
+}
+
+impl SimError {
+    /// An output file or folder at `path` that could not be written, and why.
+    pub fn output(path: &std::path::Path, why: impl std::fmt::Display) -> Self {
+        Self::Output {
+            path: path.display().to_string(),
+            message: why.to_string(),
+        }
+    }
+
+    /// An input file at `path` that could not be read or parsed, and why.
+    pub fn input(path: &std::path::Path, why: impl std::fmt::Display) -> Self {
+        Self::Input {
+            path: path.display().to_string(),
+            message: why.to_string(),
+        }
+    }
 }

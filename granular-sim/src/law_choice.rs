@@ -10,9 +10,7 @@ use granular_core::{
 };
 
 /// Normal model names.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum NormalChoice {
     /// Linear spring.
@@ -22,9 +20,7 @@ pub enum NormalChoice {
 }
 
 /// Damping model names.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DampingChoice {
     /// LAMMPS `gran/*/history` (scaled by the contact radius with Hertz).
@@ -38,9 +34,7 @@ pub enum DampingChoice {
 }
 
 /// Tangential model names.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TangentialChoice {
     /// Frictionless.
@@ -52,9 +46,7 @@ pub enum TangentialChoice {
 }
 
 /// Attraction policy names.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AttractionChoice {
     /// LAMMPS classic: the damped normal force may pull.
@@ -64,9 +56,7 @@ pub enum AttractionChoice {
 }
 
 /// History frame names.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FrameChoice {
     /// LAMMPS classic projection.
@@ -74,6 +64,14 @@ pub enum FrameChoice {
     /// Projection keeping the length.
     Rotate,
 }
+
+crate::named!(NormalChoice, "normal model", Hooke => "hooke", Hertz => "hertz");
+crate::named!(DampingChoice, "damping model", Viscoelastic => "viscoelastic", Tsuji => "tsuji",
+    Linear => "linear", None => "none");
+crate::named!(TangentialChoice, "tangential model", None => "none", History => "history",
+    Mindlin => "mindlin");
+crate::named!(AttractionChoice, "attraction policy", Allow => "allow", Clamp => "clamp");
+crate::named!(FrameChoice, "history frame", Project => "project", Rotate => "rotate");
 
 /// A law named at run time, with raw parameters in LAMMPS's conventions.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]

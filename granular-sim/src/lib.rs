@@ -1,9 +1,11 @@
 //! # granular-sim
 //!
-//! The simulator around [`granular_core`]. This first part holds the binary-collision runner
-//! behind `granular collide` ([`collide`]), the presets of PHYSICS.md section 6
-//! ([`presets`]), the run-time choice of a contact law ([`law_choice`]), `granular fit`
-//! ([`fit_command`]) and PNG plots drawn from crates alone ([`plot`]).
+//! The DEM engine around [`granular_core`] and its run protocols: grains and the sheared cell,
+//! neighbour lists, the velocity-Verlet step with Lees-Edwards images or rough walls,
+//! pressure control and global damping, measurements (Eq. 7 stress, layers, block averages),
+//! and the protocols built on them (prepare, shear, sweep, the transient's record, binary
+//! collisions, benchmarks, speed against error), checkpoints and dumps. No command line, plots
+//! or fits: progress reaches the caller through [`runner::Progress`].
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
@@ -14,16 +16,13 @@ pub mod collide;
 pub mod dump;
 pub mod error;
 pub mod files;
-pub mod fit_command;
 pub mod grains;
 pub mod law_choice;
 pub mod layers;
+pub mod names;
 pub mod neighbors;
 pub mod packing;
-pub mod plot;
 pub mod presets;
-pub mod reproduce;
-pub mod reproduce_report;
 pub mod runner;
 pub mod scene;
 pub mod shear;

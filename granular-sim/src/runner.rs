@@ -1,6 +1,6 @@
-//! Driving a shear run: progress on stderr, dumps, and checkpoints that `--resume` continues
-//! from bit for bit (a checkpoint holds the whole simulation and the run's running sums; saving
-//! one does not touch the state).
+//! Driving a shear run: progress reported to the caller, dumps, and checkpoints that a resumed
+//! run continues from bit for bit (a checkpoint holds the whole simulation and the run's running
+//! sums; saving one does not touch the state).
 
 use crate::SimError;
 use crate::dump::Dump;
@@ -8,7 +8,6 @@ use crate::files::{load_json, save_json};
 use crate::shear::{ShearState, ShearSummary, Stage};
 use crate::simulation::Simulation;
 use granular_core::{Hertz, HistorySpring, Viscoelastic};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -36,8 +35,23 @@ pub fn load_checkpoint(path: &Path) -> Result<ShearCheckpoint, SimError> {
     load_json(path, "a shear checkpoint")
 }
 
+/// What a driven run tells its caller as it goes (a progress bar, a log line).
+pub trait Progress: Send {
+    /// The run is `fraction` (0 to 1) done.
+    fn update(&mut self, fraction: f64);
+    /// The run finished.
+    fn finish(&mut self) {}
+}
+
+/// Progress nobody watches.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+
+impl Progress for Silent {
+    fn update(&mut self, _: f64) {}
+}
+
 /// What watches a run.
-#[derive(Debug)]
 pub struct Monitor {
     /// Checkpoint file, if any.
     pub checkpoint: Option<PathBuf>,
@@ -47,32 +61,31 @@ pub struct Monitor {
     pub halt_after: Option<usize>,
     /// Dump file, if any.
     pub dump: Option<Dump>,
-    /// Progress bar (hidden with `--quiet` or when stderr is not a terminal).
-    pub progress: ProgressBar,
+    /// Told the run's progress every 500 steps.
+    pub progress: Box<dyn Progress>,
+}
+
+impl std::fmt::Debug for Monitor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Monitor")
+            .field("checkpoint", &self.checkpoint)
+            .field("checkpoint_every", &self.checkpoint_every)
+            .field("halt_after", &self.halt_after)
+            .field("dump", &self.dump)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Monitor {
-    /// No checkpoints, no dump, no progress bar.
+    /// No checkpoints, no dump, no progress.
     pub fn quiet() -> Self {
         Self {
             checkpoint: None,
             checkpoint_every: Duration::from_secs(60),
             halt_after: None,
             dump: None,
-            progress: ProgressBar::hidden(),
+            progress: Box::new(Silent),
         }
-    }
-
-    /// A progress bar with the elapsed time and ETA on stderr, labelled `label`.
-    pub fn bar(label: &str) -> ProgressBar {
-        let bar = ProgressBar::new(1000);
-        if let Ok(style) = ProgressStyle::with_template(
-            "{msg} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta}",
-        ) {
-            bar.set_style(style);
-        }
-        bar.set_message(label.to_string());
-        bar
     }
 }
 
@@ -113,9 +126,7 @@ pub fn drive(
                 dump.maybe_write(sim)?;
             }
             if sim.steps % 500 == 0 {
-                monitor
-                    .progress
-                    .set_position((1000.0 * state.progress()) as u64);
+                monitor.progress.update(state.progress());
             }
         }
         if let Some(path) = &monitor.checkpoint
@@ -129,6 +140,6 @@ pub fn drive(
             }
         }
     }
-    monitor.progress.finish_and_clear();
+    monitor.progress.finish();
     Ok(Outcome::Finished(Box::new(state.summary(sim)?)))
 }

@@ -1,26 +1,18 @@
-//! The transient of the paper's section 3.3 and Fig. 4: DS1 grains between rough walls under
-//! the confining pressure, pre-sheared at a slow rate to steady state, then the walls stepped to
-//! a fast rate; the middle layer is recorded at fine time resolution and Eq. 6,
+//! The transient of the paper's section 3.3 and Fig. 4 (docs/physics.md §2, Eq. 6): DS1 grains
+//! between rough walls under the confining pressure, pre-sheared at a slow rate to steady state,
+//! then the walls stepped to a fast rate; the middle layer is recorded at fine time resolution.
 //!
-//! `mu = (Z phi / I) <Gamma_c> / Gamma~ + (1 / (I Gamma~)) d/dt (Z phi <U_c> + 2 phi <T_p>) + beta`
-//! `   = mu_ss + mu_t + beta`,
-//!
-//! is compared with Eq. 7. As in the paper's Appendix A, beta is fitted by Eq. 10 and the
-//! stored-energy term by Eq. 11 (its derivative taken analytically) before they enter Eq. 6;
-//! `mu_ss` is used as measured.
+//! This module records the windows ([`record`]): each window's Eq. 7, `mu_ss` (Eq. 5's form),
+//! the stored-energy term `Z phi <U_c> + 2 phi <T_p>` and beta from the gap. The fits of Eqs. 10
+//! and 11 that turn the record into Eq. 6 are the analysis's (`verification::transient`).
 
 use crate::SimError;
 use crate::layers::{LayerSample, middle};
-use crate::plot::{Axes, Mark, Series, plot};
 use crate::presets::Preset;
 use crate::shear::{ShearSummary, equivalent_diameter, prepare};
 use crate::simulation::Simulation;
 use granular_core::{DampingModel, NormalModel, TangentialModel};
-use granular_fit::models::{Eq10, Eq11, StartingValues};
-use granular_fit::{FitOptions, FitReport, fit};
 use serde::Serialize;
-use std::fmt::Write as _;
-use std::path::Path;
 
 /// A transient run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -97,9 +89,9 @@ impl TransientRun {
     }
 }
 
-/// One time window after the step, averaged over its samples.
+/// One time window after the step, averaged over its samples: what the layer measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Window {
+pub struct WindowMeasurement {
     /// Time since the step (window middle).
     pub time: f64,
     /// Gap between the walls (window end).
@@ -128,24 +120,16 @@ pub struct Window {
     pub mu_ss: f64,
     /// `Z phi <U_c> + 2 phi <T_p>`, measured.
     pub stored_term: f64,
-    /// Its Eq. 11 fit.
-    pub stored_term_fit: f64,
-    /// `mu_t`, from the fit's analytic derivative.
-    pub mu_t: f64,
     /// `beta`, measured from the gap over the window: `d ln H / dt / gammadot`.
     pub beta: f64,
-    /// Its Eq. 10 fit.
-    pub beta_fit: f64,
-    /// Eq. 6: `mu_ss + mu_t + beta_fit`.
-    pub mu_eq6: f64,
 }
 
-/// What a transient gives.
+/// What a transient records.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TransientReport {
+pub struct TransientRecord {
     /// The run.
     pub run: TransientRun,
-    /// Grains that flow, and wall grains.
+    /// Grains that flow.
     pub flowing_grains: usize,
     /// Wall grains.
     pub wall_grains: usize,
@@ -153,78 +137,12 @@ pub struct TransientReport {
     pub preshear_strain: f64,
     /// Wall speed before and after the step.
     pub wall_speed: (f64, f64),
-    /// The windows.
-    pub windows: Vec<Window>,
-    /// Eq. 10 fit of beta.
-    pub beta_fit: Option<FitReport>,
-    /// Eq. 11 fit of the stored-energy term.
-    pub stored_fit: Option<FitReport>,
-    /// Why a fit failed, if one did.
-    pub fit_errors: Vec<String>,
-    /// Mean of `mu_eq6 - mu_eq7_total` over the windows.
-    pub mean_difference: f64,
-    /// Standard deviation of `mu_eq7_total` about a running mean of five windows (its scatter).
-    pub eq7_scatter: f64,
-    /// Standard deviation of `mu_eq6 - mu_eq7_total` over the windows.
-    pub difference_scatter: f64,
-    /// Standard error of `mean_difference` from the means of [`DIFFERENCE_BATCHES`] batches of
-    /// consecutive windows: neighbouring windows are correlated (lag-1 autocorrelation 0.37 and
-    /// 0.45 in two realisations of the quick reproduction), so `scatter / sqrt(windows)` would
-    /// understate it (0.0118 and 0.0128 there, against 0.0230 and 0.0298 by batches).
-    pub difference_error: f64,
-    /// Number of batches `difference_error` comes from.
-    pub difference_batches: usize,
-    /// Largest `|mu_t|` over the windows.
-    pub largest_mu_t: f64,
-    /// Mean `mu_ss` over the last quarter of the windows (the new steady state).
-    pub final_mu_ss: f64,
+    /// The windows, in time order.
+    pub windows: Vec<WindowMeasurement>,
     /// Ledger residual over the record, as a fraction of the dissipation.
     pub energy_residual_fraction: f64,
     /// Steps of the whole run.
     pub steps: u64,
-}
-
-/// Batches of consecutive windows for [`TransientReport::difference_error`].
-pub const DIFFERENCE_BATCHES: usize = 8;
-
-impl TransientReport {
-    /// Finding 7's bound on `|mean_difference|`: the two-sided 99% Student-t quantile with
-    /// `difference_batches - 1` degrees of freedom times `difference_error` (3.50 errors for 8
-    /// batches).
-    pub fn tracking_bound(&self) -> f64 {
-        let dof = (self.difference_batches.max(2) - 1) as f64;
-        granular_fit::stats::student_t_quantile(0.995, dof) * self.difference_error
-    }
-
-    /// Finding 7's first claim: Eq. 6 tracks Eq. 7, their mean difference within
-    /// [`TransientReport::tracking_bound`].
-    pub fn tracks(&self) -> bool {
-        self.mean_difference.abs() <= self.tracking_bound()
-    }
-}
-
-/// Standard error of the mean of a correlated series: the standard deviation of the means of
-/// `batches` runs of consecutive values (the last run takes the remainder), over
-/// `sqrt(batches)`. NaN with fewer values than two batches need.
-pub fn batch_mean_error(values: &[f64], batches: usize) -> f64 {
-    if batches < 2 || values.len() < batches {
-        return f64::NAN;
-    }
-    let size = values.len() / batches;
-    let means: Vec<f64> = (0..batches)
-        .map(|b| {
-            let end = if b + 1 == batches {
-                values.len()
-            } else {
-                (b + 1) * size
-            };
-            let run = &values[b * size..end];
-            run.iter().sum::<f64>() / run.len() as f64
-        })
-        .collect();
-    let mean = means.iter().sum::<f64>() / batches as f64;
-    let variance = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (batches as f64 - 1.0);
-    (variance / batches as f64).sqrt()
 }
 
 fn average(samples: &[LayerSample]) -> LayerSample {
@@ -306,8 +224,8 @@ pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
     Ok(strain)
 }
 
-/// Run the transient with the preset's grains.
-pub fn transient(preset: &Preset, run: &TransientRun) -> Result<TransientReport, SimError> {
+/// Run the transient with the preset's grains and record its windows.
+pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, SimError> {
     run.validate()?;
     let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
     let thickness = preset.large_diameter;
@@ -352,7 +270,7 @@ pub fn transient(preset: &Preset, run: &TransientRun) -> Result<TransientReport,
         let layer = average(&samples);
         let gap_after = sim.walls.map_or(f64::NAN, |w| w.gap());
         let length = sim.time - window_start;
-        windows.push(Window {
+        windows.push(WindowMeasurement {
             time: 0.5 * (window_start + sim.time) - start_time,
             gap: gap_after,
             inertial_number: layer.inertial(d, rho),
@@ -367,200 +285,23 @@ pub fn transient(preset: &Preset, run: &TransientRun) -> Result<TransientReport,
             mu_eq7_contact: layer.mu_contact(),
             mu_ss: layer.mu_eq5(d, rho),
             stored_term: layer.stored_energy_term(),
-            stored_term_fit: f64::NAN,
-            mu_t: f64::NAN,
             beta: (gap_after / gap_before).ln() / length / layer.shear_rate,
-            beta_fit: f64::NAN,
-            mu_eq6: f64::NAN,
         });
         gap_before = gap_after;
     }
-    let times: Vec<f64> = windows.iter().map(|w| w.time).collect();
-    let mut fit_errors = Vec::new();
-    let options = FitOptions::default();
-    let beta: Vec<f64> = windows.iter().map(|w| w.beta).collect();
-    let beta_fit = Eq10
-        .start(&times, &beta)
-        .and_then(|start| fit(Eq10, times.clone(), 1, beta.clone(), &start, options))
-        .map_err(|e| fit_errors.push(format!("Eq. 10 fit of beta: {e}")))
-        .ok();
-    let stored: Vec<f64> = windows.iter().map(|w| w.stored_term).collect();
-    let stored_fit = Eq11
-        .start(&times, &stored)
-        .and_then(|start| fit(Eq11, times.clone(), 1, stored.clone(), &start, options))
-        .map_err(|e| fit_errors.push(format!("Eq. 11 fit of the stored-energy term: {e}")))
-        .ok();
-    for w in &mut windows {
-        let t = w.time;
-        w.beta_fit = beta_fit.as_ref().map_or(w.beta, |f| {
-            let p = f.values();
-            p[0] * (t / p[1]) * (1.0 - t / p[1]).exp()
-        });
-        match &stored_fit {
-            Some(f) => {
-                let p = f.values();
-                w.stored_term_fit = Eq11::value(t, p[0], p[1], p[2]);
-                w.mu_t = Eq11::rate(t, p[0], p[1], p[2]) / (w.inertial_number * w.gamma_tilde);
-            }
-            None => w.mu_t = 0.0,
-        }
-        w.mu_eq6 = w.mu_ss + w.mu_t + w.beta_fit;
-    }
-    let n = windows.len() as f64;
-    let differences: Vec<f64> = windows.iter().map(|w| w.mu_eq6 - w.mu_eq7_total).collect();
-    let mean_difference = differences.iter().sum::<f64>() / n;
-    let difference_scatter = (differences
-        .iter()
-        .map(|d| (d - mean_difference).powi(2))
-        .sum::<f64>()
-        / (n - 1.0))
-        .sqrt();
-    let difference_batches = DIFFERENCE_BATCHES.min(differences.len() / 2).max(2);
-    let difference_error = batch_mean_error(&differences, difference_batches);
-    let eq7: Vec<f64> = windows.iter().map(|w| w.mu_eq7_total).collect();
-    let eq7_scatter = running_scatter(&eq7, 5);
-    let last = &windows[windows.len() * 3 / 4..];
-    let final_mu_ss = last.iter().map(|w| w.mu_ss).sum::<f64>() / last.len() as f64;
     let walls = sim
         .walls
         .ok_or_else(|| SimError::Invalid("walls lost".into()))?;
-    Ok(TransientReport {
+    Ok(TransientRecord {
         run: *run,
         flowing_grains: walls.free,
         wall_grains: sim.grains.len() - walls.free,
         preshear_strain: preshear,
         wall_speed: (speed(run.from), fast),
-        largest_mu_t: windows.iter().map(|w| w.mu_t.abs()).fold(0.0, f64::max),
         windows,
-        beta_fit,
-        stored_fit,
-        fit_errors,
-        mean_difference,
-        eq7_scatter,
-        difference_scatter,
-        difference_error,
-        difference_batches,
-        final_mu_ss,
         energy_residual_fraction: sim.residual_fraction(),
         steps: sim.steps,
     })
-}
-
-/// Standard deviation of a series about its running mean over `width` points.
-pub fn running_scatter(values: &[f64], width: usize) -> f64 {
-    let n = values.len();
-    if n < width + 2 {
-        return f64::NAN;
-    }
-    let half = width / 2;
-    let deviations: Vec<f64> = (half..n - half)
-        .map(|k| {
-            let mean = values[k - half..=k + half].iter().sum::<f64>() / width as f64;
-            values[k] - mean
-        })
-        .collect();
-    let m = deviations.len() as f64;
-    // The deviation from a running mean of `width` points has variance sigma^2 (1 - 1/width).
-    (deviations.iter().map(|d| d * d).sum::<f64>() / m / (1.0 - 1.0 / width as f64)).sqrt()
-}
-
-/// Write `transient.csv`, `transient.json`, `fig4b.png` and `fig4c.png` into `out`; returns a
-/// short table for the terminal.
-pub fn write(report: &TransientReport, out: &Path) -> Result<String, SimError> {
-    let output = |path: &Path, message: String| SimError::Output {
-        path: path.display().to_string(),
-        message,
-    };
-    std::fs::create_dir_all(out).map_err(|e| output(out, e.to_string()))?;
-    let csv_path = out.join("transient.csv");
-    let mut writer =
-        csv::Writer::from_path(&csv_path).map_err(|e| output(&csv_path, e.to_string()))?;
-    for w in &report.windows {
-        writer
-            .serialize(w)
-            .map_err(|e| output(&csv_path, e.to_string()))?;
-    }
-    writer
-        .flush()
-        .map_err(|e| output(&csv_path, e.to_string()))?;
-    let json_path = out.join("transient.json");
-    let json =
-        serde_json::to_string_pretty(report).map_err(|e| output(&json_path, e.to_string()))?;
-    std::fs::write(&json_path, json + "\n").map_err(|e| output(&json_path, e.to_string()))?;
-    let series = |label: &str, mark: Mark, value: fn(&Window) -> f64| Series {
-        label: label.into(),
-        points: report.windows.iter().map(|w| (w.time, value(w))).collect(),
-        mark,
-    };
-    let axes = |title: &str, y: &str| Axes {
-        title: title.into(),
-        x_label: "time since the step".into(),
-        y_label: y.into(),
-        log_x: false,
-        log_y: false,
-    };
-    plot(
-        &out.join("fig4b.png"),
-        &axes("Transient friction in the middle layer (Fig. 4b)", "mu"),
-        &[
-            series("Eq. 6", Mark::Line, |w| w.mu_eq6),
-            series("Eq. 7 (total stress)", Mark::Dashed, |w| w.mu_eq7_total),
-        ],
-    )?;
-    plot(
-        &out.join("fig4c.png"),
-        &axes("The three terms of Eq. 6 (Fig. 4c)", "term"),
-        &[
-            series("mu_ss", Mark::Line, |w| w.mu_ss),
-            series("beta (Eq. 10 fit)", Mark::Dashed, |w| w.beta_fit),
-            series("beta (measured)", Mark::Points, |w| w.beta),
-            series("mu_t (Eq. 11 fit, derivative)", Mark::Line, |w| w.mu_t),
-        ],
-    )?;
-    let mut table = String::new();
-    let _ = writeln!(
-        table,
-        "# granular transient: I {} -> {}, {} flowing + {} wall grains, pre-shear strain {}",
-        report.run.from,
-        report.run.to,
-        report.flowing_grains,
-        report.wall_grains,
-        report.preshear_strain
-    );
-    let _ = writeln!(
-        table,
-        "{:>8} {:>7} {:>7} {:>8} {:>8} {:>8} {:>9} {:>8}",
-        "t", "I", "P", "mu_eq7", "mu_eq6", "mu_ss", "mu_t", "beta"
-    );
-    let stride = (report.windows.len() / 16).max(1);
-    for w in report.windows.iter().step_by(stride) {
-        let _ = writeln!(
-            table,
-            "{:>8.3} {:>7.3} {:>7.3} {:>8.4} {:>8.4} {:>8.4} {:>9.2e} {:>8.4}",
-            w.time,
-            w.inertial_number,
-            w.pressure,
-            w.mu_eq7_total,
-            w.mu_eq6,
-            w.mu_ss,
-            w.mu_t,
-            w.beta_fit
-        );
-    }
-    let _ = writeln!(
-        table,
-        "mean(mu_eq6 - mu_eq7) = {:.4} (scatter {:.4}; Eq. 7 scatter {:.4}); max |mu_t| = {:.2e}; \
-         energy residual {:.2e}",
-        report.mean_difference,
-        report.difference_scatter,
-        report.eq7_scatter,
-        report.largest_mu_t,
-        report.energy_residual_fraction
-    );
-    for e in &report.fit_errors {
-        let _ = writeln!(table, "fit failed: {e}");
-    }
-    Ok(table)
 }
 
 /// Steady shear between rough walls at a nominal `run.inertial` across the gap: prepared as for
@@ -663,21 +404,4 @@ pub fn shear_walls(
         summary,
         profile.iter().map(crate::shear::ProfileRow::mean).collect(),
     ))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::batch_mean_error;
-
-    /// Batch means 1, 2, 3, 4: standard deviation sqrt(5/3), error sqrt(5/3) / 2 = 0.645497.
-    /// The last batch takes the remainder; too few values give NaN.
-    #[test]
-    fn batch_mean_error_is_the_error_of_the_batch_means() {
-        let values = [1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0, 4.0];
-        assert!((batch_mean_error(&values, 4) - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
-        let uneven = [1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0, 4.0, 4.0];
-        assert!((batch_mean_error(&uneven, 4) - (5.0f64 / 3.0).sqrt() / 2.0).abs() < 1e-15);
-        assert!(batch_mean_error(&values[..3], 4).is_nan());
-        assert!(batch_mean_error(&values, 1).is_nan());
-    }
 }

@@ -30,9 +30,9 @@ fn collision_errors_fall_with_dt() {
 /// The shear part on 300 grains over strain 0.1 at t_c/25, t_c/50, t_c/100 and skins 0.1, 0.2:
 /// the ledger residual at constant volume falls with dt (measured order 1.6 at 300 grains;
 /// asserted >= 1.2), the runs from one state keep mu within 0.01 of the finest (measured
-/// 3e-4), a larger skin rebuilds less often, and the report is written with both plots.
+/// 3e-4), and a larger skin rebuilds less often.
 #[test]
-fn shear_residual_falls_with_dt_and_the_report_is_written() {
+fn shear_residual_falls_with_dt() {
     let preset = Preset::named("ds1").unwrap();
     let fractions = [0.04, DEFAULT_DT_FRACTION, 0.01];
     let rows = accuracy::shear(&preset, 300, 0.1, &fractions, &[DEFAULT_SKIN, 0.2]).unwrap();
@@ -46,18 +46,6 @@ fn shear_residual_falls_with_dt_and_the_report_is_written() {
         assert!(r.seconds_per_strain > 0.0 && r.steps > 0);
     }
     assert!(rows[3].builds_per_strain < rows[1].builds_per_strain);
-    let collisions = accuracy::collisions(&preset, &fractions).unwrap();
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("accuracy");
-    accuracy::write(&dir, &collisions, &rows).unwrap();
-    for file in [
-        "accuracy.json",
-        "accuracy.md",
-        "accuracy_energy.png",
-        "accuracy_mu.png",
-    ] {
-        let bytes = std::fs::metadata(dir.join(file)).unwrap().len();
-        assert!(bytes > 100, "{file}: {bytes} bytes");
-    }
 }
 
 /// `granular scaling` at 1000 and 8000 grains (2 x 2 x 2 tiles): the tiled packing keeps its

@@ -1,33 +1,34 @@
-//! Physics verification of granular: the tests under `tests/` are the suite. This library
-//! holds the small helpers they share.
+//! # verification
+//!
+//! The paper's reproduction as a library, and `cargo test` as physics verification:
+//! - [`plan`]: what to run (the quick, full and suite-sized plans) and the [`plan::Data`] it
+//!   collects;
+//! - [`transient`]: the transient's analysis (the fits of Eqs. 10 and 11, Eq. 6);
+//! - [`findings`]: each of the paper's seven findings judged once, by one `check`;
+//! - [`collisions`]: helpers the collision tests share.
+//!
+//! `granular reproduce` and `tests/findings.rs` call the same checks. docs/physics.md states
+//! the physics and how each finding is judged.
 
-use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
-use granular_sim::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
+#![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
-/// A head-on or oblique impact of two d = 1, density 1 grains at `vn`, `vt` with step
-/// `fraction` of the elastic contact time.
-pub fn impact(vn: f64, vt: f64, fraction: f64) -> Collision {
-    Collision {
-        diameter_1: 1.0,
-        diameter_2: 1.0,
-        density: 1.0,
-        partner: Partner::Sphere,
-        normal_speed: vn,
-        tangential_speed: vt,
-        time_step: TimeStep::FractionOfContact(fraction),
-    }
+pub mod collisions;
+pub mod findings;
+pub mod plan;
+pub mod transient;
+
+pub use plan::{Data, Plan, collect};
+
+/// Why the reproduction or its analysis failed.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A run was refused or stopped.
+    #[error(transparent)]
+    Sim(#[from] granular_sim::SimError),
+    /// A fit was refused or failed.
+    #[error(transparent)]
+    Fit(#[from] granular_fit::FitError),
+    /// Data the analysis cannot use.
+    #[error("{0}")]
+    Invalid(String),
 }
-
-/// Run `collision` with `law`, failing the test with the error's message.
-pub fn run<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    law: ContactLaw<N, D, T>,
-    collision: &Collision,
-) -> CollisionReport {
-    match collide(law, collision) {
-        Ok(report) => report,
-        Err(error) => panic!("collision {collision:?} failed: {error}"),
-    }
-}
-
-/// Mass of a d = 1, density 1 sphere.
-pub const UNIT_MASS: f64 = std::f64::consts::PI / 6.0;

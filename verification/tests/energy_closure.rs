@@ -7,7 +7,7 @@ use granular_sim::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
-use verification::impact;
+use verification::collisions::impact;
 
 struct Ladder(Vec<f64>, f64, f64);
 
@@ -133,7 +133,7 @@ fn residual_fraction_at_default_step_is_small() {
         .law()
         .unwrap();
     for (vn, vt) in [(0.01, 0.0), (0.1, 0.0), (1.0, 0.0), (0.1, 0.05), (0.1, 1.0)] {
-        let report = verification::run(law, &impact(vn, vt, 0.01));
+        let report = verification::collisions::run(law, &impact(vn, vt, 0.01));
         println!(
             "ds1 v_n {vn} v_t {vt}: residual fraction {:.3e}",
             report.residual_fraction

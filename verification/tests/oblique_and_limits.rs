@@ -3,7 +3,7 @@
 use granular_core::{DampingModel, NormalModel, TangentialModel};
 use granular_sim::collide::{TimeStep, collide, contact_time};
 use granular_sim::presets::Preset;
-use verification::{UNIT_MASS, impact, run};
+use verification::collisions::{UNIT_MASS, impact, run};
 
 /// Gross sliding (v_t = 10 v_n): the tangential impulse is mu_p times the normal impulse, and
 /// each grain spins up by R |J_t| / I, I = (2/5) m R^2 (impulses integrated along the turning

@@ -7,7 +7,7 @@ use granular_core::{
 };
 use granular_sim::collide::{Collision, Partner, TimeStep};
 use granular_sim::presets::Preset;
-use verification::{UNIT_MASS, impact, run};
+use verification::collisions::{UNIT_MASS, impact, run};
 
 const M_EFF: f64 = 0.5 * UNIT_MASS;
 

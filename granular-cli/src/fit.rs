@@ -1,10 +1,12 @@
 //! `granular fit MODEL FILE.csv`: fit one of the paper's models to two columns of a CSV file,
 //! print the parameters with their errors (or JSON), and draw data and fit.
 
-use crate::SimError;
+use crate::Error;
+use crate::error::invalid;
 use crate::plot::{Axes, Mark, Series, plot};
-use granular_fit::models::{Eq10, Eq11, MuJop, MuLinear, Power, Power2, StartingValues};
-use granular_fit::{FitOptions, FitReport, Loss, Model, fit};
+use granular_fit::models::{Eq10, Eq11, MuJop, MuLinear, Power, Power2};
+use granular_fit::{FitReport, Loss, Model, fit_auto};
+use granular_sim::SimError;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -59,21 +61,14 @@ pub struct FitRequest {
 }
 
 fn input_error(path: &Path, message: impl Into<String>) -> SimError {
-    SimError::Input {
-        path: path.display().to_string(),
-        message: message.into(),
-    }
+    SimError::input(path, message.into())
 }
 
 /// Two named columns: `(x name, x, y name, y)`.
-pub type Columns = (String, Vec<f64>, String, Vec<f64>);
+type Columns = (String, Vec<f64>, String, Vec<f64>);
 
 /// The two columns, with errors that name the line and column.
-pub fn read_columns(
-    path: &Path,
-    x: Option<&str>,
-    y: Option<&str>,
-) -> Result<(String, Vec<f64>, String, Vec<f64>), SimError> {
+pub fn read_columns(path: &Path, x: Option<&str>, y: Option<&str>) -> Result<Columns, SimError> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
@@ -134,27 +129,6 @@ pub fn read_columns(
     }
     let name = |i: usize| headers.get(i).cloned().unwrap_or_default();
     Ok((name(ix), xs, name(iy), ys))
-}
-
-/// Fit `model` from the starting values it finds in the data.
-pub fn run_one<M: Model + StartingValues + Clone>(
-    model: M,
-    x: &[f64],
-    y: &[f64],
-    loss: Loss,
-) -> Result<FitReport, SimError> {
-    let start = model.start(x, y)?;
-    Ok(fit(
-        model,
-        x.to_vec(),
-        1,
-        y.to_vec(),
-        &start,
-        FitOptions {
-            loss,
-            ..FitOptions::default()
-        },
-    )?)
 }
 
 fn curve<M: Model>(model: &M, values: &[f64], x: &[f64], log: bool) -> Vec<(f64, f64)> {
@@ -218,9 +192,9 @@ fn table(out: &mut String, label: &str, report: &FitReport) {
 type LabelledFit = (&'static str, FitReport, Vec<(f64, f64)>);
 
 /// Run the request; returns what to print.
-pub fn run(request: &FitRequest) -> Result<String, SimError> {
+pub fn run(request: &FitRequest) -> Result<String, Error> {
     if !(request.smoothness.is_finite() && request.smoothness >= 0.0) {
-        return Err(SimError::Invalid(format!(
+        return Err(invalid(format!(
             "--smoothness = {} must be finite and >= 0",
             request.smoothness
         )));
@@ -236,7 +210,7 @@ pub fn run(request: &FitRequest) -> Result<String, SimError> {
     let log = matches!(request.model, FitModel::Power | FitModel::Power2);
     macro_rules! one {
         ($label:expr, $model:expr) => {{
-            let report = run_one($model, &x, &y, loss)?;
+            let report = fit_auto($model, &x, &y, loss)?;
             let line = curve(&$model, &report.values(), &x, log);
             fits.push(($label, report, line));
         }};

@@ -1,14 +1,27 @@
-//! `granular`: the command line of the granular shear-flow simulator.
+//! `granular`: the command line of the granular shear-flow simulator. Argument parsing here;
+//! the runs are `granular_sim`'s, the reproduction's analysis `verification`'s, and the report
+//! writers (Markdown, CSV, JSON, PNG) this crate's own modules.
+
+mod accuracy;
+mod error;
+mod fit;
+mod plot;
+mod progress;
+mod reproduce;
+mod sweep;
+mod transient;
 
 use clap::{Parser, Subcommand};
+use error::{Error, invalid};
+use fit::{FitModel, FitRequest, LossChoice};
 use granular_core::{ContactLaw, DampingModel, NormalModel, RestitutionTarget, TangentialModel};
 use granular_sim::SimError;
 use granular_sim::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
-use granular_sim::fit_command::{FitModel, FitRequest, LossChoice};
 use granular_sim::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
+use granular_sim::names::Named;
 use granular_sim::presets::Preset;
 use std::process::ExitCode;
 
@@ -93,7 +106,7 @@ struct ScalingArgs {
     json: bool,
 }
 
-fn run_accuracy(args: &AccuracyArgs) -> Result<(), SimError> {
+fn run_accuracy(args: &AccuracyArgs) -> Result<(), Error> {
     use granular_sim::accuracy;
     let preset = Preset::named(&args.preset)?;
     let (particles, strain) = if args.quick {
@@ -102,27 +115,27 @@ fn run_accuracy(args: &AccuracyArgs) -> Result<(), SimError> {
         (args.particles, args.strain)
     };
     let collisions = accuracy::collisions(&preset, &accuracy::DT_FRACTIONS)?;
-    let shear = with_threads(args.threads, || {
-        accuracy::shear(
+    let shear = with_threads(args.threads, || -> Result<_, Error> {
+        Ok(accuracy::shear(
             &preset,
             particles,
             strain,
             &accuracy::DT_FRACTIONS,
             &accuracy::SKINS,
-        )
+        )?)
     })?;
-    accuracy::write(&args.out, &collisions, &shear)?;
+    crate::accuracy::write(&args.out, &collisions, &shear)?;
     println!(
         "# granular accuracy: {} grains, strain {strain} per run, {} thread(s); written to {}\n{}",
         particles,
         args.threads,
         args.out.display(),
-        accuracy::markdown(&collisions, &shear)
+        crate::accuracy::markdown(&collisions, &shear)
     );
     Ok(())
 }
 
-fn run_scaling(args: &ScalingArgs) -> Result<(), SimError> {
+fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
     let preset = Preset::named(&args.preset)?;
     let rows = with_threads(args.threads, || {
         granular_sim::bench::scaling(&preset, &args.sizes, args.steps)
@@ -227,7 +240,7 @@ struct ExportArgs {
     out: std::path::PathBuf,
 }
 
-fn run_bench(args: &BenchArgs) -> Result<(), SimError> {
+fn run_bench(args: &BenchArgs) -> Result<(), Error> {
     let s = &args.state;
     let preset = Preset::named(&s.preset)?;
     let first = args.threads.first().copied().unwrap_or(1);
@@ -242,7 +255,7 @@ fn run_bench(args: &BenchArgs) -> Result<(), SimError> {
     Ok(())
 }
 
-fn print_bench(report: &granular_sim::bench::BenchReport, json: bool) -> Result<(), SimError> {
+fn print_bench(report: &granular_sim::bench::BenchReport, json: bool) -> Result<(), Error> {
     if json {
         println!(
             "{}",
@@ -269,7 +282,7 @@ fn print_bench(report: &granular_sim::bench::BenchReport, json: bool) -> Result<
     Ok(())
 }
 
-fn run_export(args: &ExportArgs) -> Result<(), SimError> {
+fn run_export(args: &ExportArgs) -> Result<(), Error> {
     let s = &args.state;
     let preset = Preset::named(&s.preset)?;
     let sim = s.steady(&preset)?;
@@ -302,8 +315,8 @@ struct ReproduceArgs {
     quiet: bool,
 }
 
-fn run_reproduce(args: &ReproduceArgs) -> Result<(), SimError> {
-    use granular_sim::reproduce::{Plan, collect};
+fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
+    use verification::{Plan, collect};
     let (plan, name) = if args.full {
         (Plan::full(), "full")
     } else {
@@ -313,12 +326,11 @@ fn run_reproduce(args: &ReproduceArgs) -> Result<(), SimError> {
         .out
         .clone()
         .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/reproduce-{name}")));
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        granular_sim::runner::Monitor::bar("reproduce")
-    };
-    bar.set_length((plan.presets.len() * plan.inertial.len() + 1) as u64);
+    let bar = progress::bar(
+        "reproduce",
+        (plan.presets.len() * plan.inertial.len() + 1) as u64,
+        args.quiet,
+    );
     let started = std::time::Instant::now();
     let checkpoints = out.join("checkpoints");
     let data = with_threads(args.threads, || {
@@ -329,7 +341,7 @@ fn run_reproduce(args: &ReproduceArgs) -> Result<(), SimError> {
     })?;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
-    let report = granular_sim::reproduce_report::write(&out, &data, seconds)?;
+    let report = reproduce::write(&out, &data, seconds)?;
     println!("{report}");
     println!("(written to {})", out.display());
     Ok(())
@@ -387,8 +399,9 @@ impl RunArgs {
     }
 }
 
-fn run_transient(args: &TransientArgs) -> Result<(), SimError> {
-    use granular_sim::transient::{TransientRun, transient, write};
+fn run_transient(args: &TransientArgs) -> Result<(), Error> {
+    use granular_sim::transient::TransientRun;
+    use verification::transient::transient;
     let preset = Preset::named(&args.preset)?;
     let mut run =
         TransientRun::paper(
@@ -403,7 +416,7 @@ fn run_transient(args: &TransientArgs) -> Result<(), SimError> {
     run.wall_drag = args.wall_drag;
     let out = args.common.folder("transient", preset.name);
     let report = with_threads(args.common.threads, || transient(&preset, &run))?;
-    print!("{}", write(&report, &out)?);
+    print!("{}", transient::write(&report, &out)?);
     Ok(())
 }
 
@@ -428,7 +441,7 @@ struct SweepArgs {
     common: RunArgs,
 }
 
-fn run_sweep(args: &SweepArgs) -> Result<(), SimError> {
+fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
     use granular_sim::shear::ShearRun;
     let preset = Preset::named(&args.preset)?;
     let inertial = args.inertial.clone().unwrap_or_else(|| {
@@ -453,7 +466,7 @@ fn run_sweep(args: &SweepArgs) -> Result<(), SimError> {
     };
     let out = args.common.folder("sweep", preset.name);
     let table = with_threads(args.common.threads, || {
-        granular_sim::sweep::sweep(&preset, &inertial, &template, &out)
+        sweep::sweep(&preset, &inertial, &template, &out)
     })?;
     print!("{table}");
     Ok(())
@@ -516,49 +529,52 @@ struct ShearArgs {
     json: bool,
 }
 
+/// A parser of a [`Named`] choice: its names in the help, an error listing them otherwise.
+fn named<T: Named + Send + Sync + Clone>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(T::NAMES).try_map(|s| T::parse(&s))
+}
+
 /// Run `work` on a pool of `threads` threads.
-fn with_threads<R: Send>(
+fn with_threads<R: Send, E: From<SimError> + Send>(
     threads: usize,
-    work: impl FnOnce() -> Result<R, SimError> + Send,
-) -> Result<R, SimError> {
+    work: impl FnOnce() -> Result<R, E> + Send,
+) -> Result<R, E> {
     if threads == 0 {
-        return Err(SimError::Invalid(
-            "--threads 0: at least one thread is needed".into(),
-        ));
+        return Err(SimError::Invalid("--threads 0: at least one thread is needed".into()).into());
     }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| SimError::Invalid(e.to_string()))?;
+        .map_err(|e| SimError::Invalid(format!("--threads {threads}: {e}")))?;
     pool.install(work)
 }
 
 fn output_error(path: &std::path::Path, e: impl ToString) -> SimError {
-    SimError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
+    SimError::output(path, e.to_string())
 }
 
-fn write_file(dir: &std::path::Path, name: &str, text: &str) -> Result<(), SimError> {
+fn write_file(dir: &std::path::Path, name: &str, text: &str) -> Result<(), Error> {
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     let path = dir.join(name);
-    std::fs::write(&path, text).map_err(|e| output_error(&path, e))
+    std::fs::write(&path, text).map_err(|e| output_error(&path, e))?;
+    Ok(())
 }
 
 fn write_profile(
     dir: &std::path::Path,
     profile: &[granular_sim::shear::ProfileRow],
-) -> Result<(), SimError> {
+) -> Result<(), Error> {
     let path = dir.join("profile.csv");
     let mut writer = csv::Writer::from_path(&path).map_err(|e| output_error(&path, e))?;
     for row in profile {
         writer.serialize(row).map_err(|e| output_error(&path, e))?;
     }
-    writer.flush().map_err(|e| output_error(&path, e))
+    writer.flush().map_err(|e| output_error(&path, e))?;
+    Ok(())
 }
 
-fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
+fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     use granular_sim::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
     use granular_sim::scene::Scene;
     use granular_sim::shear::{ShearState, flat_json, prepare};
@@ -584,12 +600,12 @@ fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
     let preset = Preset::named(&scene.preset)?;
     let out = args.resume.clone().or_else(|| args.out.clone());
     if args.dump.is_some() && out.is_none() {
-        return Err(SimError::Invalid(
-            "--dump needs a run folder (--out DIR) to write dump.lammpstrj into".into(),
+        return Err(invalid(
+            "--dump needs a run folder (--out DIR) to write dump.lammpstrj into",
         ));
     }
     if !(args.checkpoint_every.is_finite() && args.checkpoint_every >= 0.0) {
-        return Err(SimError::Invalid(format!(
+        return Err(invalid(format!(
             "--checkpoint-every {} must be a number of seconds >= 0",
             args.checkpoint_every
         )));
@@ -602,8 +618,8 @@ fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
     let run = scene.run();
     let (summary, profile) = if scene.boundary == "walls" {
         if args.resume.is_some() || args.dump.is_some() {
-            return Err(SimError::Invalid(
-                "--resume and --dump are implemented for the lees-edwards boundary only".into(),
+            return Err(invalid(
+                "--resume and --dump are implemented for the lees-edwards boundary only",
             ));
         }
         with_threads(scene.threads, || {
@@ -611,9 +627,7 @@ fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
         })?
     } else {
         let mut monitor = Monitor::quiet();
-        if !args.quiet {
-            monitor.progress = Monitor::bar("shear");
-        }
+        monitor.progress = Box::new(progress::Bar(progress::bar("shear", 1000, args.quiet)));
         monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
         monitor.halt_after = args.halt_after;
         if let Some(dir) = &out {
@@ -640,7 +654,7 @@ fn run_shear(args: &ShearArgs) -> Result<(), SimError> {
                 }
             };
             let outcome = drive(&mut sim, &mut state, &mut monitor)?;
-            Ok((outcome, state.profile()))
+            Ok::<_, SimError>((outcome, state.profile()))
         })?;
         match outcome {
             (Outcome::Finished(summary), profile) => (*summary, profile),
@@ -724,13 +738,13 @@ struct CollideArgs {
     #[arg(long)]
     wall: bool,
     /// Normal model.
-    #[arg(long, value_enum, default_value = "hertz")]
+    #[arg(long, value_parser = named::<NormalChoice>(), default_value = "hertz")]
     normal: NormalChoice,
     /// Damping model.
-    #[arg(long, value_enum, default_value = "viscoelastic")]
+    #[arg(long, value_parser = named::<DampingChoice>(), default_value = "viscoelastic")]
     damping: DampingChoice,
     /// Tangential model.
-    #[arg(long, value_enum, default_value = "history")]
+    #[arg(long, value_parser = named::<TangentialChoice>(), default_value = "history")]
     tangential: TangentialChoice,
     /// Normal stiffness Kn (LAMMPS convention).
     #[arg(long)]
@@ -769,10 +783,10 @@ struct CollideArgs {
     #[arg(long, default_value_t = 0.01)]
     dt_fraction: f64,
     /// Whether the damped normal force may pull before separation (clamp: LAMMPS limit_damping).
-    #[arg(long, value_enum, default_value = "clamp")]
+    #[arg(long, value_parser = named::<AttractionChoice>(), default_value = "clamp")]
     attraction: AttractionChoice,
     /// How the history is carried into a new tangent plane.
-    #[arg(long, value_enum, default_value = "project")]
+    #[arg(long, value_parser = named::<FrameChoice>(), default_value = "project")]
     frame: FrameChoice,
     /// Also run at dt/2 and report Richardson-extrapolated e_n and duration.
     #[arg(long)]
@@ -815,7 +829,7 @@ impl LawVisitor for Impacts<'_> {
     }
 }
 
-fn run_collide(args: &CollideArgs) -> Result<(), SimError> {
+fn run_collide(args: &CollideArgs) -> Result<(), Error> {
     let presets = args
         .preset
         .iter()
@@ -827,7 +841,7 @@ fn run_collide(args: &CollideArgs) -> Result<(), SimError> {
     Ok(())
 }
 
-fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), SimError> {
+fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error> {
     let p = preset.parameters;
     let d1 = args.d1.unwrap_or(preset.small_diameter);
     let d2 = args.d2.unwrap_or(preset.small_diameter);
@@ -838,9 +852,7 @@ fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), SimError> {
             (Some(alpha), _) => alpha,
             (None, Some(_)) => 0.0,
             (None, None) => {
-                return Err(SimError::Invalid(
-                    "--damping tsuji needs --alpha or --restitution".into(),
-                ));
+                return Err(invalid("--damping tsuji needs --alpha or --restitution"));
             }
         },
         _ => args.gamma_n.unwrap_or(p.gamma_n),
@@ -967,7 +979,7 @@ fn main() -> ExitCode {
         Command::ExportLammps(args) => run_export(args),
         Command::Accuracy(args) => run_accuracy(args),
         Command::Scaling(args) => run_scaling(args),
-        Command::Fit(args) => granular_sim::fit_command::run(&FitRequest {
+        Command::Fit(args) => fit::run(&FitRequest {
             model: args.model,
             file: args.file.clone(),
             x: args.x.clone(),

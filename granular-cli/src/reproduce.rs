@@ -1,22 +1,23 @@
 //! What `granular reproduce` writes: the figures like the paper's (2a, 2b, 3a, 3b, 4b, 4c), the
 //! sweep's CSV and JSON, the findings in JSON, and REPRODUCTION.md with each finding, reproduced
-//! or not, beside the paper's claim.
+//! or not, beside the paper's claim. Every verdict is the one `verification::findings` judges.
 
-use crate::SimError;
+use crate::Error;
 use crate::plot::{Axes, Mark, Series, plot};
-use crate::reproduce::{
-    Data, agreement, coordination_scaling, crossover, dissipation_scaling, gamma_n_ratio,
-    gamma_s_ratio, rate_strengthening, shift, viscous_share, z_phi_over_i,
-};
-use crate::shear::ShearSummary;
+use granular_sim::SimError;
+use granular_sim::shear::ShearSummary;
 use std::fmt::Write as _;
 use std::path::Path;
+use verification::Data;
+use verification::findings::f1::agreement;
+use verification::findings::f2::rate_strengthening;
+use verification::findings::f3::{coordination_scaling, z_phi_over_i};
+use verification::findings::f4::{dissipation_scaling, gamma_n_ratio, gamma_s_ratio};
+use verification::findings::f5::crossover;
+use verification::findings::{f1, f2, f3, f4, f5, f6, f7};
 
 fn output(path: &Path, e: impl ToString) -> SimError {
-    SimError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
+    SimError::output(path, e.to_string())
 }
 
 fn axes(title: &str, x: &str, y: &str, log_x: bool, log_y: bool) -> Axes {
@@ -44,7 +45,7 @@ fn points(sweep: &[ShearSummary], value: impl Fn(&ShearSummary) -> f64) -> Vec<(
         .collect()
 }
 
-fn figures(dir: &Path, data: &Data) -> Result<(), SimError> {
+fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     let mut mu = Vec::new();
     let mut parts = Vec::new();
     let mut coordination = Vec::new();
@@ -158,7 +159,8 @@ fn figures(dir: &Path, data: &Data) -> Result<(), SimError> {
             true,
         ),
         &gamma,
-    )
+    )?;
+    Ok(())
 }
 
 fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
@@ -181,13 +183,13 @@ fn verdict(holds: bool) -> &'static str {
     }
 }
 
-fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
+fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
     let mut md = String::new();
     let plan = &data.plan;
     let _ = writeln!(md, "# Reproduction of the paper's findings\n");
     let _ = writeln!(
         md,
-        "Presets {:?} (PHYSICS.md section 6: Hertz + viscoelastic damping + history, Kn = 1e5, \
+        "Presets {:?} (docs/physics.md §6: Hertz + viscoelastic damping + history, Kn = 1e5, \
          Kt = 2/7 Kn), {} grains per sweep, I = {:?}, strain {} per point after the steady-state \
          test, Lees-Edwards at constant sigma_yy = 1. Transient: {} grains between rough walls, \
          I = {} to {}, wall drag {}, global damping {}. Wall time of this invocation {:.0} s \
@@ -204,7 +206,31 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         seconds
     );
     let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
-    // 1
+    finding_1(&mut md, &f1::check(data)?);
+    let _ = writeln!(
+        md,
+        "## 2. mu rises with I; 6. DS3 above DS1 with a similar shape\n"
+    );
+    finding_2(&mut md, &f2::check(data)?);
+    finding_6(&mut md, &f6::check(data)?);
+    finding_3(&mut md, &f3::check(data)?);
+    finding_4(&mut md, &f4::check(data)?);
+    finding_5(&mut md, &f5::check(data)?);
+    finding_7(&mut md, data, &f7::check(data)?);
+    let _ = writeln!(
+        md,
+        "Figures: fig2a.png (and fig2a_log.png, the inset on log I), fig2b.png, fig3a.png, \
+         fig3b.png, fig4b.png, fig4c.png. Data: sweep.csv, sweep.json, transient.csv, \
+         transient.json, findings.json."
+    );
+    Ok(md)
+}
+
+fn yes_no(holds: bool) -> &'static str {
+    if holds { "yes" } else { "no" }
+}
+
+fn finding_1(md: &mut String, v: &f1::Verdict) {
     let _ = writeln!(
         md,
         "## 1. Eq. 5 agrees with Eq. 7 (paper: within 0.05, every set and I)\n"
@@ -213,42 +239,41 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         md,
         "| set | I | Eq. 5 | Eq. 7 total | Eq. 7 contact | kinetic share | Eq. 5 - Eq. 7 | pressure control | unexplained | within 3 SE | within 0.01 |\n|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let (mut all, mut within, mut total, mut outside) = (true, 0, 0, 0);
-    let points: usize = data.sweeps.iter().map(|(_, sweep)| sweep.len()).sum();
-    let criteria = crate::reproduce::point_criteria(points, plan.template.blocks);
-    let mut means = Vec::new();
-    for (name, sweep) in &data.sweeps {
-        let m = crate::reproduce::mean_difference(sweep);
-        all &= m.mean.abs() <= 0.01 && m.mean.abs() <= 3.0 * m.error;
-        means.push(format!("{name} {:+.4} +- {:.4}", m.mean, m.error));
-        for a in agreement(sweep) {
-            let ok = crate::reproduce::agrees(&a);
-            let small = a.difference.mean.abs() <= 0.01;
-            outside += usize::from(!ok);
-            all &= !crate::reproduce::beyond(&a, criteria.bound);
-            total += 1;
-            within += usize::from(small);
-            let _ = writeln!(
-                md,
-                "| {name} | {:.4} | {:.4} +- {:.4} | {:.4} +- {:.4} | {:.4} | {:+.4} +- {:.4} | {:+.4} +- {:.4} | {:+.4} +- {:.4} | {:+.4} | {} | {} |",
-                a.inertial,
-                a.eq5.mean,
-                a.eq5.error,
-                a.eq7_total.mean,
-                a.eq7_total.error,
-                a.eq7_contact.mean,
-                a.kinetic_share.mean,
-                a.kinetic_share.error,
-                a.difference.mean,
-                a.difference.error,
-                a.pressure_control.mean,
-                a.pressure_control.error,
-                a.unexplained.mean,
-                if ok { "yes" } else { "no" },
-                if small { "yes" } else { "no" }
-            );
-        }
+    for p in &v.points {
+        let a = &p.agreement;
+        let _ = writeln!(
+            md,
+            "| {} | {:.4} | {:.4} +- {:.4} | {:.4} +- {:.4} | {:.4} | {:+.4} +- {:.4} | {:+.4} +- {:.4} | {:+.4} +- {:.4} | {:+.4} | {} | {} |",
+            p.preset,
+            a.inertial,
+            a.eq5.mean,
+            a.eq5.error,
+            a.eq7_total.mean,
+            a.eq7_total.error,
+            a.eq7_contact.mean,
+            a.kinetic_share.mean,
+            a.kinetic_share.error,
+            a.difference.mean,
+            a.difference.error,
+            a.pressure_control.mean,
+            a.pressure_control.error,
+            a.unexplained.mean,
+            yes_no(p.agrees),
+            yes_no(p.within_hundredth)
+        );
     }
+    let means: Vec<String> = v
+        .means
+        .iter()
+        .map(|m| {
+            format!(
+                "{} {:+.4} +- {:.4}",
+                m.preset, m.difference.mean, m.difference.error
+            )
+        })
+        .collect();
+    let within = v.points.iter().filter(|p| p.within_hundredth).count();
+    let total = v.points.len();
     let _ = writeln!(
         md,
         "\nMean of Eq. 5 - Eq. 7 over each sweep: {}. Within 0.01 at {within} of {total} points; \
@@ -261,29 +286,25 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
          pressure control's share within three standard errors of Eq. 7, at all points but as \
          many as chance leaves outside: with {} blocks a point lies outside three errors with \
          probability {:.3} where the two are equal, so at most {} of {total} with probability \
-         99%; here {outside}; none beyond {:.1} errors, the 1% family-wise bound; each set's mean \
+         99%; here {}; none beyond {:.1} errors, the 1% family-wise bound; each set's mean \
          difference within 0.01 and three of its standard errors): **{}**.\n",
         means.join("; "),
-        plan.template.blocks,
-        criteria.beyond_three,
-        criteria.most_outside,
-        criteria.bound,
-        verdict(all && outside <= criteria.most_outside)
+        v.blocks,
+        v.criteria.beyond_three,
+        v.criteria.most_outside,
+        v.outside,
+        v.criteria.bound,
+        verdict(v.agrees())
     );
-    // 2 and 6
-    let _ = writeln!(
-        md,
-        "## 2. mu rises with I; 6. DS3 above DS1 with a similar shape\n"
-    );
+}
+
+fn finding_2(md: &mut String, v: &f2::Verdict) {
     let _ = writeln!(
         md,
         "| set | d mu / d ln I (95%) | Jop mu_1, mu_2, I_0 |\n|---|---|---|"
     );
-    let mut rising = true;
-    for (name, sweep) in &data.sweeps {
-        let fits = rate_strengthening(sweep)?;
+    for (name, fits) in &v.sets {
         let b = &fits.log_linear.parameters[1];
-        rising &= b.lower > 0.0;
         let jop = fits
             .jop
             .as_ref()
@@ -300,102 +321,96 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
             b.value, b.lower, b.upper
         );
     }
-    let _ = writeln!(md, "\nFinding 2: **{}**.\n", verdict(rising));
-    if let (Some(ds1), Some(ds3)) = (data.sweep("ds1"), data.sweep("ds3")) {
-        let shifts = shift(ds1, ds3);
-        let above = shifts.iter().all(|(_, d)| d.mean > 3.0 * d.error);
-        let crate::shear::Estimate { mean, error } = crate::reproduce::mean_shift(&shifts);
-        let text: Vec<String> = shifts
-            .iter()
-            .map(|(i, d)| format!("{i:.3}: {:+.4} +- {:.4}", d.mean, d.error))
-            .collect();
-        let _ = writeln!(
-            md,
-            "DS3 - DS1 (Eq. 7) at each I: {}. Mean shift {mean:+.4} +- {error:.4}.\n\n\
-             Finding 6: above three standard errors at every I: **{}**; on average over the \
-             sweep, above two of its standard errors: **{}** (the slopes are in the table).\n",
-            text.join("; "),
-            verdict(above),
-            verdict(mean > 2.0 * error)
-        );
-    }
-    // 3 and 4
-    if let Some(ds1) = data.sweep("ds1") {
-        let (low, high) = coordination_scaling(ds1)?;
-        let near = |e: &crate::reproduce::Exponent, target: f64| {
-            e.exponent.lower <= target && target <= e.exponent.upper
-        };
-        let _ = writeln!(
-            md,
-            "## 3. Z phi / I: I^-1 at low I, I^-2 at high I (DS1)\n\n\
-             Below I = 0.05 ({} points): exponent {:.3} [{:.3}, {:.3}], paper -1: **{}**.\n\
-             Above I = 0.2 ({} points): exponent {:.3} [{:.3}, {:.3}], paper -2: **{}**; \
-             steeper than below, intervals apart: **{}**.\n",
-            low.points,
-            low.exponent.value,
-            low.exponent.lower,
-            low.exponent.upper,
-            verdict(near(&low, -1.0)),
-            high.points,
-            high.exponent.value,
-            high.exponent.lower,
-            high.exponent.upper,
-            verdict(near(&high, -2.0)),
-            verdict(high.exponent.upper < low.exponent.lower)
-        );
-        let (sliding, viscous) = dissipation_scaling(ds1)?;
-        let _ = writeln!(
-            md,
-            "## 4. <Gamma_s>/Gamma~ close to I^2, <Gamma_n>/Gamma~ faster (DS1)\n\n\
-             Gamma_s: exponent {:.3} [{:.3}, {:.3}] (**{}** as I^2). Gamma_n: exponent {:.3} \
-             [{:.3}, {:.3}] (**{}** as faster than I^2). Gamma_n grows faster than Gamma_s, \
-             intervals apart: **{}**.\n",
-            sliding.exponent.value,
-            sliding.exponent.lower,
-            sliding.exponent.upper,
-            verdict(near(&sliding, 2.0)),
-            viscous.exponent.value,
-            viscous.exponent.lower,
-            viscous.exponent.upper,
-            verdict(viscous.exponent.lower > 2.0),
-            verdict(viscous.exponent.lower > sliding.exponent.upper)
-        );
-    }
-    // 5
+    let _ = writeln!(md, "\nFinding 2: **{}**.\n", verdict(v.rising()));
+}
+
+fn finding_6(md: &mut String, v: &f6::Verdict) {
+    let text: Vec<String> = v
+        .shifts
+        .iter()
+        .map(|(i, d)| format!("{i:.3}: {:+.4} +- {:.4}", d.mean, d.error))
+        .collect();
+    let _ = writeln!(
+        md,
+        "DS3 - DS1 (Eq. 7) at each I: {}. Mean shift {:+.4} +- {:.4}.\n\n\
+         Finding 6: above three standard errors at every I: **{}**; on average over the \
+         sweep, above two of its standard errors: **{}** (the slopes are in the table).\n",
+        text.join("; "),
+        v.mean.mean,
+        v.mean.error,
+        verdict(v.above_everywhere()),
+        verdict(v.above_on_average())
+    );
+}
+
+fn finding_3(md: &mut String, v: &f3::Verdict) {
+    let (low, high) = (&v.low, &v.high);
+    let _ = writeln!(
+        md,
+        "## 3. Z phi / I: I^-1 at low I, I^-2 at high I (DS1)\n\n\
+         Below I = 0.05 ({} points): exponent {:.3} [{:.3}, {:.3}], paper -1: **{}**.\n\
+         Above I = 0.2 ({} points): exponent {:.3} [{:.3}, {:.3}], paper -2: **{}**; \
+         steeper than below, intervals apart: **{}**.\n",
+        low.points,
+        low.exponent.value,
+        low.exponent.lower,
+        low.exponent.upper,
+        verdict(low.admits(-1.0)),
+        high.points,
+        high.exponent.value,
+        high.exponent.lower,
+        high.exponent.upper,
+        verdict(high.admits(-2.0)),
+        verdict(v.steeper_at_high_i())
+    );
+}
+
+fn finding_4(md: &mut String, v: &f4::Verdict) {
+    let (sliding, viscous) = (&v.sliding, &v.viscous);
+    let _ = writeln!(
+        md,
+        "## 4. <Gamma_s>/Gamma~ close to I^2, <Gamma_n>/Gamma~ faster (DS1)\n\n\
+         Gamma_s: exponent {:.3} [{:.3}, {:.3}] (**{}** as I^2). Gamma_n: exponent {:.3} \
+         [{:.3}, {:.3}] (**{}** as faster than I^2). Gamma_n grows faster than Gamma_s, \
+         intervals apart: **{}**.\n",
+        sliding.exponent.value,
+        sliding.exponent.lower,
+        sliding.exponent.upper,
+        verdict(sliding.admits(2.0)),
+        viscous.exponent.value,
+        viscous.exponent.lower,
+        viscous.exponent.upper,
+        verdict(viscous.exponent.lower > 2.0),
+        verdict(v.viscous_faster())
+    );
+}
+
+fn finding_5(md: &mut String, v: &f5::Verdict) {
     let _ = writeln!(
         md,
         "## 5. Sliding dominates at low I; mu_n overtakes mu_s near I = 0.62 (DS1), 0.55 (DS3), \
          never for DS2\n\n| set | viscous share mu_n/mu at each I | crossover I (interval) |\n|---|---|---|"
     );
-    for (name, sweep) in &data.sweeps {
-        let share: Vec<String> = viscous_share(sweep)
-            .iter()
-            .map(|v| format!("{v:.2}"))
-            .collect();
-        let cross = crossover(sweep).map_or("none in range".to_string(), |c| {
+    for set in &v.sets {
+        let share: Vec<String> = set.share.iter().map(|v| format!("{v:.2}")).collect();
+        let cross = set.crossover.map_or("none in range".to_string(), |c| {
             format!(
                 "{:.3} [{:.3}, {:.3}]",
                 c.inertial, c.interval.0, c.interval.1
             )
         });
-        let _ = writeln!(md, "| {name} | {} | {cross} |", share.join(", "));
+        let _ = writeln!(md, "| {} | {} | {cross} |", set.preset, share.join(", "));
     }
-    if let (Some(ds1), Some(ds2)) = (data.sweep("ds1"), data.sweep("ds2")) {
-        let (a, b) = (viscous_share(ds1), viscous_share(ds2));
-        let holds = a.first().is_some_and(|v| *v < 0.5)
-            && a.last() > a.first()
-            && a.iter().zip(&b).all(|(x, y)| y < x);
-        let _ = writeln!(
-            md,
-            "\nFinding 5 (sliding share above half at the lowest I, viscous share growing, DS2's \
-             below DS1's at every I): **{}**.\n",
-            verdict(holds)
-        );
-    }
-    // 7
+    let _ = writeln!(
+        md,
+        "\nFinding 5 (sliding share above half at the lowest I, viscous share growing, DS2's \
+         below DS1's at every I): **{}**.\n",
+        verdict(v.sliding_dominates)
+    );
+}
+
+fn finding_7(md: &mut String, data: &Data, v: &f7::Verdict) {
     let t = &data.transient;
-    let tracks = t.tracks();
-    let late = crate::reproduce::late_mu_t(t);
     let _ = writeln!(
         md,
         "## 7. Transient I = {} to {} (DS1, rough walls): Eq. 6 tracks Eq. 7, beta rises and \
@@ -417,11 +432,11 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
         t.tracking_bound(),
         t.difference_scatter,
         t.eq7_scatter,
-        verdict(tracks),
+        verdict(v.tracks),
         t.largest_mu_t,
         t.final_mu_ss,
-        late,
-        verdict(late < t.eq7_scatter),
+        v.late_mu_t,
+        verdict(v.mu_t_negligible()),
         t.beta_fit
             .as_ref()
             .map_or("failed".to_string(), |f| format!(
@@ -439,17 +454,10 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, SimError> {
             .join(", ")),
         t.fit_errors.join("; ")
     );
-    let _ = writeln!(
-        md,
-        "Figures: fig2a.png (and fig2a_log.png, the inset on log I), fig2b.png, fig3a.png, \
-         fig3b.png, fig4b.png, fig4c.png. Data: sweep.csv, sweep.json, transient.csv, \
-         transient.json, findings.json."
-    );
-    Ok(md)
 }
 
 /// Write everything into `dir`; returns REPRODUCTION.md's text.
-pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, SimError> {
+pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
     csv(dir, data)?;
     let json_path = dir.join("sweep.json");

@@ -2,7 +2,7 @@
 //! Sans font shipped in `assets/` (with its licence), so a fresh machine needs no system font
 //! libraries.
 
-use crate::SimError;
+use granular_sim::SimError;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -48,10 +48,7 @@ pub struct Axes {
 }
 
 fn output_error(path: &Path, message: impl ToString) -> SimError {
-    SimError::Output {
-        path: path.display().to_string(),
-        message: message.to_string(),
-    }
+    SimError::output(path, message.to_string())
 }
 
 fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {

@@ -1,0 +1,68 @@
+//! Finding 3: `Z phi / I` scales as `I^-1` at low I and as `I^-2` at high I (DS1).
+
+use super::{Claim, Exponent, exponent, sweep};
+use crate::Error;
+use crate::plan::Data;
+use granular_sim::shear::ShearSummary;
+use serde::Serialize;
+
+/// `Z phi / I` of a point.
+pub fn z_phi_over_i(s: &ShearSummary) -> f64 {
+    s.coordination.mean * s.solid_fraction.mean / s.inertial_number.mean
+}
+
+/// The two regimes of `Z phi / I`: power laws fitted below I = 0.055 and above I = 0.19.
+pub fn coordination_scaling(points: &[ShearSummary]) -> Result<(Exponent, Exponent), Error> {
+    Ok((
+        exponent(points, 0.0, 0.055, z_phi_over_i)?,
+        exponent(points, 0.19, f64::INFINITY, z_phi_over_i)?,
+    ))
+}
+
+/// How far the low exponent may lie from -1 at the suite's size: a fifth of the distance
+/// between the paper's two regimes.
+pub const LOW_EXPONENT_TOLERANCE: f64 = 0.15;
+
+/// Finding 3, judged on DS1.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// The exponent below I = 0.055.
+    pub low: Exponent,
+    /// The exponent above I = 0.19.
+    pub high: Exponent,
+}
+
+impl Verdict {
+    /// The high exponent steeper than the low one, their 95% intervals apart.
+    pub fn steeper_at_high_i(&self) -> bool {
+        self.high.exponent.upper < self.low.exponent.lower
+    }
+
+    /// The claims.
+    pub fn claims(&self) -> Vec<Claim> {
+        vec![
+            Claim::reported(
+                "-1 within the low exponent's interval",
+                self.low.admits(-1.0),
+            ),
+            Claim::reported(
+                "-2 within the high exponent's interval",
+                self.high.admits(-2.0),
+            ),
+            Claim::asserted(
+                "the high exponent steeper than the low one, intervals apart",
+                self.steeper_at_high_i(),
+            ),
+            Claim::asserted(
+                format!("the low exponent within {LOW_EXPONENT_TOLERANCE} of -1"),
+                (self.low.exponent.value + 1.0).abs() < LOW_EXPONENT_TOLERANCE,
+            ),
+        ]
+    }
+}
+
+/// Judge finding 3 on the DS1 sweep of `data`.
+pub fn check(data: &Data) -> Result<Verdict, Error> {
+    let (low, high) = coordination_scaling(sweep(data, "ds1")?)?;
+    Ok(Verdict { low, high })
+}
