@@ -23,13 +23,13 @@ fn simulator(c: &mut Criterion) {
         .map(|&n| tiled_shear(&preset, &base, copies_for(n, 1000), 0.1).unwrap())
         .collect();
     for sim in &states {
-        let n = sim.grains.len();
+        let n = sim.grains().len();
         build.throughput(Throughput::Elements(n as u64));
         build.bench_with_input(BenchmarkId::from_parameter(n), sim, |b, sim| {
             b.iter(|| {
                 black_box(NeighborList::build(
-                    &sim.cell,
-                    &sim.grains,
+                    sim.cell(),
+                    sim.grains(),
                     SKIN * preset.small_diameter,
                 ))
             })
@@ -39,7 +39,7 @@ fn simulator(c: &mut Criterion) {
     let mut step = c.benchmark_group("step");
     step.sample_size(10);
     for mut sim in states {
-        let n = sim.grains.len();
+        let n = sim.grains().len();
         step.throughput(Throughput::Elements(n as u64));
         step.bench_function(BenchmarkId::from_parameter(n), |b| {
             b.iter(|| sim.step().unwrap())

@@ -195,12 +195,12 @@ impl StateArgs {
         };
         if path.exists() {
             let sim = granular_sim::runner::PresetSimulation::load(path)?;
-            if sim.grains.len() != self.particles || sim.law != preset.law()? {
+            if sim.grains().len() != self.particles || *sim.law() != preset.law()? {
                 return Err(SimError::Invalid(format!(
                     "state {} holds {} grains of another run; --particles {} --preset {} asked \
                      (delete the file to prepare it afresh)",
                     path.display(),
-                    sim.grains.len(),
+                    sim.grains().len(),
                     self.particles,
                     self.preset
                 )));

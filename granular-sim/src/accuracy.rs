@@ -150,16 +150,16 @@ fn shear_run(
     skin: f64,
 ) -> Result<ShearAccuracy, SimError> {
     let mut sim = base.clone();
-    sim.dt = fraction * contact_time(preset, 1.0);
+    sim.set_dt(fraction * contact_time(preset, 1.0))?;
     sim.set_skin(skin * preset.small_diameter)?;
     // Constant volume from the steady state on (as `granular bench`): the pressure control's
     // work is booked with a residual that does not fall with dt (1.2e-3 of the dissipation at
     // every dt from t_c/50 to t_c/200 at 300 grains, against 9e-4 -> 1e-4 without it), which
     // would hide the time-step error this command measures.
-    sim.pressure_control = None;
-    sim.record_contacts = false;
+    sim.set_pressure_control(None)?;
+    sim.set_record_contacts(false);
     sim.open_ledger();
-    let steps = (strain / (sim.cell.shear_rate * sim.dt)).ceil() as u64;
+    let steps = (strain / (sim.cell().shear_rate * sim.dt())).ceil() as u64;
     let every = (steps / 500).max(1);
     let builds = sim.neighbor_builds();
     let mut samples: Vec<(f64, f64)> = Vec::new();
@@ -168,7 +168,7 @@ fn shear_run(
         sim.step()?;
         if s % every == 0 {
             let stress = sim.stress();
-            let coordination = 2.0 * sim.contact_sums().contacts as f64 / sim.grains.len() as f64;
+            let coordination = 2.0 * sim.contact_sums().contacts as f64 / sim.grains().len() as f64;
             samples.push((-stress[(0, 1)] / stress[(1, 1)], coordination));
         }
     }
@@ -180,9 +180,9 @@ fn shear_run(
         skin,
         steps,
         seconds_per_strain: seconds / strain,
-        particle_steps_per_second: (sim.grains.len() as f64) * steps as f64 / seconds.max(1e-12),
+        particle_steps_per_second: (sim.grains().len() as f64) * steps as f64 / seconds.max(1e-12),
         builds_per_strain: (sim.neighbor_builds() - builds) as f64 / strain,
-        energy_residual_fraction: sim.ledger.residual().abs() / sim.ledger.dissipated(),
+        energy_residual_fraction: sim.ledger().residual().abs() / sim.ledger().dissipated(),
         mu,
         mu_err,
         coordination,

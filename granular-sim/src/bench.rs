@@ -38,7 +38,7 @@ pub fn steady_state(
     while state.stage != Stage::Measuring {
         state.advance(&mut sim)?;
     }
-    sim.pressure_control = None;
+    sim.set_pressure_control(None)?;
     sim.clear_histories();
     Ok(sim)
 }
@@ -85,7 +85,7 @@ pub fn time_steps(
     threads: usize,
 ) -> Result<BenchReport, SimError> {
     // Timed steps keep no per-contact records (neither does LAMMPS).
-    sim.record_contacts = false;
+    sim.set_record_contacts(false);
     let builds = sim.neighbor_builds();
     let (mut mu, mut pressure, mut coordination, mut samples) = (0.0, 0.0, 0.0, 0.0);
     let (mut mu_contact, mut pressure_contact) = (0.0, 0.0);
@@ -98,14 +98,14 @@ pub fn time_steps(
             let stress = sim.stress();
             mu += -stress[(0, 1)] / stress[(1, 1)];
             pressure += stress[(1, 1)];
-            let contact = sim.contact_sums().stress / sim.cell.volume();
+            let contact = sim.contact_sums().stress / sim.cell().volume();
             mu_contact += -contact[(0, 1)] / contact[(1, 1)];
             pressure_contact += contact[(1, 1)];
-            coordination += 2.0 * sim.contact_sums().contacts as f64 / sim.grains.len() as f64;
+            coordination += 2.0 * sim.contact_sums().contacts as f64 / sim.grains().len() as f64;
             samples += 1.0;
         }
     }
-    let n = sim.grains.len();
+    let n = sim.grains().len();
     Ok(BenchReport {
         particles: n,
         steps,
@@ -120,8 +120,8 @@ pub fn time_steps(
         pressure: pressure / samples,
         pressure_contact: pressure_contact / samples,
         coordination: coordination / samples,
-        shear_rate: sim.cell.shear_rate,
-        dt: sim.dt,
+        shear_rate: sim.cell().shear_rate,
+        dt: sim.dt(),
     })
 }
 
@@ -139,9 +139,9 @@ pub fn export_lammps(
         message: e.to_string(),
     };
     std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
-    let (g, l) = (&sim.grains, sim.cell.length);
+    let (g, l) = (&sim.grains(), sim.cell().length);
     // LAMMPS keeps the tilt within half the box length: the same image, shifted by Lx.
-    let mut tilt = sim.cell.shear_offset;
+    let mut tilt = sim.cell().shear_offset;
     if tilt > 0.5 * l.x {
         tilt -= l.x;
     }
@@ -152,7 +152,7 @@ pub fn export_lammps(
          0 {} xlo xhi\n0 {} ylo yhi\n0 {} zlo zhi\n{} 0 0 xy xz yz\n\nAtoms # sphere\n",
         preset.name,
         g.len(),
-        sim.cell.shear_rate,
+        sim.cell().shear_rate,
         g.len(),
         l.x,
         l.y,
@@ -218,8 +218,8 @@ pub fn export_lammps(
         gt = p.gamma_t,
         mu = p.xmu,
         skin = SKIN * preset.small_diameter,
-        rate = sim.cell.shear_rate,
-        dt = sim.dt,
+        rate = sim.cell().shear_rate,
+        dt = sim.dt(),
         samples = (steps / 10).max(1),
     );
     let input_path = dir.join("in.lammps");
@@ -235,7 +235,7 @@ pub fn tiled_shear(
     copies: [usize; 3],
     inertial: f64,
 ) -> Result<PresetSimulation, SimError> {
-    let (mut cell, mut grains) = crate::packing::tile(&base.cell, &base.grains, copies)?;
+    let (mut cell, mut grains) = crate::packing::tile(base.cell(), base.grains(), copies)?;
     let d = crate::shear::equivalent_diameter(base);
     cell.shear_rate = inertial / d * (1.0 / preset.density).sqrt(); // P = 1
     for (v, p) in grains.velocity.iter_mut().zip(&grains.position) {
@@ -245,7 +245,7 @@ pub fn tiled_shear(
         preset.law()?,
         cell,
         grains,
-        base.dt,
+        base.dt(),
         SKIN * preset.small_diameter,
     )
 }
@@ -301,14 +301,14 @@ pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<Scali
         .iter()
         .map(|&particles| {
             let mut sim = tiled_shear(preset, &base, copies_for(particles, BASE), 0.1)?;
-            sim.record_contacts = false;
-            let n = sim.grains.len();
+            sim.set_record_contacts(false);
+            let n = sim.grains().len();
             let started = std::time::Instant::now();
             let builds = 3;
             for _ in 0..builds {
                 std::hint::black_box(crate::neighbors::NeighborList::build(
-                    &sim.cell,
-                    &sim.grains,
+                    sim.cell(),
+                    sim.grains(),
                     SKIN * preset.small_diameter,
                 ));
             }

@@ -48,7 +48,7 @@ impl Dump {
         &mut self,
         sim: &Simulation<N, D, T>,
     ) -> Result<(), SimError> {
-        if sim.steps % self.every == 0 {
+        if sim.steps() % self.every == 0 {
             self.write(sim)?;
         }
         Ok(())
@@ -59,10 +59,10 @@ impl Dump {
         &mut self,
         sim: &Simulation<N, D, T>,
     ) -> Result<(), SimError> {
-        let g = &sim.grains;
-        let l = sim.cell.length;
+        let g = &sim.grains();
+        let l = sim.cell().length;
         let mut text = String::with_capacity(120 * g.len() + 300);
-        let boundary = if sim.walls.is_some() {
+        let boundary = if sim.walls().is_some() {
             "pp ff pp"
         } else {
             "pp pp pp"
@@ -71,15 +71,15 @@ impl Dump {
             text,
             "ITEM: TIMESTEP\n{}\nITEM: TIME\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS {boundary}\n\
              0 {}\n0 {}\n0 {}\nITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n",
-            sim.steps,
-            sim.time,
+            sim.steps(),
+            sim.time(),
             g.len(),
             l.x,
             l.y,
             l.z
         );
         for i in 0..g.len() {
-            let kind = match &sim.walls {
+            let kind = match &sim.walls() {
                 Some(w) if i >= w.top_start => 3,
                 Some(w) if i >= w.free => 2,
                 _ => 1,

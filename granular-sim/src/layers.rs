@@ -146,16 +146,16 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
     y0: f64,
     y1: f64,
 ) -> Result<LayerSample, SimError> {
-    let g = &sim.grains;
+    let g = &sim.grains();
     let free = sim.free();
     // With Lees-Edwards images a grain or a branch near y = 0 or Ly also lies in the image
     // layers above and below, whose grains move faster or slower by gammadot Ly.
-    let images: &[(f64, f64)] = match &sim.walls {
+    let images: &[(f64, f64)] = match &sim.walls() {
         Some(_) => &[(0.0, 0.0)],
         None => &[
             (0.0, 0.0),
-            (sim.cell.length.y, sim.cell.image_velocity()),
-            (-sim.cell.length.y, -sim.cell.image_velocity()),
+            (sim.cell().length.y, sim.cell().image_velocity()),
+            (-sim.cell().length.y, -sim.cell().image_velocity()),
         ],
     };
     // (grain, weight, y, v) of every grain image with a part in the layer.
@@ -185,7 +185,7 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
     }
     let shear_rate = if sxx > 0.0 { sxy / sxx } else { 0.0 };
     let velocity = mv - shear_rate * my;
-    let volume = sim.cell.length.x * sim.cell.length.z * (y1 - y0);
+    let volume = sim.cell().length.x * sim.cell().length.z * (y1 - y0);
     let mut out = LayerSample {
         bottom: y0,
         top: y1,
@@ -229,9 +229,9 @@ pub fn profile<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &Simulation<N, D, T>,
     layers: usize,
 ) -> Result<Vec<LayerSample>, SimError> {
-    let (low, high) = match &sim.walls {
+    let (low, high) = match &sim.walls() {
         Some(w) => (w.bottom_surface, w.top_surface),
-        None => (0.0, sim.cell.length.y),
+        None => (0.0, sim.cell().length.y),
     };
     let width = (high - low) / layers as f64;
     (0..layers)
@@ -247,9 +247,9 @@ pub fn middle<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &Simulation<N, D, T>,
     fraction: f64,
 ) -> Result<LayerSample, SimError> {
-    let (low, high) = match &sim.walls {
+    let (low, high) = match &sim.walls() {
         Some(w) => (w.bottom_surface, w.top_surface),
-        None => (0.0, sim.cell.length.y),
+        None => (0.0, sim.cell().length.y),
     };
     let centre = 0.5 * (low + high);
     let half = 0.5 * fraction * (high - low);

@@ -11,6 +11,7 @@
 
 pub mod accuracy;
 pub mod bench;
+pub mod boundary;
 pub mod cell;
 pub mod collide;
 pub mod dump;

@@ -115,17 +115,17 @@ pub fn drive(
         dump.write(sim)?;
     }
     while state.stage != Stage::Done {
-        let (steps, measuring) = (sim.steps, state.stage == Stage::Measuring);
+        let (steps, measuring) = (sim.steps(), state.stage == Stage::Measuring);
         let started = Instant::now();
         state.advance(sim)?;
         if measuring {
             state.measuring_seconds += started.elapsed().as_secs_f64();
         }
-        if sim.steps != steps {
+        if sim.steps() != steps {
             if let Some(dump) = &mut monitor.dump {
                 dump.maybe_write(sim)?;
             }
-            if sim.steps % 500 == 0 {
+            if sim.steps() % 500 == 0 {
                 monitor.progress.update(state.progress());
             }
         }

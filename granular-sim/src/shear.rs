@@ -4,7 +4,7 @@
 use crate::SimError;
 use crate::packing::{bidisperse, random_loose, spatial_order};
 use crate::presets::Preset;
-use crate::simulation::{Confinement, PressureControl, Simulation};
+use crate::simulation::{Confinement, PressureControl, Simulation, Velocities};
 use granular_core::{DampingModel, NormalModel, TangentialModel};
 use serde::Serialize;
 
@@ -134,7 +134,7 @@ pub fn contact_time(preset: &Preset, pressure: f64) -> f64 {
 
 /// Equivalent diameter `(6 V_s / (pi N))^(1/3)` (PHYSICS.md section 1).
 pub fn equivalent_diameter<N, D, T: TangentialModel>(sim: &Simulation<N, D, T>) -> f64 {
-    (6.0 * sim.grains.solid_volume() / (core::f64::consts::PI * sim.grains.len() as f64)).cbrt()
+    (6.0 * sim.grains().solid_volume() / (core::f64::consts::PI * sim.grains().len() as f64)).cbrt()
 }
 
 /// A random loose packing of the preset's bidisperse grains, compressed isotropically to
@@ -162,17 +162,17 @@ pub fn prepare(
     let dt = dt_fraction * contact_time(preset, 1.0);
     let mut sim = Simulation::new(preset.law()?, cell, grains, dt, 0.1 * preset.small_diameter)?;
     // Relaxation over ~ 20 contact times per unit of relative pressure error.
-    sim.pressure_control = Some(PressureControl {
+    sim.set_pressure_control(Some(PressureControl {
         target: 1.0,
         rate: 1.0 / (20.0 * contact_time(preset, 1.0)),
         confinement: Confinement::Isotropic,
-    });
-    sim.global_damping = 1.0 / (5.0 * contact_time(preset, 1.0));
+    }))?;
+    sim.set_global_damping(1.0 / (5.0 * contact_time(preset, 1.0)))?;
     let budget = (2e4 / dt_fraction) as u64;
     let mut settled = 0;
     for _ in 0..budget {
         sim.step()?;
-        if sim.steps % 100 == 0 {
+        if sim.steps() % 100 == 0 {
             let pressure = sim.stress().trace() / 3.0;
             let (translation, rotation) = sim.kinetic_energy();
             let quiet = (translation + rotation) / (particles as f64) < 1e-6;
@@ -182,8 +182,8 @@ pub fn prepare(
                 0
             };
             if settled >= 5 {
-                sim.global_damping = 0.0;
-                sim.pressure_control = None;
+                sim.set_global_damping(0.0)?;
+                sim.set_pressure_control(None)?;
                 return Ok(sim);
             }
         }
@@ -363,39 +363,23 @@ impl ShearState {
         let d = equivalent_diameter(sim);
         let shear_rate = run.inertial / d * (1.0 / preset.density).sqrt(); // P = 1
         // Keep the velocities relative to the flow, and switch the flow to the new rate.
-        let peculiar: Vec<_> = sim
-            .grains
-            .velocity
-            .iter()
-            .zip(&sim.grains.position)
-            .map(|(v, p)| v - sim.cell.streaming_velocity(p.y))
-            .collect();
-        sim.cell.shear_rate = shear_rate;
-        for ((v, p), w) in sim
-            .grains
-            .velocity
-            .iter_mut()
-            .zip(&sim.grains.position)
-            .zip(peculiar)
-        {
-            *v = w + sim.cell.streaming_velocity(p.y);
-        }
+        sim.set_shear_rate(shear_rate, Velocities::RelativeToFlow)?;
         // The cell height relaxes to the pressure over a strain of about one.
-        sim.pressure_control = Some(PressureControl {
+        sim.set_pressure_control(Some(PressureControl {
             target: 1.0,
             rate: shear_rate.max(0.05),
             confinement: Confinement::Normal,
-        });
-        let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt)).ceil() as u64;
+        }))?;
+        let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt())).ceil() as u64;
         Ok(Self {
             run: *run,
             shear_rate,
             diameter: d,
             density: preset.density,
             stage: Stage::Transient,
-            transient_steps: (run.transient_strain / (shear_rate * sim.dt)).ceil() as u64,
+            transient_steps: (run.transient_strain / (shear_rate * sim.dt())).ceil() as u64,
             done: 0,
-            chunk: (0.25 / (shear_rate * sim.dt)).ceil() as u64,
+            chunk: (0.25 / (shear_rate * sim.dt())).ceil() as u64,
             chunk_sums: [0.0; 3],
             settle_mu: Vec::new(),
             settle_phi: Vec::new(),
@@ -453,7 +437,7 @@ impl ShearState {
                 if self.done % 20 == 0 {
                     let stress = sim.stress();
                     self.chunk_sums[0] += -stress[(1, 0)] / stress[(1, 1)];
-                    self.chunk_sums[1] += sim.grains.solid_volume() / sim.cell.volume();
+                    self.chunk_sums[1] += sim.grains().solid_volume() / sim.cell().volume();
                     self.chunk_sums[2] += 1.0;
                 }
                 self.done += 1;
@@ -478,7 +462,7 @@ impl ShearState {
             }
             Stage::Measuring => {
                 // Per-contact records only for the steps that are sampled.
-                sim.record_contacts = self.done % self.sample_every == 0;
+                sim.set_record_contacts(self.done % self.sample_every == 0);
                 sim.step()?;
                 self.measured_steps += 1;
                 if self.done % self.sample_every == 0 {
@@ -504,11 +488,11 @@ impl ShearState {
         sim: &Simulation<N, D, T>,
     ) {
         self.block_start = BlockStart {
-            ledger: sim.ledger,
-            time: sim.time,
-            height: sim.cell.length.y,
-            sliding: sim.sliding_dissipation,
-            pressure_work: sim.pressure_work,
+            ledger: *sim.ledger(),
+            time: sim.time(),
+            height: sim.cell().length.y,
+            sliding: sim.sliding_dissipation(),
+            pressure_work: sim.pressure_work(),
         };
         self.sums = [0.0; 10];
         self.samples = 0.0;
@@ -521,18 +505,18 @@ impl ShearState {
     ) -> Result<(), SimError> {
         let stress = sim.stress();
         let contact = sim.contact_sums();
-        let volume = sim.cell.volume();
+        let volume = sim.cell().volume();
         let (translation, rotation) = sim.kinetic_energy();
         let sums = &mut self.sums;
         sums[0] += stress[(1, 1)];
         sums[1] += -stress[(1, 0)];
         sums[2] += -contact.stress[(1, 0)] / volume;
         sums[3] += contact.stress[(1, 1)] / volume;
-        sums[4] += 2.0 * contact.contacts as f64 / sim.grains.len() as f64;
-        sums[5] += sim.grains.solid_volume() / volume;
-        sums[6] += (translation + rotation) / sim.grains.len() as f64;
+        sums[4] += 2.0 * contact.contacts as f64 / sim.grains().len() as f64;
+        sums[5] += sim.grains().solid_volume() / volume;
+        sums[6] += (translation + rotation) / sim.grains().len() as f64;
         sums[8] += sim.coordination_without_rattlers();
-        sums[9] += profile_slope(&sim.grains.position, &sim.grains.velocity);
+        sums[9] += profile_slope(&sim.grains().position, &sim.grains().velocity);
         sums[7] += if contact.contacts > 0 {
             (contact.ledger.normal_elastic + contact.ledger.tangential_elastic)
                 / contact.contacts as f64
@@ -560,23 +544,23 @@ impl ShearState {
         sim: &Simulation<N, D, T>,
     ) {
         let start = &self.block_start;
-        let duration = sim.time - start.time;
-        let l = &sim.ledger;
+        let duration = sim.time() - start.time;
+        let l = &sim.ledger();
         // Eq. 8: sliding is the tangential work of contacts at the Coulomb limit; the rest of
         // the dissipation is viscous. (The ledger's own channels follow LAMMPS's force split,
         // in which the Coulomb channel turns negative when the tangential dashpot alone
         // exceeds the limit: see ContactLedger::coulomb_sliding.)
         let stiffness = (l.stiffness_change - start.ledger.stiffness_change) / duration;
         let total = (l.dissipated() - start.ledger.dissipated()) / duration - stiffness;
-        let sliding = (sim.sliding_dissipation - start.sliding) / duration;
+        let sliding = (sim.sliding_dissipation() - start.sliding) / duration;
         let viscous = total - sliding;
         let mean = |k: usize| self.sums[k] / self.samples;
         let (p, z, phi) = (mean(0), mean(4), mean(5));
-        let control = -(sim.pressure_work - start.pressure_work)
+        let control = -(sim.pressure_work() - start.pressure_work)
             / duration
-            / (self.shear_rate * p * sim.grains.solid_volume() / phi);
+            / (self.shear_rate * p * sim.grains().solid_volume() / phi);
         let (d, rho, shear_rate) = (self.diameter, self.density, self.shear_rate);
-        let contacts = z * sim.grains.len() as f64 / 2.0;
+        let contacts = z * sim.grains().len() as f64 / 2.0;
         let inertial = shear_rate * d / (p / rho).sqrt();
         let gamma_tilde = core::f64::consts::PI * d * d * p.powf(1.5) / (3.0 * rho.sqrt());
         let eq5 = |rate: f64| z * phi / inertial * (rate / contacts) / gamma_tilde;
@@ -596,7 +580,7 @@ impl ShearState {
             mean(6),
             mean(7),
             mean(8),
-            (sim.cell.length.y / start.height).ln() / (duration * shear_rate),
+            (sim.cell().length.y / start.height).ln() / (duration * shear_rate),
             mean(9),
             eq5(stiffness),
             eq5(total) - mean(1) / p,
@@ -622,8 +606,9 @@ impl ShearState {
             self.shear_rate,
             self.run.strain,
             self.run.transient_strain + self.settled_strain,
-            sim.steps,
-            self.measured_steps as f64 * sim.grains.len() as f64 / self.measuring_seconds.max(1e-9),
+            sim.steps(),
+            self.measured_steps as f64 * sim.grains().len() as f64
+                / self.measuring_seconds.max(1e-9),
             sim.residual_fraction(),
         ))
     }

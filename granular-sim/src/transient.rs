@@ -172,11 +172,11 @@ fn average(samples: &[LayerSample]) -> LayerSample {
 fn wall_friction<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &Simulation<N, D, T>,
 ) -> f64 {
-    let Some(walls) = sim.walls else {
+    let Some(walls) = sim.walls() else {
         return f64::NAN;
     };
     let (fx, fy) = sim
-        .grains
+        .grains()
         .position
         .iter()
         .enumerate()
@@ -196,7 +196,7 @@ pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
     least: f64,
     limit: f64,
 ) -> Result<f64, SimError> {
-    let chunk = (0.25 / (sim.shear_rate() * sim.dt)).ceil() as u64;
+    let chunk = (0.25 / (sim.shear_rate() * sim.dt())).ceil() as u64;
     let (mut mu, mut gap) = (Vec::new(), Vec::new());
     let mut strain = 0.0;
     while strain < limit {
@@ -205,7 +205,7 @@ pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
             sim.step()?;
             if s % 20 == 0 {
                 m += wall_friction(sim);
-                h += sim.walls.map_or(f64::NAN, |w| w.gap());
+                h += sim.walls().map_or(f64::NAN, |w| w.gap());
                 samples += 1.0;
             }
         }
@@ -232,13 +232,11 @@ pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, Si
     let d = equivalent_diameter(&sim);
     let rho = preset.density;
     // Wall speed for a nominal I across the gap: V = I H sqrt(P / rho) / d, P = 1.
-    let gap = sim.cell.length.y - 2.0 * thickness;
+    let gap = sim.cell().length.y - 2.0 * thickness;
     let speed = |inertial: f64| inertial * gap / d / rho.sqrt();
     sim.attach_walls(thickness, speed(run.from), 1.0)?;
-    sim.global_damping = run.global_damping;
-    if let Some(walls) = &mut sim.walls {
-        walls.drag = run.wall_drag;
-    }
+    sim.set_global_damping(run.global_damping)?;
+    sim.set_wall_drag(run.wall_drag)?;
     let preshear = settle_walls(
         &mut sim,
         run.preshear_strain,
@@ -247,31 +245,31 @@ pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, Si
     let fast = speed(run.to);
     sim.set_wall_speed(fast)?;
     sim.open_ledger();
-    sim.sliding_dissipation = 0.0;
+    sim.restart_sliding_dissipation();
     let duration = run.strain * gap / fast;
-    let steps = (duration / sim.dt).ceil() as u64;
+    let steps = (duration / sim.dt()).ceil() as u64;
     let per_window = (steps / run.windows as u64).max(1);
     // Dissipation is sampled, not integrated: every other step keeps its noise low.
     let sample_every = 2.min(per_window);
     let mut windows = Vec::with_capacity(run.windows);
-    let start_time = sim.time;
-    let mut gap_before = sim.walls.map_or(f64::NAN, |w| w.gap());
+    let start_time = sim.time();
+    let mut gap_before = sim.walls().map_or(f64::NAN, |w| w.gap());
     for _ in 0..run.windows {
-        let window_start = sim.time;
+        let window_start = sim.time();
         let mut samples = Vec::new();
         for s in 0..per_window {
             // Per-contact records only for the steps that are sampled.
-            sim.record_contacts = s % sample_every == 0;
+            sim.set_record_contacts(s % sample_every == 0);
             sim.step()?;
             if s % sample_every == 0 {
                 samples.push(middle(&sim, run.layer_fraction)?);
             }
         }
         let layer = average(&samples);
-        let gap_after = sim.walls.map_or(f64::NAN, |w| w.gap());
-        let length = sim.time - window_start;
+        let gap_after = sim.walls().map_or(f64::NAN, |w| w.gap());
+        let length = sim.time() - window_start;
         windows.push(WindowMeasurement {
-            time: 0.5 * (window_start + sim.time) - start_time,
+            time: 0.5 * (window_start + sim.time()) - start_time,
             gap: gap_after,
             inertial_number: layer.inertial(d, rho),
             pressure: layer.pressure(),
@@ -290,17 +288,17 @@ pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, Si
         gap_before = gap_after;
     }
     let walls = sim
-        .walls
+        .walls()
         .ok_or_else(|| SimError::Invalid("walls lost".into()))?;
     Ok(TransientRecord {
         run: *run,
         flowing_grains: walls.free,
-        wall_grains: sim.grains.len() - walls.free,
+        wall_grains: sim.grains().len() - walls.free,
         preshear_strain: preshear,
         wall_speed: (speed(run.from), fast),
         windows,
         energy_residual_fraction: sim.residual_fraction(),
-        steps: sim.steps,
+        steps: sim.steps(),
     })
 }
 
@@ -324,11 +322,9 @@ pub fn shear_walls(
     let thickness = preset.large_diameter;
     let d = equivalent_diameter(&sim);
     let rho = preset.density;
-    let gap = sim.cell.length.y - 2.0 * thickness;
+    let gap = sim.cell().length.y - 2.0 * thickness;
     sim.attach_walls(thickness, run.inertial * gap / d / rho.sqrt(), 1.0)?;
-    if let Some(walls) = &mut sim.walls {
-        walls.drag = wall_drag;
-    }
+    sim.set_wall_drag(wall_drag)?;
     let settling = settle_walls(
         &mut sim,
         run.transient_strain,
@@ -336,17 +332,18 @@ pub fn shear_walls(
     )?;
     sim.open_ledger();
     let started = std::time::Instant::now();
-    let steps_before = sim.steps;
-    let per_block = ((run.strain / run.blocks as f64) / (sim.shear_rate() * sim.dt)).ceil() as u64;
+    let steps_before = sim.steps();
+    let per_block =
+        ((run.strain / run.blocks as f64) / (sim.shear_rate() * sim.dt())).ceil() as u64;
     let sample_every = (per_block / 100).max(1);
     let mut rows: Vec<crate::shear::BlockRow> = Vec::new();
     let mut profile = vec![crate::shear::ProfileRow::default(); crate::shear::PROFILE_LAYERS];
     for _ in 0..run.blocks {
-        let (time, gap_before) = (sim.time, sim.walls.map_or(f64::NAN, |w| w.gap()));
+        let (time, gap_before) = (sim.time(), sim.walls().map_or(f64::NAN, |w| w.gap()));
         let mut samples = Vec::new();
         let mut rattler_free = 0.0;
         for s in 0..per_block {
-            sim.record_contacts = s % sample_every == 0;
+            sim.set_record_contacts(s % sample_every == 0);
             sim.step()?;
             if s % sample_every == 0 {
                 samples.push(middle(&sim, layer_fraction)?);
@@ -360,7 +357,7 @@ pub fn shear_walls(
             }
         }
         let layer = average(&samples);
-        let gap_after = sim.walls.map_or(f64::NAN, |w| w.gap());
+        let gap_after = sim.walls().map_or(f64::NAN, |w| w.gap());
         let (inertial, gamma_tilde) = (layer.inertial(d, rho), layer.gamma_tilde(d, rho));
         let scale = layer.coordination() * layer.solid_fraction() / inertial / gamma_tilde;
         let viscous = (layer.dissipation - layer.sliding) / layer.contacts;
@@ -381,7 +378,7 @@ pub fn shear_walls(
             layer.kinetic_per_grain(),
             layer.elastic_per_contact(),
             rattler_free / samples.len() as f64,
-            (gap_after / gap_before).ln() / ((sim.time - time) * layer.shear_rate),
+            (gap_after / gap_before).ln() / ((sim.time() - time) * layer.shear_rate),
             layer.shear_rate,
             scale * layer.stiffness / layer.contacts,
             layer.mu_eq5(d, rho) - layer.mu_total(),
@@ -396,8 +393,8 @@ pub fn shear_walls(
         sim.shear_rate(),
         run.strain,
         settling,
-        sim.steps,
-        (sim.steps - steps_before) as f64 * sim.grains.len() as f64 / elapsed.max(1e-9),
+        sim.steps(),
+        (sim.steps() - steps_before) as f64 * sim.grains().len() as f64 / elapsed.max(1e-9),
         sim.residual_fraction(),
     );
     Ok((

@@ -13,7 +13,7 @@
 use granular_core::{EnergyLedger, Hertz, HistorySpring, Vector, Viscoelastic};
 use granular_sim::presets::Preset;
 use granular_sim::shear::prepare;
-use granular_sim::simulation::{Confinement, PressureControl, Simulation};
+use granular_sim::simulation::{Confinement, PressureControl, Simulation, Velocities};
 
 type Sim = Simulation<Hertz, Viscoelastic, HistorySpring>;
 
@@ -65,11 +65,11 @@ impl Digest {
 
 fn digest(sim: &Sim) -> u64 {
     let mut d = Digest::new();
-    d.vectors(&sim.grains.position);
-    d.vectors(&sim.grains.velocity);
-    d.vectors(&sim.grains.angular_velocity);
-    d.ledger(&sim.ledger);
-    d.word(sim.steps);
+    d.vectors(&sim.grains().position);
+    d.vectors(&sim.grains().velocity);
+    d.vectors(&sim.grains().angular_velocity);
+    d.ledger(sim.ledger());
+    d.word(sim.steps());
     d.0
 }
 
@@ -86,26 +86,25 @@ fn run(mut sim: Sim) -> Sim {
 }
 
 fn lees_edwards(mut sim: Sim) -> Sim {
-    sim.cell.shear_rate = 0.5;
+    sim.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
     run(sim)
 }
 
 fn pressure_controlled(mut sim: Sim) -> Sim {
-    sim.cell.shear_rate = 0.5;
-    sim.pressure_control = Some(PressureControl {
+    sim.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
+    sim.set_pressure_control(Some(PressureControl {
         target: 1.0,
         rate: 0.5,
         confinement: Confinement::Normal,
-    });
+    }))
+    .unwrap();
     run(sim)
 }
 
 fn walls(mut sim: Sim) -> Sim {
     sim.attach_walls(1.2, 2.0, 1.0).unwrap();
-    sim.global_damping = 0.5;
-    if let Some(walls) = &mut sim.walls {
-        walls.drag = 1.0;
-    }
+    sim.set_global_damping(0.5).unwrap();
+    sim.set_wall_drag(1.0).unwrap();
     run(sim)
 }
 
@@ -168,7 +167,7 @@ const SHEAR_RUN: granular_sim::shear::ShearRun = granular_sim::shear::ShearRun {
 fn write_checkpoint_fixtures() {
     let start = packing();
     let mut sim = start.clone();
-    sim.cell.shear_rate = 0.5;
+    sim.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
     for _ in 0..STEPS / 2 {
         sim.step().unwrap();
     }

@@ -50,13 +50,13 @@ fn elastic_frictionless_gas_conserves_momentum_and_energy_at_second_order() {
         for _ in 0..steps {
             sim.step().unwrap();
         }
-        let drift = (sim.grains.momentum() - momentum).norm();
+        let drift = (sim.grains().momentum() - momentum).norm();
         assert!(drift < 1e-12, "momentum drift {drift}");
         residuals.push(sim.residual_fraction().abs());
         println!(
             "dt = t_c * {fraction}: residual {:.3e} of the stored energy, {} collisions builds {}",
             residuals.last().unwrap(),
-            sim.steps,
+            sim.steps(),
             sim.neighbor_builds()
         );
     }
@@ -82,7 +82,7 @@ fn ledger_closes_in_a_sheared_dissipative_gas() {
                 sim.step().unwrap();
             }
             residuals.push(sim.residual_fraction().abs());
-            let l = &sim.ledger;
+            let l = &sim.ledger();
             println!(
                 "shear {shear_rate} dt t_c*{fraction}: residual fraction {:.3e}; dissipated {:.4e} (normal {:.3e}, tangential {:.3e}, sliding {:.3e}), boundary work {:.4e}",
                 residuals.last().unwrap(),
@@ -154,7 +154,7 @@ fn one_and_two_threads_give_identical_results() {
             for _ in 0..500 {
                 sim.step().unwrap();
             }
-            (sim.grains.clone(), sim.ledger)
+            (sim.grains().clone(), *sim.ledger())
         })
     };
     let (one, two) = (run(1), run(2));
@@ -187,16 +187,16 @@ fn restart_from_a_checkpoint_is_bit_identical() {
         resumed.step().unwrap();
     }
     assert!(
-        straight.grains == resumed.grains,
+        straight.grains() == resumed.grains(),
         "the grains differ after the restart"
     );
     assert!(
-        straight.ledger == resumed.ledger,
+        straight.ledger() == resumed.ledger(),
         "the ledgers differ: {:?} vs {:?}",
-        straight.ledger,
-        resumed.ledger
+        straight.ledger(),
+        resumed.ledger()
     );
-    assert_eq!(straight.time, resumed.time);
+    assert_eq!(straight.time(), resumed.time());
     let garbage =
         std::env::temp_dir().join(format!("granular-garbage-{}.json", std::process::id()));
     std::fs::write(&garbage, "{not json").unwrap();
@@ -232,7 +232,7 @@ fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
         pool.install(|| {
             let mut sim =
                 Simulation::new(law, cell, grains.clone(), 0.02 * contact_time(), 0.5).unwrap();
-            sim.record_contacts = record;
+            sim.set_record_contacts(record);
             for _ in 0..300 {
                 sim.step().unwrap();
             }
@@ -276,34 +276,15 @@ fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
         "chunked elastic energy {booked} against direct {elastic} (bound {bound:e})"
     );
     let two = run(2, true);
-    assert!(one.grains == two.grains, "1 and 2 threads differ");
-    assert_eq!(one.ledger, two.ledger);
+    assert!(one.grains() == two.grains(), "1 and 2 threads differ");
+    assert_eq!(one.ledger(), two.ledger());
     assert_eq!(one.contact_sums(), two.contact_sums());
     let unrecorded = run(2, false);
-    assert!(unrecorded.grains == one.grains, "records changed the run");
+    assert!(
+        unrecorded.grains() == one.grains(),
+        "records changed the run"
+    );
     assert_eq!(unrecorded.contact_sums(), one.contact_sums());
     let refused = unrecorded.contact_records().err().unwrap().to_string();
     assert!(refused.contains("kept no contact records"), "{refused}");
-}
-
-/// `Simulation::grains` is a public field: a grain pushed into it without rebuilding the
-/// simulation is an error of the next step that names the counts, not a panic or a grain left
-/// undrifted.
-#[test]
-fn grains_added_without_a_rebuild_are_an_error() {
-    let law = ContactLaw::new(Hertz::new(1e5).unwrap(), Undamped, Frictionless);
-    let (cell, grains) = gas(0.1);
-    let mut sim = Simulation::new(law, cell, grains, 0.02 * contact_time(), 0.2).unwrap();
-    sim.step().unwrap();
-    let g = &mut sim.grains;
-    g.position.push(Vector::new(1.0, 1.0, 1.0));
-    g.velocity.push(Vector::zeros());
-    g.angular_velocity.push(Vector::zeros());
-    g.radius.push(0.5);
-    g.mass.push(0.5);
-    let message = sim.step().unwrap_err().to_string();
-    assert!(
-        message.contains("301 grains but 300 forces and 300 neighbour displacements"),
-        "{message}"
-    );
 }

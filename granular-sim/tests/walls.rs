@@ -11,10 +11,8 @@ fn sheared_between_walls() -> granular_sim::runner::PresetSimulation {
     let preset = Preset::named("ds1").unwrap();
     let mut sim = prepare(&preset, 300, 3, 0.02).unwrap();
     sim.attach_walls(1.2, 1.0, 1.0).unwrap();
-    if let Some(walls) = &mut sim.walls {
-        walls.drag = 1.0;
-    }
-    sim.global_damping = 0.2;
+    sim.set_wall_drag(1.0).unwrap();
+    sim.set_global_damping(0.2).unwrap();
     sim
 }
 
@@ -24,12 +22,12 @@ fn ledger_closes_between_rough_walls_at_second_order() {
     let mut residuals = Vec::new();
     for refinement in [1.0, 2.0] {
         let mut sim = start.clone();
-        sim.dt /= refinement;
-        let steps = (4.0 / sim.dt).round() as usize;
+        sim.set_dt(sim.dt() / refinement).unwrap();
+        let steps = (4.0 / sim.dt()).round() as usize;
         for _ in 0..steps {
             sim.step().unwrap();
         }
-        let l = &sim.ledger;
+        let l = &sim.ledger();
         residuals.push(sim.residual_fraction().abs());
         println!(
             "dt = t_c * {}: residual fraction {:.3e}; boundary work {:.4e}, dissipated {:.4e} (global damping {:.3e}), stored change {:.3e}",
@@ -57,26 +55,26 @@ fn ledger_closes_between_rough_walls_at_second_order() {
 #[test]
 fn walls_hold_their_grains_and_the_top_wall_the_pressure() {
     let mut sim = sheared_between_walls();
-    let walls = sim.walls.unwrap();
-    let bottom: Vec<_> = sim.grains.position[walls.free..walls.top_start].to_vec();
-    let attached = sim.time;
-    let steps = (6.0 / sim.dt).round() as usize;
+    let walls = sim.walls().unwrap();
+    let bottom: Vec<_> = sim.grains().position[walls.free..walls.top_start].to_vec();
+    let attached = sim.time();
+    let steps = (6.0 / sim.dt()).round() as usize;
     let (mut pressure, mut on_wall, mut samples) = (0.0, 0.0, 0.0);
-    let area = sim.cell.length.x * sim.cell.length.z;
+    let area = sim.cell().length.x * sim.cell().length.z;
     for s in 0..steps {
         sim.step().unwrap();
         if s > steps / 2 && s % 20 == 0 {
             pressure += middle(&sim, 0.6).unwrap().pressure();
-            on_wall += sim.walls.unwrap().top_force / area;
+            on_wall += sim.walls().unwrap().top_force / area;
             samples += 1.0;
         }
     }
     let on_wall = on_wall / samples;
-    let after = sim.walls.unwrap();
+    let after = sim.walls().unwrap();
     // The bottom wall moved rigidly at -V/2 along x (positions wrapped in x).
-    let shift = -0.5 * walls.speed * (sim.time - attached);
-    let lx = sim.cell.length.x;
-    for (k, p) in sim.grains.position[walls.free..walls.top_start]
+    let shift = -0.5 * walls.speed * (sim.time() - attached);
+    let lx = sim.cell().length.x;
+    for (k, p) in sim.grains().position[walls.free..walls.top_start]
         .iter()
         .enumerate()
     {

@@ -1,0 +1,356 @@
+//! The controls on the step: pressure control of the cell (Lees-Edwards), global damping,
+//! and the rough walls (docs/physics.md §3): attaching them, their speed, their grains' motion.
+
+use super::*;
+
+impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+    /// The pressure control, if any.
+    pub fn pressure_control(&self) -> Option<PressureControl> {
+        self.pressure_control
+    }
+
+    /// Switch the pressure control on (a finite positive target, a finite rate >= 0) or off.
+    /// Refused between walls, where the top wall carries the pressure.
+    pub fn set_pressure_control(
+        &mut self,
+        control: Option<PressureControl>,
+    ) -> Result<(), SimError> {
+        if let Some(c) = &control {
+            if self.boundary != Boundary::LeesEdwards {
+                return Err(SimError::Invalid(
+                    "pressure control with walls: the top wall carries the pressure".into(),
+                ));
+            }
+            if !(c.target.is_finite() && c.target > 0.0) {
+                return Err(granular_core::ParameterError::NotPositive {
+                    name: "pressure target",
+                    value: c.target,
+                }
+                .into());
+            }
+            if !(c.rate.is_finite() && c.rate >= 0.0) {
+                return Err(granular_core::ParameterError::Negative {
+                    name: "pressure control rate",
+                    value: c.rate,
+                }
+                .into());
+            }
+        }
+        self.pressure_control = control;
+        Ok(())
+    }
+
+    /// The global damping rate `alpha` (1/time).
+    pub fn global_damping(&self) -> f64 {
+        self.global_damping
+    }
+
+    /// Damp peculiar velocities and spins as `exp(-alpha t)` (0 switches it off); `alpha`
+    /// finite and >= 0.
+    pub fn set_global_damping(&mut self, alpha: f64) -> Result<(), SimError> {
+        if !(alpha.is_finite() && alpha >= 0.0) {
+            return Err(granular_core::ParameterError::Negative {
+                name: "global damping",
+                value: alpha,
+            }
+            .into());
+        }
+        self.global_damping = alpha;
+        Ok(())
+    }
+
+    /// The drag rate `alpha_w` on the top wall's vertical motion (finite, >= 0).
+    pub fn set_wall_drag(&mut self, drag: f64) -> Result<(), SimError> {
+        if !(drag.is_finite() && drag >= 0.0) {
+            return Err(granular_core::ParameterError::Negative {
+                name: "wall drag",
+                value: drag,
+            }
+            .into());
+        }
+        let Boundary::Walls(walls) = &mut self.boundary else {
+            return Err(SimError::Invalid("wall drag without walls".into()));
+        };
+        walls.drag = drag;
+        Ok(())
+    }
+
+    /// Shear the Lees-Edwards images at `rate` (finite), with the grains' velocities kept as
+    /// they are or relative to the mean flow. Refused between walls, whose speed sets the
+    /// rate ([`Simulation::set_wall_speed`]).
+    pub fn set_shear_rate(&mut self, rate: f64, velocities: Velocities) -> Result<(), SimError> {
+        if !rate.is_finite() {
+            return Err(SimError::Invalid(format!(
+                "shear rate {rate} must be finite"
+            )));
+        }
+        if self.boundary != Boundary::LeesEdwards {
+            return Err(SimError::Invalid(
+                "a shear rate between walls: set the wall speed instead".into(),
+            ));
+        }
+        match velocities {
+            Velocities::AsTheyAre => self.cell.shear_rate = rate,
+            Velocities::RelativeToFlow => {
+                let g = &mut self.grains;
+                let peculiar: Vec<Vector> = g
+                    .velocity
+                    .iter()
+                    .zip(&g.position)
+                    .map(|(v, p)| v - self.cell.streaming_velocity(p.y))
+                    .collect();
+                self.cell.shear_rate = rate;
+                for ((v, p), w) in g.velocity.iter_mut().zip(&g.position).zip(peculiar) {
+                    *v = w + self.cell.streaming_velocity(p.y);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Strain the cell by the pressure error over one step (positions affinely, peculiar
+    /// velocities kept) and book the work.
+    pub(super) fn control_pressure(
+        &mut self,
+        control: &PressureControl,
+        velocity: &mut [Vector],
+    ) -> Result<(), SimError> {
+        let stress = self.stress();
+        let (pressure, axes): (f64, &[usize]) = match control.confinement {
+            Confinement::Isotropic => (stress.trace() / 3.0, &[0, 1, 2]),
+            Confinement::Normal => (stress[(1, 1)], &[1]),
+        };
+        if !pressure.is_finite() {
+            return Err(SimError::NonFinite {
+                what: "pressure",
+                grain: 0,
+                step: self.steps as usize,
+            });
+        }
+        // Strain increment, limited to 1e-4 per step so that overlaps change smoothly.
+        let strain = (control.rate * (pressure - control.target) / control.target * self.dt)
+            .clamp(-1e-4, 1e-4);
+        let mut work = 0.0;
+        for &a in axes {
+            work -= self.contacts.stress[(a, a)] * strain;
+        }
+        self.ledger.boundary_work += work;
+        self.pressure_work += work;
+        let peculiar: Vec<Vector> = (0..self.grains.len())
+            .map(|i| velocity[i] - self.cell.streaming_velocity(self.grains.position[i].y))
+            .collect();
+        for position in &mut self.grains.position {
+            for &a in axes {
+                position[a] *= 1.0 + strain;
+            }
+        }
+        for &a in axes {
+            self.cell.length[a] *= 1.0 + strain;
+        }
+        for (i, v) in velocity.iter_mut().enumerate() {
+            *v = peculiar[i] + self.cell.streaming_velocity(self.grains.position[i].y);
+        }
+        self.neighbors.strain(strain);
+        Ok(())
+    }
+
+    /// Global damping over one step (velocities relative to the mean flow, and spins), booked
+    /// exactly as the kinetic energy it removes. Between walls the top wall's vertical motion is
+    /// damped alike (it is not in the grains' ledger).
+    pub(super) fn damp_globally(&mut self) {
+        let factor = (-self.global_damping * self.dt).exp();
+        let before = self.kinetic_energy();
+        for i in 0..self.free() {
+            let flow = self.mean_flow(self.grains.position[i].y);
+            self.grains.velocity[i] = flow + (self.grains.velocity[i] - flow) * factor;
+            self.grains.angular_velocity[i] *= factor;
+        }
+        if let Boundary::Walls(walls) = &mut self.boundary {
+            walls.top_velocity *= factor;
+            set_wall_velocities(
+                walls,
+                &mut self.grains.velocity,
+                &mut self.grains.angular_velocity,
+            );
+        }
+        let after = self.kinetic_energy();
+        self.ledger.global_damping += (before.0 + before.1) - (after.0 + after.1);
+    }
+
+    /// Replace the Lees-Edwards images in y by rough walls (the cell must be at rest, with no
+    /// image offset, and without pressure control): grains whose centres lie within `thickness`
+    /// of `y = 0` are glued into the bottom wall, within `thickness` of `y = Ly` into the top
+    /// wall; the cell is doubled in y so that nothing meets across it. The walls move at `-+V/2`
+    /// with `speed` V, the top wall has ten times the mass of its grains and is pushed by
+    /// `pressure`. Histories restart (the grains are renumbered: flowing, bottom, top) and the
+    /// ledger is reopened.
+    pub fn attach_walls(
+        &mut self,
+        thickness: f64,
+        speed: f64,
+        pressure: f64,
+    ) -> Result<(), SimError> {
+        if self.boundary != Boundary::LeesEdwards
+            || self.cell.shear_rate != 0.0
+            || self.cell.shear_offset != 0.0
+        {
+            return Err(SimError::Invalid(
+                "walls are attached once, to a cell at rest with no Lees-Edwards offset".into(),
+            ));
+        }
+        if self.pressure_control.is_some() {
+            return Err(SimError::Invalid(
+                "walls replace the pressure control: switch it off first".into(),
+            ));
+        }
+        let height = self.cell.length.y;
+        let largest = self.grains.radius.iter().copied().fold(0.0, f64::max);
+        if !(thickness.is_finite() && thickness >= 2.0 * largest && 4.0 * thickness < height) {
+            return Err(SimError::Invalid(format!(
+                "wall thickness {thickness} must be at least the largest diameter {} and under a \
+                 quarter of the cell height {height}",
+                2.0 * largest
+            )));
+        }
+        for (name, value) in [("wall speed", speed), ("wall pressure", pressure)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "{name} {value} must be finite and >= 0"
+                )));
+            }
+        }
+        let place = |y: f64| {
+            if y < thickness {
+                1
+            } else if y >= height - thickness {
+                2
+            } else {
+                0
+            }
+        };
+        let mut order: Vec<usize> = (0..self.grains.len()).collect();
+        order.sort_by_key(|&i| place(self.grains.position[i].y));
+        let g = std::mem::take(&mut self.grains);
+        self.grains = Grains {
+            position: order.iter().map(|&i| g.position[i]).collect(),
+            velocity: order.iter().map(|&i| g.velocity[i]).collect(),
+            angular_velocity: order.iter().map(|&i| g.angular_velocity[i]).collect(),
+            radius: order.iter().map(|&i| g.radius[i]).collect(),
+            mass: order.iter().map(|&i| g.mass[i]).collect(),
+        };
+        let count = |kind: usize| {
+            order
+                .iter()
+                .filter(|&&i| place(g.position[i].y) == kind)
+                .count()
+        };
+        let (free, bottom) = (count(0), count(1));
+        let top_mass = 10.0 * self.grains.mass[free + bottom..].iter().sum::<f64>();
+        let walls = Walls {
+            free,
+            top_start: free + bottom,
+            speed,
+            top_mass,
+            top_velocity: 0.0,
+            pressure,
+            drag: 0.0,
+            bottom_surface: thickness,
+            top_surface: height - thickness,
+            top_force: 0.0,
+        };
+        self.boundary = Boundary::Walls(walls);
+        self.cell.length.y *= 2.0;
+        self.histories.clear();
+        self.neighbors.pairs.clear();
+        self.rebuild_neighbors();
+        set_wall_velocities(
+            &walls,
+            &mut self.grains.velocity,
+            &mut self.grains.angular_velocity,
+        );
+        self.force = vec![Vector::zeros(); self.grains.len()];
+        self.torque = vec![Vector::zeros(); self.grains.len()];
+        let velocities = (
+            self.grains.velocity.clone(),
+            self.grains.angular_velocity.clone(),
+        );
+        self.evaluate_forces(
+            (&velocities.0, &velocities.1),
+            (&velocities.0, &velocities.1),
+            false,
+        )?;
+        self.boundary_power = self.boundary_power_now();
+        self.sliding_dissipation = 0.0;
+        self.open_ledger();
+        Ok(())
+    }
+
+    /// Change the walls' relative speed `V` (the step of the transient): the wall grains take
+    /// their new velocities at once.
+    pub fn set_wall_speed(&mut self, speed: f64) -> Result<(), SimError> {
+        let Boundary::Walls(walls) = &mut self.boundary else {
+            return Err(SimError::Invalid("no walls to move".into()));
+        };
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(SimError::Invalid(format!(
+                "wall speed {speed} must be finite and >= 0"
+            )));
+        }
+        walls.speed = speed;
+        let walls = *walls;
+        set_wall_velocities(
+            &walls,
+            &mut self.grains.velocity,
+            &mut self.grains.angular_velocity,
+        );
+        self.boundary_power = self.boundary_power_now();
+        Ok(())
+    }
+
+    /// The vertical contact force on the top wall.
+    pub(super) fn sum_top_force(&mut self) {
+        if let Boundary::Walls(walls) = &mut self.boundary {
+            walls.top_force = self.force[walls.top_start..].iter().map(|f| f.y).sum();
+        }
+    }
+}
+
+/// What happens to the grains' velocities when the shear rate changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Velocities {
+    /// Kept as they are (in the laboratory frame).
+    AsTheyAre,
+    /// Kept relative to the mean flow: the peculiar velocities carry over to the new rate.
+    RelativeToFlow,
+}
+
+/// Which stress the pressure control holds, by straining which axes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Confinement {
+    /// Mean stress `tr(sigma)/3`, all three axes strained alike (isotropic compression).
+    Isotropic,
+    /// `sigma_yy`, the cell height alone strained (shear at constant pressure).
+    Normal,
+}
+
+/// Pressure control: the cell is strained at the rate `rate (P - P_target) / P_target`
+/// (first-order relaxation, time scale 1/rate), positions affinely with it; peculiar velocities
+/// are kept. Its work, `-(sum_contacts l_a f_a) d epsilon` over the strained axes, is booked as
+/// boundary work.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PressureControl {
+    /// Target pressure (compression positive).
+    pub target: f64,
+    /// Relaxation rate (1/time).
+    pub rate: f64,
+    /// Which stress and axes.
+    pub confinement: Confinement,
+}
+
+/// Wall grains move with their wall and do not spin.
+pub(super) fn set_wall_velocities(walls: &Walls, velocity: &mut [Vector], spin: &mut [Vector]) {
+    for i in walls.free..velocity.len() {
+        velocity[i] = walls.velocity(i);
+        spin[i] = Vector::zeros();
+    }
+}

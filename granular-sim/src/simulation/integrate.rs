@@ -1,0 +1,329 @@
+//! The integrator's passes over the grains: half kick, drift and wrap; the neighbour
+//! bookkeeping and the grains packed for the pair loop; gather and second half kick with the
+//! kinetic sums.
+
+use super::*;
+
+impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+    /// Half kick with the old forces (wall grains take their wall's velocity), drift, wrap into
+    /// the (already advanced) cell, in one pass over the grains; errors when a grain left the
+    /// gap between the walls or its position is no longer finite. With `track`, the same pass
+    /// does [`Self::track_and_pack`]'s work and returns its largest squared displacement.
+    pub(super) fn kick_drift_wrap(&mut self, track: bool) -> Result<Option<f64>, SimError> {
+        let (dt, h, free, cell, walls) = (
+            self.dt,
+            0.5 * self.dt,
+            self.free(),
+            self.cell,
+            self.boundary.walls(),
+        );
+        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
+        let tracking = self.tracking();
+        let n = self.grains.len();
+        let mut packed = std::mem::take(&mut self.pair_grains);
+        packed.resize(n, PairGrain::default());
+        let Grains {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+        } = &mut self.grains;
+        let (radius, mass, force, torque) = (&*radius, &*mass, &self.force, &self.torque);
+        // Per chunk: the first grain out of the gap, the first with a non-finite position, the
+        // largest squared displacement.
+        let flags: Vec<(Option<usize>, Option<usize>, f64)> = position
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(packed.par_chunks_mut(GRAIN_CHUNK))
+            .zip(
+                self.neighbors
+                    .displacements_mut()
+                    .par_chunks_mut(GRAIN_CHUNK),
+            )
+            .enumerate()
+            .map(
+                |(c, ((((position, velocity), spin), packed), displacement))| {
+                    let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
+                    for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate()
+                    {
+                        let i = c * GRAIN_CHUNK + k;
+                        (*v, *w) =
+                            half_kick((*v, *w), (force[i], torque[i]), mass[i], radius[i], h);
+                        if let Some(walls) = &walls
+                            && i >= free
+                        {
+                            *v = walls.velocity(i);
+                            *w = Vector::zeros();
+                        }
+                        *p += *v * dt;
+                        if let Some(ceiling) = ceiling
+                            && i < free
+                            && left.is_none()
+                            && !(0.0..ceiling).contains(&p.y)
+                        {
+                            left = Some(i);
+                        }
+                        cell.wrap(p, v);
+                        if broken.is_none() && !p.iter().all(|c| c.is_finite()) {
+                            broken = Some(i);
+                        }
+                        if track {
+                            let moved;
+                            (packed[k], moved) = tracking.pack(
+                                i,
+                                (*p, *v, *w),
+                                (force[i], torque[i]),
+                                (mass[i], radius[i]),
+                                &mut displacement[k],
+                            );
+                            largest = largest.max(moved);
+                        }
+                    }
+                    (left, broken, largest)
+                },
+            )
+            .collect();
+        self.pair_grains = packed;
+        if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
+            return Err(SimError::Invalid(format!(
+                "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
+                self.steps, self.grains.position[i].y, walls.bottom_surface, walls.top_surface
+            )));
+        }
+        if let Some(i) = flags.iter().find_map(|f| f.1) {
+            return Err(SimError::NonFinite {
+                what: "position",
+                grain: i,
+                step: self.steps as usize,
+            });
+        }
+        Ok(track.then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
+    }
+
+    /// What [`Self::track_and_pack`] needs to pack one grain.
+    pub(super) fn tracking(&self) -> Tracking {
+        let area = self.cell.length.x * self.cell.length.z;
+        let h = 0.5 * self.dt;
+        Tracking {
+            dt: self.dt,
+            h,
+            free: self.free(),
+            cell: self.cell,
+            walls: self.boundary.walls(),
+            predicted_walls: self.boundary.walls().map(|mut w| {
+                w.top_velocity += h * w.top_acceleration(w.top_force, area);
+                w
+            }),
+        }
+    }
+
+    /// One pass over the grains: their displacement relative to the mean flow for the
+    /// neighbour list, the predicted full-step velocities (half kick with the old forces; the
+    /// walls' at the top wall's predicted speed), and the packed grains of the pair loop (the
+    /// dashpots see the predicted velocities, the histories the half-step ones). Returns the
+    /// largest squared displacement since the list was built.
+    pub(super) fn track_and_pack(&mut self) -> f64 {
+        let tracking = self.tracking();
+        let n = self.grains.len();
+        let mut packed = std::mem::take(&mut self.pair_grains);
+        packed.resize(n, PairGrain::default());
+        let g = &self.grains;
+        let (force, torque) = (&self.force, &self.torque);
+        let largest = packed
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(
+                self.neighbors
+                    .displacements_mut()
+                    .par_chunks_mut(GRAIN_CHUNK),
+            )
+            .enumerate()
+            .map(|(c, (packed, displacement))| {
+                let mut largest: f64 = 0.0;
+                for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
+                    let i = c * GRAIN_CHUNK + k;
+                    let moved;
+                    (*out, moved) = tracking.pack(
+                        i,
+                        (g.position[i], g.velocity[i], g.angular_velocity[i]),
+                        (force[i], torque[i]),
+                        (g.mass[i], g.radius[i]),
+                        d,
+                    );
+                    largest = largest.max(moved);
+                }
+                largest
+            })
+            .reduce(|| 0.0, f64::max);
+        self.pair_grains = packed;
+        largest
+    }
+
+    /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
+    /// the second half kick, the finiteness check; without walls or global damping also the
+    /// kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
+    /// and [`Self::boundary_power_now`] sum, by the same chunks in the same order).
+    pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
+        let h = 0.5 * self.dt;
+        let summing = self.boundary == Boundary::LeesEdwards && self.global_damping <= 0.0;
+        let cell = self.cell;
+        let parts = std::mem::take(&mut self.scatter);
+        let Grains {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+        } = &mut self.grains;
+        let (position, radius, mass) = (&*position, &*radius, &*mass);
+        let chunks: Vec<(Option<usize>, GrainSums)> = self
+            .force
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(self.torque.par_chunks_mut(GRAIN_CHUNK))
+            .zip(self.contact_counts.par_chunks_mut(GRAIN_CHUNK))
+            .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+            .enumerate()
+            .map(|(c, ((((force, torque), count), velocity), spin))| {
+                let mut broken = None;
+                let mut sums = GrainSums::default();
+                for k in 0..force.len() {
+                    let i = c * GRAIN_CHUNK + k;
+                    (force[k], torque[k], count[k]) = gather(&parts, i);
+                    let (v, w) = (&mut velocity[k], &mut spin[k]);
+                    (*v, *w) = half_kick((*v, *w), (force[k], torque[k]), mass[i], radius[i], h);
+                    if broken.is_none()
+                        && !(v.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite()))
+                    {
+                        broken = Some(i);
+                    }
+                    if summing {
+                        let peculiar = *v - cell.streaming_velocity(position[i].y);
+                        sums.boundary_kinetic += mass[i] * peculiar.y * peculiar.x;
+                        sums.translation += 0.5 * mass[i] * peculiar.norm_squared();
+                        let inertia = 0.4 * mass[i] * radius[i] * radius[i];
+                        sums.rotation += 0.5 * inertia * w.norm_squared();
+                    }
+                }
+                (broken, sums)
+            })
+            .collect();
+        self.scatter = parts;
+        self.sum_top_force();
+        if let Some(i) = chunks.iter().find_map(|c| c.0) {
+            return Err(SimError::NonFinite {
+                what: "velocity",
+                grain: i,
+                step: self.steps as usize,
+            });
+        }
+        Ok(summing.then(|| {
+            let mut total = GrainSums::default();
+            for (_, chunk) in &chunks {
+                total.boundary_kinetic += chunk.boundary_kinetic;
+                total.translation += chunk.translation;
+                total.rotation += chunk.rotation;
+            }
+            total
+        }))
+    }
+}
+
+/// Grains per chunk of the parallel passes and sums over grains (fixed, so that the sums, per
+/// chunk in grain order and then over chunks in order, do not depend on the number of threads;
+/// one chunk, the serial order, up to this many grains).
+pub(super) const GRAIN_CHUNK: usize = 512;
+
+/// `(v + F h / m, w + T h / I)`, `I = 2 m R^2 / 5` (a solid sphere): one half kick of one grain.
+#[inline(always)]
+pub(super) fn half_kick(
+    (velocity, spin): (Vector, Vector),
+    (force, torque): (Vector, Vector),
+    mass: f64,
+    radius: f64,
+    h: f64,
+) -> (Vector, Vector) {
+    (
+        velocity + force * (h / mass),
+        spin + torque * (h / (0.4 * mass * radius * radius)),
+    )
+}
+
+/// What the pass after the pair loop sums over the grains.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct GrainSums {
+    /// `sum m v'_y v'_x` (the kinetic part of the boundary power over `-gammadot`).
+    pub(super) boundary_kinetic: f64,
+    /// Kinetic energy of translation relative to the streaming velocity.
+    pub(super) translation: f64,
+    /// Kinetic energy of rotation.
+    pub(super) rotation: f64,
+}
+
+/// `sum over i < n of term(i)`, by fixed chunks in parallel, the chunks added in order.
+pub(super) fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
+    let partial: Vec<f64> = (0..n.div_ceil(GRAIN_CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            (c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n))
+                .map(&term)
+                .sum::<f64>()
+        })
+        .collect();
+    partial.iter().sum()
+}
+
+/// The grain-wise constants of packing one grain for the pair loop after its drift.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Tracking {
+    dt: f64,
+    /// Half the step.
+    h: f64,
+    /// Grains below this index are free, the rest wall grains.
+    free: usize,
+    cell: ShearCell,
+    walls: Option<Walls>,
+    /// The walls at the top wall's predicted full-step speed.
+    predicted_walls: Option<Walls>,
+}
+
+impl Tracking {
+    /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow
+    /// advanced by one step, and its packed state (the dashpots' predicted full-step
+    /// velocities, a half kick with the old forces; wall grains at their wall's). Returns the
+    /// packed grain and the new squared displacement.
+    #[inline(always)]
+    fn pack(
+        &self,
+        i: usize,
+        (position, velocity, spin): (Vector, Vector, Vector),
+        load: (Vector, Vector),
+        (mass, radius): (f64, f64),
+        displacement: &mut Vector,
+    ) -> (PairGrain, f64) {
+        let flow = match &self.walls {
+            Some(walls) => walls.mean_flow(position.y),
+            None => self.cell.streaming_velocity(position.y),
+        };
+        *displacement += (velocity - flow) * self.dt;
+        let (mut rate_velocity, mut rate_spin) =
+            half_kick((velocity, spin), load, mass, radius, self.h);
+        if let Some(walls) = &self.predicted_walls
+            && i >= self.free
+        {
+            rate_velocity = walls.velocity(i);
+            rate_spin = Vector::zeros();
+        }
+        let grain = PairGrain {
+            position,
+            radius,
+            mass: if i < self.free { mass } else { f64::INFINITY },
+            rate_velocity,
+            rate_spin,
+            step_velocity: velocity,
+            step_spin: spin,
+        };
+        (grain, displacement.norm_squared())
+    }
+}

@@ -1,0 +1,400 @@
+//! The sheared assembly: grains in a Lees-Edwards cell, a contact law, the neighbour list, the
+//! contact histories keyed by pair, and the energy ledger, advanced by velocity Verlet.
+//!
+//! The integrator is the one of [`crate::collide`]: dashpots see the predicted full-step velocity
+//! `v_n + a_n dt`, histories advance with the half-step velocities, kicks use the forces at the
+//! step ends. Energies are kept relative to the mean flow `u = gammadot (y - Ly/2) x`: with
+//! Lees-Edwards images, Newton's equations for the total velocity are SLLOD's for the peculiar
+//! one, and `d(K' + U)/dt = -Gamma - gammadot V sigma_yx` (compression positive, kinetic part
+//! included), so the boundary work is `integral of -gammadot V sigma_yx dt`, integrated like the
+//! dashpot powers over the kicks (trapezoid).
+
+use crate::SimError;
+use crate::boundary::Boundary;
+use crate::cell::ShearCell;
+use crate::grains::Grains;
+use crate::neighbors::NeighborList;
+use crate::walls::Walls;
+use granular_core::{
+    Body, ContactKinematics, ContactLaw, ContactLedger, DampingModel, EnergyLedger, NormalModel,
+    TangentialModel, Tensor, Vector, stress_contribution,
+};
+use rayon::prelude::*;
+
+mod contacts;
+mod controls;
+mod integrate;
+mod observables;
+mod pair_loop;
+
+use controls::set_wall_velocities;
+pub use controls::{Confinement, PressureControl, Velocities};
+use integrate::*;
+use pair_loop::*;
+pub use pair_loop::{ContactRecord, ContactSums};
+
+/// A sheared assembly with contact law `ContactLaw<N, D, T>`. It serializes whole (every
+/// field, histories and neighbour-list bookkeeping included), so a run resumed from a
+/// checkpoint continues bit for bit.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(bound(
+    serialize = "N: serde::Serialize, D: serde::Serialize, T: serde::Serialize, T::History: serde::Serialize",
+    deserialize = "N: serde::de::DeserializeOwned, D: serde::de::DeserializeOwned, T: serde::de::DeserializeOwned, T::History: serde::de::DeserializeOwned"
+))]
+pub struct Simulation<N, D, T: TangentialModel> {
+    /// The contact law.
+    law: ContactLaw<N, D, T>,
+    /// The cell.
+    cell: ShearCell,
+    /// The grains.
+    grains: Grains,
+    /// Time step.
+    dt: f64,
+    /// Time.
+    time: f64,
+    /// Steps taken.
+    steps: u64,
+    /// The energy ledger since [`Simulation::open_ledger`].
+    ledger: EnergyLedger,
+    neighbors: NeighborList,
+    histories: Vec<T::History>,
+    force: Vec<Vector>,
+    torque: Vec<Vector>,
+    contacts: ContactSums,
+    boundary_power: f64,
+    /// Contacts of each grain at the last force evaluation.
+    contact_counts: Vec<u32>,
+    /// Pressure control, if any.
+    pressure_control: Option<PressureControl>,
+    /// Reused buffer of the pair loop, one record per pair.
+    #[serde(skip)]
+    pair_forces: Vec<PairForce>,
+    /// Reused buffer of the pair loop, one packed grain per grain.
+    #[serde(skip)]
+    pair_grains: Vec<PairGrain>,
+    /// Per-part buffers of the parallel force scatter.
+    #[serde(skip)]
+    scatter: Vec<ScatterPart>,
+    /// The velocities at the start of the step, kept for the pressure control.
+    #[serde(skip)]
+    previous_velocity: Vec<Vector>,
+    /// Whether force evaluations keep the per-contact records of
+    /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
+    #[serde(skip, default = "keep_records")]
+    record_contacts: bool,
+    /// Force evaluations so far (since the simulation was made or loaded).
+    #[serde(skip)]
+    evaluations: u64,
+    /// The evaluation whose contacts the records hold.
+    #[serde(skip)]
+    recorded_at: Option<u64>,
+    /// Work of the tangential forces of sliding contacts since the ledger was opened (the
+    /// sliding dissipation of Eq. 8), integrated over the kicks like the ledger's powers.
+    sliding_dissipation: f64,
+    /// Global damping rate `alpha`: peculiar velocities and spins decay as `exp(-alpha t)`; the
+    /// energy removed is booked as global damping.
+    global_damping: f64,
+    /// Work of the pressure control since the simulation began (part of the boundary work):
+    /// negative when the control takes energy out, as it does on average when the pressure
+    /// fluctuates (`-V rate <P (P - P_target)> / P_target`).
+    #[serde(default)]
+    pressure_work: f64,
+    /// Lees-Edwards images or rough walls in y ([`Simulation::attach_walls`]); `walls` in
+    /// checkpoints.
+    #[serde(default, rename = "walls")]
+    boundary: Boundary,
+}
+
+/// What a simulation holds, read without its law's traits.
+impl<N, D, T: TangentialModel> Simulation<N, D, T> {
+    /// The contact law.
+    pub fn law(&self) -> &ContactLaw<N, D, T> {
+        &self.law
+    }
+
+    /// The cell: its lengths, shear rate and image offset.
+    pub fn cell(&self) -> &ShearCell {
+        &self.cell
+    }
+
+    /// The grains (flowing first, then the walls' when there are walls). Read only: grains are
+    /// added or removed by building a new simulation, so every per-grain array keeps their
+    /// count.
+    pub fn grains(&self) -> &Grains {
+        &self.grains
+    }
+
+    /// The time step.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Change the time step: finite and positive, or an error naming the value.
+    pub fn set_dt(&mut self, dt: f64) -> Result<(), SimError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(granular_core::ParameterError::NotPositive {
+                name: "dt",
+                value: dt,
+            }
+            .into());
+        }
+        self.dt = dt;
+        Ok(())
+    }
+
+    /// Time since the simulation was made.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The energy ledger since [`Simulation::open_ledger`].
+    pub fn ledger(&self) -> &EnergyLedger {
+        &self.ledger
+    }
+
+    /// Work of the tangential forces of sliding contacts (the sliding dissipation of Eq. 8),
+    /// since [`Simulation::restart_sliding_dissipation`] or the walls were attached.
+    pub fn sliding_dissipation(&self) -> f64 {
+        self.sliding_dissipation
+    }
+
+    /// Count the sliding dissipation from zero again.
+    pub fn restart_sliding_dissipation(&mut self) {
+        self.sliding_dissipation = 0.0;
+    }
+
+    /// Work of the pressure control since the simulation began (part of the boundary work).
+    pub fn pressure_work(&self) -> f64 {
+        self.pressure_work
+    }
+
+    /// Whether force evaluations keep the per-contact records of
+    /// [`Simulation::contact_records`].
+    pub fn records_contacts(&self) -> bool {
+        self.record_contacts
+    }
+
+    /// Keep (or stop keeping) the per-contact records from the next force evaluation on: a
+    /// timed run needs none, a measurement of layers needs them at its sampled steps.
+    pub fn set_record_contacts(&mut self, keep: bool) {
+        self.record_contacts = keep;
+    }
+
+    /// The boundary in y.
+    pub fn boundary(&self) -> &Boundary {
+        &self.boundary
+    }
+
+    /// The walls, when the boundary is walls.
+    pub fn walls(&self) -> Option<Walls> {
+        self.boundary.walls()
+    }
+
+    /// Number of flowing grains (all of them without walls; they come first).
+    pub fn free(&self) -> usize {
+        self.boundary.walls().map_or(self.grains.len(), |w| w.free)
+    }
+
+    /// Contact force on grain `i` at the last evaluation.
+    pub fn force(&self, i: usize) -> Vector {
+        self.force[i]
+    }
+}
+
+impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+    /// An assembly at rest (forces evaluated once). `skin` is the neighbour-list skin.
+    pub fn new(
+        law: ContactLaw<N, D, T>,
+        cell: ShearCell,
+        grains: Grains,
+        dt: f64,
+        skin: f64,
+    ) -> Result<Self, SimError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(granular_core::ParameterError::NotPositive {
+                name: "dt",
+                value: dt,
+            }
+            .into());
+        }
+        if !(skin.is_finite() && skin > 0.0) {
+            return Err(granular_core::ParameterError::NotPositive {
+                name: "skin",
+                value: skin,
+            }
+            .into());
+        }
+        let neighbors = NeighborList::build(&cell, &grains, skin);
+        let n = grains.len();
+        let mut simulation = Self {
+            law,
+            cell,
+            grains,
+            dt,
+            time: 0.0,
+            steps: 0,
+            ledger: EnergyLedger::default(),
+            histories: vec![T::History::default(); neighbors.pairs.len()],
+            neighbors,
+            force: vec![Vector::zeros(); n],
+            torque: vec![Vector::zeros(); n],
+            contacts: ContactSums::default(),
+            boundary_power: 0.0,
+            contact_counts: vec![0; n],
+            pressure_control: None,
+            pair_forces: Vec::new(),
+            pair_grains: Vec::new(),
+            scatter: Vec::new(),
+            previous_velocity: Vec::new(),
+            record_contacts: true,
+            evaluations: 0,
+            recorded_at: None,
+            sliding_dissipation: 0.0,
+            global_damping: 0.0,
+            pressure_work: 0.0,
+            boundary: Boundary::LeesEdwards,
+        };
+        let velocities = (
+            simulation.grains.velocity.clone(),
+            simulation.grains.angular_velocity.clone(),
+        );
+        simulation.evaluate_forces(
+            (&velocities.0, &velocities.1),
+            (&velocities.0, &velocities.1),
+            false,
+        )?;
+        simulation.boundary_power = simulation.boundary_power_now();
+        simulation.open_ledger();
+        Ok(simulation)
+    }
+
+    /// Start the ledger afresh from the current state.
+    pub fn open_ledger(&mut self) {
+        let (translation, rotation) = self.kinetic_energy();
+        self.ledger = EnergyLedger {
+            kinetic_translation: translation,
+            kinetic_rotation: rotation,
+            normal_elastic: self.contacts.ledger.normal_elastic,
+            tangential_elastic: self.contacts.ledger.tangential_elastic,
+            ..EnergyLedger::default()
+        };
+        self.ledger.initial = self.ledger.stored();
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        // First half kick with the old forces, and the first half of their work.
+        let previous = self.contacts.ledger;
+        self.ledger.add_contact_power(&previous, 0.5 * dt);
+        self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
+        self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
+        let area = self.cell.length.x * self.cell.length.z;
+        if let Boundary::Walls(walls) = &mut self.boundary {
+            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
+            walls.top_surface += walls.top_velocity * dt;
+        }
+        if self.pressure_control.is_some() {
+            self.previous_velocity.clone_from(&self.grains.velocity);
+        }
+        // The images shear over the step; grains drift and wrap (crossing y shifts x and v_x).
+        self.cell.advance(dt);
+        // Without pressure control nothing moves the grains between the drift and the
+        // packing: one pass does both.
+        let fused = self.kick_drift_wrap(self.pressure_control.is_none())?;
+        if let Some(control) = self.pressure_control {
+            // The control reads the stress with the velocities of the step's start (kept in
+            // `previous_velocity` before the kick) and strains the half-step ones.
+            let mut half = std::mem::replace(
+                &mut self.grains.velocity,
+                std::mem::take(&mut self.previous_velocity),
+            );
+            let controlled = self.control_pressure(&control, &mut half);
+            self.previous_velocity = std::mem::replace(&mut self.grains.velocity, half);
+            controlled?;
+        }
+        // Neighbour bookkeeping, the dashpots' predicted full-step velocities, the packing.
+        let largest = match fused {
+            Some(largest) => largest,
+            None => self.track_and_pack(),
+        };
+        self.neighbors.record_shear(self.shear_rate(), dt);
+        if self.neighbors.stale_given(largest) {
+            self.rebuild_neighbors();
+        }
+        self.evaluate_pairs(true)?;
+        // Second half kick with the new forces (and, without walls or damping, the sums of the
+        // kinetic energy and of the boundary power in the same pass).
+        let sums = self.gather_and_kick()?;
+        if let Boundary::Walls(walls) = &mut self.boundary {
+            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
+            set_wall_velocities(
+                walls,
+                &mut self.grains.velocity,
+                &mut self.grains.angular_velocity,
+            );
+        }
+        if self.global_damping > 0.0 {
+            self.damp_globally();
+        }
+        let (translation, rotation) = match sums {
+            Some(GrainSums {
+                boundary_kinetic,
+                translation,
+                rotation,
+            }) => {
+                self.boundary_power =
+                    -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + boundary_kinetic);
+                (translation, rotation)
+            }
+            None => {
+                self.boundary_power = self.boundary_power_now();
+                self.kinetic_energy()
+            }
+        };
+        let current = self.contacts.ledger;
+        self.ledger.add_contact_power(&current, 0.5 * dt);
+        self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
+        self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
+        self.ledger.normal_elastic = 0.0;
+        self.ledger.tangential_elastic = 0.0;
+        self.ledger.add_contact_step(&current);
+        self.ledger.kinetic_translation = translation;
+        self.ledger.kinetic_rotation = rotation;
+        self.time += dt;
+        self.steps += 1;
+        Ok(())
+    }
+
+    /// Write a checkpoint (JSON: f64 values round-trip exactly).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), SimError>
+    where
+        N: serde::Serialize,
+        D: serde::Serialize,
+        T: serde::Serialize,
+        T::History: serde::Serialize,
+    {
+        crate::files::save_json(path, self)
+    }
+
+    /// Read a checkpoint written by [`Simulation::save`].
+    pub fn load(path: &std::path::Path) -> Result<Self, SimError>
+    where
+        N: serde::de::DeserializeOwned,
+        D: serde::de::DeserializeOwned,
+        T: serde::de::DeserializeOwned,
+        T::History: serde::de::DeserializeOwned,
+    {
+        crate::files::load_json(path, "a checkpoint")
+    }
+}
+
+/// Serde's default of [`Simulation::record_contacts`].
+fn keep_records() -> bool {
+    true
+}

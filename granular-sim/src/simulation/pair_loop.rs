@@ -1,0 +1,508 @@
+//! The force pass: the pair loop over the neighbour list in fixed parts and chunks (so that
+//! every sum is independent of the number of threads), the contact law per pair, the force
+//! scatter, the contact sums (Eq. 7 stress, ledger channels, sliding power) and the per-contact
+//! records measurements read.
+
+use super::*;
+
+impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+    /// Pack what the pair loop reads of each grain: dashpots see the `rate` velocities,
+    /// histories advance with the `step` velocities.
+    pub(super) fn pack_grains(
+        &mut self,
+        rate: (&[Vector], &[Vector]),
+        step: (&[Vector], &[Vector]),
+    ) {
+        let (grains, free) = (&self.grains, self.free());
+        let mut packed = std::mem::take(&mut self.pair_grains);
+        packed.clear();
+        packed.par_extend((0..grains.len()).into_par_iter().map(|i| PairGrain {
+            position: grains.position[i],
+            radius: grains.radius[i],
+            mass: if i < free {
+                grains.mass[i]
+            } else {
+                f64::INFINITY
+            },
+            rate_velocity: rate.0[i],
+            rate_spin: rate.1[i],
+            step_velocity: step.0[i],
+            step_spin: step.1[i],
+        }));
+        self.pair_grains = packed;
+    }
+
+    /// Forces at the current positions from velocities `rate` and `step`, outside a step.
+    pub(super) fn evaluate_forces(
+        &mut self,
+        rate: (&[Vector], &[Vector]),
+        step: (&[Vector], &[Vector]),
+        advance: bool,
+    ) -> Result<(), SimError> {
+        self.pack_grains(rate, step);
+        self.evaluate_pairs(advance)?;
+        let parts = std::mem::take(&mut self.scatter);
+        self.force
+            .par_iter_mut()
+            .zip(self.torque.par_iter_mut())
+            .zip(self.contact_counts.par_iter_mut())
+            .enumerate()
+            .for_each(|(g, ((force, torque), count))| {
+                (*force, *torque, *count) = gather(&parts, g);
+            });
+        self.scatter = parts;
+        self.sum_top_force();
+        Ok(())
+    }
+
+    /// The pair loop over the packed grains: forces scattered into the parts' per-grain
+    /// buffers (gathered by the caller with [`gather`]), histories advanced (when `advance`),
+    /// the contact sums formed, records kept when [`Simulation::record_contacts`] is set.
+    ///
+    /// The pairs are split into [`SCATTER_PARTS`] fixed parts run in parallel, each scattering
+    /// into its own buffers in pair order; the sums are formed by fixed chunks of
+    /// [`PAIR_CHUNK`] pairs in pair order and then over chunks in order (a chunk cut by a part
+    /// boundary is finished from the later part's per-pair terms). Nothing depends on the
+    /// number of threads. Each part runs its pairs by blocks of [`PAIR_BLOCK`] in two passes,
+    /// separations and kinematics first, then the contact law, scatter and sums of the pairs
+    /// in overlap, in pair order: the same arithmetic in the same order as one pass.
+    pub(super) fn evaluate_pairs(&mut self, advance: bool) -> Result<(), SimError> {
+        let (cell, law, dt) = (&self.cell, &self.law, self.dt);
+        let friction = law.tangential.friction();
+        let n = self.grains.len();
+        let pairs = &self.neighbors.pairs;
+        let recording = self.record_contacts;
+        let mut records = std::mem::take(&mut self.pair_forces);
+        records.clear();
+        if recording {
+            records.resize(pairs.len(), PairForce::default());
+        }
+        let mut parts = std::mem::take(&mut self.scatter);
+        parts.resize_with(SCATTER_PARTS, ScatterPart::default);
+        let per = pairs.len().div_ceil(SCATTER_PARTS).max(1);
+        let packed = &self.pair_grains;
+        // Each part's pairs, histories and records.
+        let mut work = Vec::with_capacity(SCATTER_PARTS);
+        let (mut histories, mut rest_records) = (&mut self.histories[..], &mut records[..]);
+        for (k, part) in parts.iter_mut().enumerate() {
+            let range = (k * per).min(pairs.len())..((k + 1) * per).min(pairs.len());
+            let (own, more) = histories.split_at_mut(range.len());
+            histories = more;
+            let own_records = if recording {
+                let (own, more) = rest_records.split_at_mut(range.len());
+                rest_records = more;
+                Some(own)
+            } else {
+                None
+            };
+            work.push((range, own, own_records, part));
+        }
+        work.par_iter_mut()
+            .for_each(|(range, histories, records, part)| {
+                part.clear(n);
+                let start = range.start;
+                // Pairs before `own_from` finish the chunk the previous part began.
+                let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
+                let pairs = &pairs[range.clone()];
+                // Two passes per block of pairs: the separations and, for the pairs in
+                // overlap, their kinematics; then the law, scatter and sums of those. Each term
+                // still enters its chunk's sums in pair order: released energies and contact
+                // terms have separate sums.
+                let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
+                for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
+                    touching.clear();
+                    for offset in block..(block + PAIR_BLOCK).min(pairs.len()) {
+                        let (i, j) = pairs[offset];
+                        let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                        let (separation, shift, velocity_shift) =
+                            cell.minimum_image(&gi.position, &gj.position);
+                        let reach = gi.radius + gj.radius;
+                        if separation.norm_squared() >= reach * reach {
+                            let history = &mut histories[offset];
+                            if *history != T::History::default() {
+                                let released = law.release(history);
+                                *history = T::History::default();
+                                part.add(start + offset, own_from, PairSum::Released(released));
+                            }
+                            continue;
+                        }
+                        let bi = gi.body(true, Vector::zeros(), Vector::zeros());
+                        let bj = gj.body(true, shift, velocity_shift);
+                        // Every grain's state is checked finite once a step (Simulation::step).
+                        let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
+                            Ok(k) => k,
+                            Err(e) => {
+                                part.error = Some(e);
+                                return;
+                            }
+                        };
+                        let kinematics = if advance {
+                            let si = gi.body(false, Vector::zeros(), Vector::zeros());
+                            let sj = gj.body(false, shift, velocity_shift);
+                            kinematics.with_step_velocities(&si, &sj)
+                        } else {
+                            ContactKinematics {
+                                tangential_increment: Vector::zeros(),
+                                ..kinematics
+                            }
+                        };
+                        touching.push((offset, kinematics));
+                    }
+                    for (offset, kinematics) in &touching {
+                        let offset = *offset;
+                        let (i, j) = pairs[offset];
+                        let out = law.evaluate(kinematics, &mut histories[offset]);
+                        let c = &out.ledger;
+                        let sliding =
+                            sliding_power(friction, &out, &kinematics.tangential_velocity);
+                        let (iu, ju) = (i as usize, j as usize);
+                        let load_i = &mut part.load[iu];
+                        load_i.force += out.force;
+                        load_i.torque += out.torque_i;
+                        load_i.count += 1;
+                        let load_j = &mut part.load[ju];
+                        load_j.force -= out.force;
+                        load_j.torque += out.torque_j;
+                        load_j.count += 1;
+                        if let Some(records) = records.as_deref_mut() {
+                            records[offset] = PairForce {
+                                touching: true,
+                                i,
+                                j,
+                                force: out.force,
+                                branch: kinematics.branch,
+                                elastic: c.normal_elastic + c.tangential_elastic,
+                                dissipation: c.normal_viscous_power
+                                    + c.tangential_viscous_power
+                                    + (c.coulomb_sliding + c.history_projection
+                                        - c.stiffness_change)
+                                        / dt,
+                                stiffness: c.stiffness_change / dt,
+                                sliding,
+                            };
+                        }
+                        let term = PairSum::Contact {
+                            stress: stress_contribution(&kinematics.branch, &out.force),
+                            ledger: *c,
+                            sliding,
+                        };
+                        part.add(start + offset, own_from, term);
+                    }
+                }
+                // Chunks without a term still count (in order) so that the part's chunks are
+                // the chunks its range begins.
+                let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
+                part.chunks
+                    .resize(begun.max(part.chunks.len()), ChunkSums::default());
+            });
+        drop(work);
+        self.pair_forces = records;
+        self.evaluations += 1;
+        if recording {
+            self.recorded_at = Some(self.evaluations);
+        }
+        if let Some(e) = parts.iter_mut().find_map(|p| p.error.take()) {
+            self.scatter = parts;
+            return Err(e.into());
+        }
+        // Chunks in pair order: a part's carried terms finish the chunk open before it.
+        let mut sums = ContactSums::default();
+        let mut open: Option<ChunkSums> = None;
+        let mut close = |chunk: ChunkSums, ledger: &mut EnergyLedger| {
+            ledger.history_discarded += chunk.released;
+            sums.stress += chunk.contacts.stress;
+            sums.contacts += chunk.contacts.contacts;
+            sums.sliding_power += chunk.contacts.sliding_power;
+            add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
+        };
+        for part in &parts {
+            if !part.carried.is_empty() {
+                let chunk = open.get_or_insert_with(ChunkSums::default);
+                for term in &part.carried {
+                    chunk.add(term);
+                }
+            }
+            for chunk in &part.chunks {
+                if let Some(finished) = open.take() {
+                    close(finished, &mut self.ledger);
+                }
+                open = Some(*chunk);
+            }
+        }
+        if let Some(finished) = open {
+            close(finished, &mut self.ledger);
+        }
+        self.contacts = sums;
+        self.scatter = parts;
+        Ok(())
+    }
+
+    /// The contacts of the last force evaluation, in pair order. Errors when that evaluation
+    /// kept no records ([`Simulation::record_contacts`] was off).
+    pub fn contact_records(&self) -> Result<impl Iterator<Item = ContactRecord> + '_, SimError> {
+        if self.recorded_at != Some(self.evaluations) {
+            return Err(SimError::Invalid(format!(
+                "the last force evaluation (step {}) kept no contact records: set \
+                 record_contacts before the step",
+                self.steps
+            )));
+        }
+        Ok(self.pair_forces.iter().filter(|r| r.touching).map(|r| {
+            let (i, j) = (r.i as usize, r.j as usize);
+            let (ri, rj) = (self.grains.radius[i], self.grains.radius[j]);
+            ContactRecord {
+                i,
+                j,
+                branch: r.branch,
+                force: r.force,
+                point: self.grains.position[i] - r.branch * (ri / (ri + rj)),
+                elastic: r.elastic,
+                dissipation: r.dissipation,
+                stiffness: r.stiffness,
+                sliding: r.sliding,
+            }
+        }))
+    }
+}
+
+/// What one pair in contact gave in a force evaluation: what the force scatter needs, and what
+/// [`Simulation::contact_records`] reports. Pairs not in contact leave `touching` false.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct PairForce {
+    touching: bool,
+    i: u32,
+    j: u32,
+    force: Vector,
+    branch: Vector,
+    /// Stored elastic energy after the evaluation.
+    elastic: f64,
+    /// Net loss rate (see [`ContactRecord::dissipation`]).
+    dissipation: f64,
+    /// Stiffness-change work over dt.
+    stiffness: f64,
+    /// Sliding power (Eq. 8).
+    sliding: f64,
+}
+
+/// Pairs per chunk of the pair loop's sums. Fixed, so that the sums (formed per chunk in pair
+/// order, then over chunks in order) do not depend on the number of threads, nor on the
+/// [`SCATTER_PARTS`] the loop runs in.
+pub(super) const PAIR_CHUNK: usize = 2048;
+
+/// Pairs per block of the pair loop's two passes (separations and kinematics, then the law):
+/// a block's kinematics (160 bytes a pair in overlap, up to 40 KiB) fit the 48 KiB L1 of the
+/// development VM's cores. 64 and 256 measured alike, 4-7% faster than one pass
+/// (benches/RESULTS.md).
+pub(super) const PAIR_BLOCK: usize = 256;
+
+/// Sums of one chunk of pairs.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct ChunkSums {
+    contacts: ContactSums,
+    /// Spring energy of histories dropped by contacts that opened.
+    released: f64,
+}
+
+impl ChunkSums {
+    /// Add one pair's term.
+    #[inline]
+    fn add(&mut self, term: &PairSum) {
+        match term {
+            PairSum::Released(energy) => self.released += energy,
+            PairSum::Contact {
+                stress,
+                ledger,
+                sliding,
+            } => {
+                let totals = &mut self.contacts;
+                totals.stress += stress;
+                totals.contacts += 1;
+                totals.sliding_power += sliding;
+                add_ledger(&mut totals.ledger, ledger);
+            }
+        }
+    }
+}
+
+pub(super) fn add_ledger(sum: &mut ContactLedger, c: &ContactLedger) {
+    sum.normal_elastic += c.normal_elastic;
+    sum.tangential_elastic += c.tangential_elastic;
+    sum.normal_viscous_power += c.normal_viscous_power;
+    sum.tangential_viscous_power += c.tangential_viscous_power;
+    sum.coulomb_sliding += c.coulomb_sliding;
+    sum.stiffness_change += c.stiffness_change;
+    sum.history_projection += c.history_projection;
+}
+
+/// Sums over the contacts of one force evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct ContactSums {
+    /// `sum l (x) f` over contacts (V times the contact stress of Eq. 7).
+    pub stress: Tensor,
+    /// Number of contacts in overlap.
+    pub contacts: usize,
+    /// The contacts' ledger channels summed.
+    pub ledger: ContactLedger,
+    /// Tangential power `-F_t . v_t` of the contacts at the Coulomb limit (sliding), for the
+    /// Eq. 8 split: while a contact slides, its whole tangential force is Coulomb friction.
+    pub sliding_power: f64,
+}
+
+/// Tangential power `-F_t . v_t` of a contact at the Coulomb limit (0 while it sticks): while a
+/// contact slides, its whole tangential force is Coulomb friction (Eq. 8).
+pub(super) fn sliding_power(
+    friction: f64,
+    out: &granular_core::ContactOutcome,
+    tangential_velocity: &Vector,
+) -> f64 {
+    let threshold = friction * out.normal_force.abs() * (1.0 - 1e-9);
+    let magnitude_squared = out.tangential_force.norm_squared();
+    if magnitude_squared > 0.0 && magnitude_squared >= threshold * threshold {
+        -out.tangential_force.dot(tangential_velocity)
+    } else {
+        0.0
+    }
+}
+
+/// One contact of the last force evaluation, as measurements need it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRecord {
+    /// The pair.
+    pub i: usize,
+    /// The pair.
+    pub j: usize,
+    /// Branch vector from (the image of) j to i.
+    pub branch: Vector,
+    /// Force on i.
+    pub force: Vector,
+    /// Contact point, on the branch at `R_j / (R_i + R_j)` of the way from j.
+    pub point: Vector,
+    /// Stored elastic energy (normal and tangential spring).
+    pub elastic: f64,
+    /// Net loss rate: viscous powers plus the step's Coulomb and projection losses over dt, less
+    /// the stiffness-change work over dt.
+    pub dissipation: f64,
+    /// The stiffness-change work over dt (an energy source).
+    pub stiffness: f64,
+    /// Sliding part of it (Eq. 8).
+    pub sliding: f64,
+}
+
+/// Parts the pair loop is split into, run in parallel, each scattering into its own per-grain
+/// buffers (fixed, for thread-count independence: the forces are the parts' sums added in
+/// order). Two parts use two threads; more would cost every thread count a buffer each.
+pub(super) const SCATTER_PARTS: usize = 2;
+
+/// One part of the pair loop: its per-grain sums of the force scatter and its chunk sums.
+#[derive(Debug, Clone, Default)]
+pub(super) struct ScatterPart {
+    /// Per grain, in grain order.
+    load: Vec<GrainLoad>,
+    /// Sums of the chunks that begin in this part, in order.
+    chunks: Vec<ChunkSums>,
+    /// Terms of the pairs at the start of the part that finish a chunk begun before it.
+    carried: Vec<PairSum>,
+    /// The first contact the kinematics refused.
+    error: Option<granular_core::ParameterError>,
+}
+
+impl ScatterPart {
+    /// Add the term of the pair at `index` to its chunk's sums (pairs before `own_from`
+    /// finish the chunk the previous part began: they are carried).
+    #[inline]
+    fn add(&mut self, index: usize, own_from: usize, term: PairSum) {
+        if index < own_from {
+            self.carried.push(term);
+        } else {
+            let chunk = (index - own_from) / PAIR_CHUNK;
+            if self.chunks.len() <= chunk {
+                self.chunks.resize(chunk + 1, ChunkSums::default());
+            }
+            self.chunks[chunk].add(&term);
+        }
+    }
+
+    /// Zeroed for `n` grains.
+    fn clear(&mut self, n: usize) {
+        self.load.clear();
+        self.load.resize(n, GrainLoad::default());
+        self.chunks.clear();
+        self.carried.clear();
+        self.error = None;
+    }
+}
+
+/// What one part's contacts put on one grain: one cache line, so that scattering a contact's
+/// force to its second grain (anywhere in memory) costs one miss, not one per array.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+pub(super) struct GrainLoad {
+    force: Vector,
+    torque: Vector,
+    count: u32,
+}
+
+/// Force, torque and contact count of grain `g`, the parts added in order.
+#[inline]
+pub(super) fn gather(parts: &[ScatterPart], g: usize) -> (Vector, Vector, u32) {
+    let GrainLoad {
+        mut force,
+        mut torque,
+        mut count,
+    } = parts[0].load[g];
+    for part in &parts[1..] {
+        let load = &part.load[g];
+        force += load.force;
+        torque += load.torque;
+        count += load.count;
+    }
+    (force, torque, count)
+}
+
+/// What one pair adds to its chunk's sums.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum PairSum {
+    /// A contact that opened dropped this spring energy.
+    Released(f64),
+    /// A contact in overlap.
+    Contact {
+        stress: Tensor,
+        ledger: ContactLedger,
+        sliding: f64,
+    },
+}
+
+/// What the pair loop reads of one grain, packed together: the position and radius first (all
+/// an open pair needs), then the dashpots' and the history's velocities. Gathered once a step,
+/// it costs the pair loop one or two cache lines per grain instead of one per array.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct PairGrain {
+    pub(super) position: Vector,
+    pub(super) radius: f64,
+    /// Infinite for wall grains.
+    pub(super) mass: f64,
+    pub(super) rate_velocity: Vector,
+    pub(super) rate_spin: Vector,
+    pub(super) step_velocity: Vector,
+    pub(super) step_spin: Vector,
+}
+
+impl PairGrain {
+    /// The body with the dashpots' (`rate`) or the history's velocities, at its image `shift`
+    /// moving `velocity_shift`.
+    #[inline(always)]
+    fn body(&self, rate: bool, shift: Vector, velocity_shift: Vector) -> Body {
+        let (velocity, spin) = if rate {
+            (self.rate_velocity, self.rate_spin)
+        } else {
+            (self.step_velocity, self.step_spin)
+        };
+        Body {
+            position: self.position + shift,
+            velocity: velocity + velocity_shift,
+            angular_velocity: spin,
+            radius: self.radius,
+            mass: self.mass,
+        }
+    }
+}
