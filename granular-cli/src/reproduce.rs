@@ -165,12 +165,11 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
 
 fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
     let path = dir.join("sweep.csv");
-    let mut text = crate::sweep::csv_header();
-    for (name, sweep) in &data.sweeps {
-        for s in sweep {
-            text += &crate::sweep::csv_line(name, &crate::sweep::row(s));
-        }
-    }
+    let points = data
+        .sweeps
+        .iter()
+        .flat_map(|(name, sweep)| sweep.iter().map(move |s| (name.as_str(), s)));
+    let text = crate::sweep::csv(points).map_err(|e| output(&path, e))?;
     std::fs::write(&path, text).map_err(|e| output(&path, e))
 }
 

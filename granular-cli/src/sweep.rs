@@ -7,77 +7,98 @@ use crate::error::invalid;
 use crate::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
 use granular_sim::presets::Preset;
-use granular_sim::shear::{ShearRun, ShearSummary, flat_json};
+use granular_sim::shear::{Estimate, ShearRun, ShearSummary, flat_json};
 use granular_sim::sweep::points;
 use std::fmt::Write as _;
 use std::path::Path;
+use verification::findings::f3::z_phi_over_i;
+use verification::findings::f4::{gamma_n_ratio, gamma_s_ratio};
+
+/// How a point gives one column of the sweep table.
+#[derive(Clone, Copy)]
+enum Column {
+    /// A block-averaged measurement, with its standard error.
+    Estimate(fn(&ShearSummary) -> Estimate),
+    /// A derived or whole-run value, without one.
+    Value(fn(&ShearSummary) -> f64),
+}
 
 /// The sweep's columns, in the names of `granular shear --json`.
-pub const COLUMNS: [&str; 16] = [
-    "inertial_number",
-    "mu_eq5",
-    "mu_eq7_total",
-    "mu_eq7_contact",
-    "mu_n",
-    "mu_s",
-    "coordination",
-    "coordination_nonrattler",
-    "solid_fraction",
-    "pressure",
-    "z_phi_over_i",
-    "gamma_n_over_gamma_tilde",
-    "gamma_s_over_gamma_tilde",
-    "kinetic_per_grain",
-    "elastic_per_contact",
-    "energy_residual_fraction",
+const COLUMNS: [(&str, Column); 16] = [
+    ("inertial_number", Column::Estimate(|s| s.inertial_number)),
+    ("mu_eq5", Column::Estimate(|s| s.mu_eq5)),
+    ("mu_eq7_total", Column::Estimate(|s| s.mu_eq7_total)),
+    ("mu_eq7_contact", Column::Estimate(|s| s.mu_eq7_contact)),
+    ("mu_n", Column::Estimate(|s| s.mu_n)),
+    ("mu_s", Column::Estimate(|s| s.mu_s)),
+    ("coordination", Column::Estimate(|s| s.coordination)),
+    (
+        "coordination_nonrattler",
+        Column::Estimate(|s| s.coordination_nonrattler),
+    ),
+    ("solid_fraction", Column::Estimate(|s| s.solid_fraction)),
+    ("pressure", Column::Estimate(|s| s.pressure)),
+    ("z_phi_over_i", Column::Value(z_phi_over_i)),
+    ("gamma_n_over_gamma_tilde", Column::Value(gamma_n_ratio)),
+    ("gamma_s_over_gamma_tilde", Column::Value(gamma_s_ratio)),
+    (
+        "kinetic_per_grain",
+        Column::Estimate(|s| s.kinetic_per_grain),
+    ),
+    (
+        "elastic_per_contact",
+        Column::Estimate(|s| s.elastic_per_contact),
+    ),
+    (
+        "energy_residual_fraction",
+        Column::Value(|s| s.energy_residual_fraction),
+    ),
 ];
 
 /// One point of the sweep, as the flat JSON of `granular shear` plus the derived columns.
 pub fn row(summary: &ShearSummary) -> serde_json::Value {
     let mut value = flat_json(summary);
-    let z = summary.coordination.mean;
-    let phi = summary.solid_fraction.mean;
-    let i = summary.inertial_number.mean;
     if let Some(object) = value.as_object_mut() {
-        object.insert("z_phi_over_i".into(), (z * phi / i).into());
-        object.insert(
-            "gamma_n_over_gamma_tilde".into(),
-            (summary.gamma_n_per_contact.mean / summary.gamma_tilde.mean).into(),
-        );
-        object.insert(
-            "gamma_s_over_gamma_tilde".into(),
-            (summary.gamma_s_per_contact.mean / summary.gamma_tilde.mean).into(),
-        );
+        for (name, column) in COLUMNS {
+            if let Column::Value(get) = column
+                && !object.contains_key(name)
+            {
+                object.insert(name.into(), get(summary).into());
+            }
+        }
     }
     value
 }
 
-/// The CSV header: `preset`, then each column and its `_err` twin.
-pub fn csv_header() -> String {
-    let mut csv = String::from("preset,");
-    csv += &COLUMNS
-        .iter()
-        .flat_map(|c| [c.to_string(), format!("{c}_err")])
-        .collect::<Vec<_>>()
-        .join(",");
-    csv.push('\n');
-    csv
-}
-
-/// One CSV line of a [`row`] (errors empty where a column has none).
-pub fn csv_line(preset: &str, value: &serde_json::Value) -> String {
-    let get = |k: &str| value.get(k).and_then(serde_json::Value::as_f64);
-    let mut line = preset.to_string();
-    for c in COLUMNS {
-        let _ = write!(
-            line,
-            ",{},{}",
-            get(c).unwrap_or(f64::NAN),
-            get(&format!("{c}_err")).map_or(String::new(), |e| e.to_string())
-        );
+/// The sweep table as CSV: `preset`, then each column and its `_err` twin (empty where a
+/// column has no error), one line per point.
+pub fn csv<'a>(
+    points: impl IntoIterator<Item = (&'a str, &'a ShearSummary)>,
+) -> Result<String, csv::Error> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["preset".to_string()];
+    for (name, _) in COLUMNS {
+        header.push(name.to_string());
+        header.push(format!("{name}_err"));
     }
-    line.push('\n');
-    line
+    writer.write_record(&header)?;
+    for (preset, s) in points {
+        let mut record = vec![preset.to_string()];
+        for (_, column) in COLUMNS {
+            let (mean, error) = match column {
+                Column::Estimate(get) => {
+                    let e = get(s);
+                    (e.mean, e.error.to_string())
+                }
+                Column::Value(get) => (get(s), String::new()),
+            };
+            record.push(mean.to_string());
+            record.push(error);
+        }
+        writer.write_record(&record)?;
+    }
+    let bytes = writer.into_inner().map_err(|e| e.into_error())?;
+    Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
 /// Run the sweep and write `sweep.csv`, `sweep.json`, `run.json` and the plots into `out`.
@@ -108,7 +129,7 @@ pub fn sweep(
         "boundary": "lees-edwards",
     });
     write("run.json", &format!("{configuration:#}\n"))?;
-    let mut rows = Vec::new();
+    let mut summaries: Vec<ShearSummary> = Vec::new();
     let mut table = String::new();
     let _ = writeln!(
         table,
@@ -123,47 +144,37 @@ pub fn sweep(
         "{:>9} {:>16} {:>16} {:>8} {:>8} {:>7} {:>7} {:>9} {:>10}",
         "I", "mu_eq5", "mu_eq7_total", "mu_n", "mu_s", "Z", "phi", "Z phi/I", "residual"
     );
-    let mut csv = csv_header();
-    points(preset, inertial, template, |summary| {
-        let value = row(summary);
-        let get = |k: &str| {
-            value
-                .get(k)
-                .and_then(serde_json::Value::as_f64)
-                .unwrap_or(f64::NAN)
-        };
+    points(preset, inertial, template, |s| {
         let _ = writeln!(
             table,
             "{:>9.4} {:>8.4}+-{:<6.4} {:>8.4}+-{:<6.4} {:>8.4} {:>8.4} {:>7.3} {:>7.4} {:>9.3} {:>10.2e}",
-            get("inertial_number"),
-            get("mu_eq5"),
-            get("mu_eq5_err"),
-            get("mu_eq7_total"),
-            get("mu_eq7_total_err"),
-            get("mu_n"),
-            get("mu_s"),
-            get("coordination"),
-            get("solid_fraction"),
-            get("z_phi_over_i"),
-            get("energy_residual_fraction")
+            s.inertial_number.mean,
+            s.mu_eq5.mean,
+            s.mu_eq5.error,
+            s.mu_eq7_total.mean,
+            s.mu_eq7_total.error,
+            s.mu_n.mean,
+            s.mu_s.mean,
+            s.coordination.mean,
+            s.solid_fraction.mean,
+            z_phi_over_i(s),
+            s.energy_residual_fraction
         );
-        csv += &csv_line(preset.name, &value);
-        rows.push(value);
+        summaries.push(s.clone());
         // Write as we go: what was written before an error stays consistent.
-        write("sweep.csv", &csv)?;
+        let text = csv(summaries.iter().map(|s| (preset.name, s)))
+            .map_err(|e| SimError::output(&out.join("sweep.csv"), e))?;
+        write("sweep.csv", &text)?;
+        let rows: Vec<serde_json::Value> = summaries.iter().map(row).collect();
         write(
             "sweep.json",
-            &format!("{:#}\n", serde_json::Value::Array(rows.clone())),
+            &format!("{:#}\n", serde_json::Value::Array(rows)),
         )
     })?;
-    let column = |k: &str| -> Vec<(f64, f64)> {
-        rows.iter()
-            .map(|r| {
-                (
-                    r["inertial_number"].as_f64().unwrap_or(f64::NAN),
-                    r[k].as_f64().unwrap_or(f64::NAN),
-                )
-            })
+    let column = |value: fn(&ShearSummary) -> f64| -> Vec<(f64, f64)> {
+        summaries
+            .iter()
+            .map(|s| (s.inertial_number.mean, value(s)))
             .collect()
     };
     let axes = |title: &str, y: &str, log_y: bool| Axes {
@@ -173,33 +184,37 @@ pub fn sweep(
         log_x: true,
         log_y,
     };
-    let series = |label: &str, k: &str, mark: Mark| Series {
+    let series = |label: &str, value: fn(&ShearSummary) -> f64, mark: Mark| Series {
         label: label.into(),
-        points: column(k),
+        points: column(value),
         mark,
     };
     plot(
         &out.join("mu.png"),
         &axes("mu(I): Eq. 5 (dashed) against Eq. 7", "mu", false),
         &[
-            series("Eq. 7, total stress", "mu_eq7_total", Mark::Points),
-            series("Eq. 7, contact stress", "mu_eq7_contact", Mark::Points),
-            series("Eq. 5, energy", "mu_eq5", Mark::Dashed),
+            series("Eq. 7, total stress", |s| s.mu_eq7_total.mean, Mark::Points),
+            series(
+                "Eq. 7, contact stress",
+                |s| s.mu_eq7_contact.mean,
+                Mark::Points,
+            ),
+            series("Eq. 5, energy", |s| s.mu_eq5.mean, Mark::Dashed),
         ],
     )?;
     plot(
         &out.join("mu_parts.png"),
         &axes("Eq. 8: mu_n (viscous) and mu_s (sliding)", "mu", false),
         &[
-            series("mu_n", "mu_n", Mark::Line),
-            series("mu_s", "mu_s", Mark::Line),
-            series("mu (Eq. 7)", "mu_eq7_total", Mark::Points),
+            series("mu_n", |s| s.mu_n.mean, Mark::Line),
+            series("mu_s", |s| s.mu_s.mean, Mark::Line),
+            series("mu (Eq. 7)", |s| s.mu_eq7_total.mean, Mark::Points),
         ],
     )?;
     plot(
         &out.join("z_phi_over_i.png"),
         &axes("Z phi / I", "Z phi / I", true),
-        &[series("Z phi / I", "z_phi_over_i", Mark::Points)],
+        &[series("Z phi / I", z_phi_over_i, Mark::Points)],
     )?;
     plot(
         &out.join("gamma.png"),
@@ -209,8 +224,8 @@ pub fn sweep(
             true,
         ),
         &[
-            series("Gamma_n / Gamma~", "gamma_n_over_gamma_tilde", Mark::Points),
-            series("Gamma_s / Gamma~", "gamma_s_over_gamma_tilde", Mark::Points),
+            series("Gamma_n / Gamma~", gamma_n_ratio, Mark::Points),
+            series("Gamma_s / Gamma~", gamma_s_ratio, Mark::Points),
         ],
     )?;
     Ok(table)

@@ -300,7 +300,7 @@ pub struct ShearState {
     transient_steps: u64,
     done: u64,
     chunk: u64,
-    chunk_sums: [f64; 3],
+    chunk_sums: SettleSums,
     settle_mu: Vec<f64>,
     settle_phi: Vec<f64>,
     settled_strain: f64,
@@ -308,7 +308,7 @@ pub struct ShearState {
     per_block: u64,
     sample_every: u64,
     blocks: Vec<BlockRow>,
-    sums: [f64; 10],
+    sums: SampleSums,
     samples: f64,
     block_start: BlockStart,
     measured_steps: u64,
@@ -329,6 +329,109 @@ pub enum Stage {
     Measuring,
     /// Finished.
     Done,
+}
+
+/// A block's sums over its samples (means by [`SampleSums::mean`]); a checkpoint stores them
+/// as an array in declaration order.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+#[serde(from = "[f64; 10]", into = "[f64; 10]")]
+struct SampleSums {
+    /// `sigma_yy` (total).
+    pressure: f64,
+    /// `-sigma_yx` (total).
+    shear_stress: f64,
+    /// `-sigma_yx` of the contacts.
+    contact_shear_stress: f64,
+    /// `sigma_yy` of the contacts.
+    contact_pressure: f64,
+    /// Coordination `2 N_c / N`.
+    coordination: f64,
+    /// Solid fraction.
+    solid_fraction: f64,
+    /// Kinetic energy per grain relative to the flow.
+    kinetic_per_grain: f64,
+    /// Elastic energy per contact.
+    elastic_per_contact: f64,
+    /// Coordination without rattlers.
+    coordination_nonrattler: f64,
+    /// Slope of `v_x` against `y`.
+    profile_slope: f64,
+}
+
+impl From<[f64; 10]> for SampleSums {
+    fn from(
+        [
+            pressure,
+            shear_stress,
+            contact_shear_stress,
+            contact_pressure,
+            coordination,
+            solid_fraction,
+            kinetic_per_grain,
+            elastic_per_contact,
+            coordination_nonrattler,
+            profile_slope,
+        ]: [f64; 10],
+    ) -> Self {
+        Self {
+            pressure,
+            shear_stress,
+            contact_shear_stress,
+            contact_pressure,
+            coordination,
+            solid_fraction,
+            kinetic_per_grain,
+            elastic_per_contact,
+            coordination_nonrattler,
+            profile_slope,
+        }
+    }
+}
+
+impl From<SampleSums> for [f64; 10] {
+    fn from(s: SampleSums) -> Self {
+        [
+            s.pressure,
+            s.shear_stress,
+            s.contact_shear_stress,
+            s.contact_pressure,
+            s.coordination,
+            s.solid_fraction,
+            s.kinetic_per_grain,
+            s.elastic_per_contact,
+            s.coordination_nonrattler,
+            s.profile_slope,
+        ]
+    }
+}
+
+/// Sums over the samples of one settling chunk; an array `[friction, solid fraction,
+/// samples]` in a checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+#[serde(from = "[f64; 3]", into = "[f64; 3]")]
+struct SettleSums {
+    /// `-sigma_yx / sigma_yy`.
+    friction: f64,
+    /// Solid fraction.
+    solid_fraction: f64,
+    /// Samples summed.
+    samples: f64,
+}
+
+impl From<[f64; 3]> for SettleSums {
+    fn from([friction, solid_fraction, samples]: [f64; 3]) -> Self {
+        Self {
+            friction,
+            solid_fraction,
+            samples,
+        }
+    }
+}
+
+impl From<SettleSums> for [f64; 3] {
+    fn from(s: SettleSums) -> Self {
+        [s.friction, s.solid_fraction, s.samples]
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
@@ -380,7 +483,7 @@ impl ShearState {
             transient_steps: (run.transient_strain / (shear_rate * sim.dt())).ceil() as u64,
             done: 0,
             chunk: (0.25 / (shear_rate * sim.dt())).ceil() as u64,
-            chunk_sums: [0.0; 3],
+            chunk_sums: SettleSums::default(),
             settle_mu: Vec::new(),
             settle_phi: Vec::new(),
             settled_strain: 0.0,
@@ -388,7 +491,7 @@ impl ShearState {
             per_block,
             sample_every: (per_block / 50).max(1),
             blocks: Vec::new(),
-            sums: [0.0; 10],
+            sums: SampleSums::default(),
             samples: 0.0,
             block_start: BlockStart::default(),
             measured_steps: 0,
@@ -436,16 +539,17 @@ impl ShearState {
                 sim.step()?;
                 if self.done % 20 == 0 {
                     let stress = sim.stress();
-                    self.chunk_sums[0] += -stress[(1, 0)] / stress[(1, 1)];
-                    self.chunk_sums[1] += sim.grains().solid_volume() / sim.cell().volume();
-                    self.chunk_sums[2] += 1.0;
+                    let sums = &mut self.chunk_sums;
+                    sums.friction += -stress[(1, 0)] / stress[(1, 1)];
+                    sums.solid_fraction += sim.grains().solid_volume() / sim.cell().volume();
+                    sums.samples += 1.0;
                 }
                 self.done += 1;
                 if self.done == self.chunk {
-                    let [m, f, n] = self.chunk_sums;
-                    self.settle_mu.push(m / n);
-                    self.settle_phi.push(f / n);
-                    self.chunk_sums = [0.0; 3];
+                    let c = self.chunk_sums;
+                    self.settle_mu.push(c.friction / c.samples);
+                    self.settle_phi.push(c.solid_fraction / c.samples);
+                    self.chunk_sums = SettleSums::default();
                     self.done = 0;
                     self.settled_strain += 0.25;
                     let last = self.settle_mu.len().saturating_sub(4);
@@ -494,7 +598,7 @@ impl ShearState {
             sliding: sim.sliding_dissipation(),
             pressure_work: sim.pressure_work(),
         };
-        self.sums = [0.0; 10];
+        self.sums = SampleSums::default();
         self.samples = 0.0;
         self.done = 0;
     }
@@ -508,16 +612,16 @@ impl ShearState {
         let volume = sim.cell().volume();
         let (translation, rotation) = sim.kinetic_energy();
         let sums = &mut self.sums;
-        sums[0] += stress[(1, 1)];
-        sums[1] += -stress[(1, 0)];
-        sums[2] += -contact.stress[(1, 0)] / volume;
-        sums[3] += contact.stress[(1, 1)] / volume;
-        sums[4] += 2.0 * contact.contacts as f64 / sim.grains().len() as f64;
-        sums[5] += sim.grains().solid_volume() / volume;
-        sums[6] += (translation + rotation) / sim.grains().len() as f64;
-        sums[8] += sim.coordination_without_rattlers();
-        sums[9] += profile_slope(&sim.grains().position, &sim.grains().velocity);
-        sums[7] += if contact.contacts > 0 {
+        sums.pressure += stress[(1, 1)];
+        sums.shear_stress += -stress[(1, 0)];
+        sums.contact_shear_stress += -contact.stress[(1, 0)] / volume;
+        sums.contact_pressure += contact.stress[(1, 1)] / volume;
+        sums.coordination += 2.0 * contact.contacts as f64 / sim.grains().len() as f64;
+        sums.solid_fraction += sim.grains().solid_volume() / volume;
+        sums.kinetic_per_grain += (translation + rotation) / sim.grains().len() as f64;
+        sums.coordination_nonrattler += sim.coordination_without_rattlers();
+        sums.profile_slope += profile_slope(&sim.grains().position, &sim.grains().velocity);
+        sums.elastic_per_contact += if contact.contacts > 0 {
             (contact.ledger.normal_elastic + contact.ledger.tangential_elastic)
                 / contact.contacts as f64
         } else {
@@ -554,8 +658,13 @@ impl ShearState {
         let total = (l.dissipated() - start.ledger.dissipated()) / duration - stiffness;
         let sliding = (sim.sliding_dissipation() - start.sliding) / duration;
         let viscous = total - sliding;
-        let mean = |k: usize| self.sums[k] / self.samples;
-        let (p, z, phi) = (mean(0), mean(4), mean(5));
+        let (sums, n) = (&self.sums, self.samples);
+        let mean = |sum: f64| sum / n;
+        let (p, z, phi) = (
+            mean(sums.pressure),
+            mean(sums.coordination),
+            mean(sums.solid_fraction),
+        );
         let control = -(sim.pressure_work() - start.pressure_work)
             / duration
             / (self.shear_rate * p * sim.grains().solid_volume() / phi);
@@ -564,30 +673,31 @@ impl ShearState {
         let inertial = shear_rate * d / (p / rho).sqrt();
         let gamma_tilde = core::f64::consts::PI * d * d * p.powf(1.5) / (3.0 * rho.sqrt());
         let eq5 = |rate: f64| z * phi / inertial * (rate / contacts) / gamma_tilde;
-        self.blocks.push([
-            inertial,
-            p,
-            phi,
-            z,
-            mean(2) / mean(3),
-            mean(1) / p,
-            eq5(total),
-            eq5(viscous),
-            eq5(sliding),
+        self.blocks.push(BlockRow {
+            inertial_number: inertial,
+            pressure: p,
+            solid_fraction: phi,
+            coordination: z,
+            mu_eq7_contact: mean(sums.contact_shear_stress) / mean(sums.contact_pressure),
+            mu_eq7_total: mean(sums.shear_stress) / p,
+            mu_eq5: eq5(total),
+            mu_n: eq5(viscous),
+            mu_s: eq5(sliding),
             gamma_tilde,
-            viscous / contacts,
-            sliding / contacts,
-            mean(6),
-            mean(7),
-            mean(8),
-            (sim.cell().length.y / start.height).ln() / (duration * shear_rate),
-            mean(9),
-            eq5(stiffness),
-            eq5(total) - mean(1) / p,
-            mean(1) / p - mean(2) / mean(3),
-            control,
-            eq5(total) + control - mean(1) / p,
-        ]);
+            gamma_n_per_contact: viscous / contacts,
+            gamma_s_per_contact: sliding / contacts,
+            kinetic_per_grain: mean(sums.kinetic_per_grain),
+            elastic_per_contact: mean(sums.elastic_per_contact),
+            coordination_nonrattler: mean(sums.coordination_nonrattler),
+            beta: (sim.cell().length.y / start.height).ln() / (duration * shear_rate),
+            velocity_profile_slope: mean(sums.profile_slope),
+            mu_stiffness: eq5(stiffness),
+            mu_eq5_minus_eq7: eq5(total) - mean(sums.shear_stress) / p,
+            mu_kinetic: mean(sums.shear_stress) / p
+                - mean(sums.contact_shear_stress) / mean(sums.contact_pressure),
+            mu_pressure_control: control,
+            mu_unexplained: eq5(total) + control - mean(sums.shear_stress) / p,
+        });
     }
 
     /// The summary of a finished run.
@@ -614,12 +724,139 @@ impl ShearState {
     }
 }
 
-/// Columns of a block row, in order: I, P, phi, Z, mu_eq7_contact, mu_eq7_total, mu_eq5, mu_n,
-/// mu_s, Gamma~, Gamma_n and Gamma_s per contact, T_p, U_c, Z without rattlers, beta, and the
-/// velocity-profile slope, the stiffness-change work in Eq. 5's form, Eq. 5 less Eq. 7, and
-/// Eq. 7 total less contact, the pressure control's work in Eq. 5's form, and what the energy
-/// balance leaves unexplained.
-pub type BlockRow = [f64; 22];
+/// One block's measurements, each the block's mean (docs/physics.md §2). A checkpoint stores
+/// a block as an array of the fields in declaration order.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+#[serde(from = "[f64; 22]", into = "[f64; 22]")]
+pub struct BlockRow {
+    /// Inertial number with the block's pressure (Eq. 1).
+    pub inertial_number: f64,
+    /// `sigma_yy`, contact and kinetic.
+    pub pressure: f64,
+    /// Solid fraction.
+    pub solid_fraction: f64,
+    /// Coordination `2 N_c / N`.
+    pub coordination: f64,
+    /// Eq. 7 from the contact stress.
+    pub mu_eq7_contact: f64,
+    /// Eq. 7 from the total stress.
+    pub mu_eq7_total: f64,
+    /// Eq. 5 with the net contact loss.
+    pub mu_eq5: f64,
+    /// Eq. 8, viscous part.
+    pub mu_n: f64,
+    /// Eq. 8, sliding part.
+    pub mu_s: f64,
+    /// `Gamma~`.
+    pub gamma_tilde: f64,
+    /// Viscous loss rate per contact.
+    pub gamma_n_per_contact: f64,
+    /// Sliding loss rate per contact.
+    pub gamma_s_per_contact: f64,
+    /// `<T_p>`.
+    pub kinetic_per_grain: f64,
+    /// `<U_c>`.
+    pub elastic_per_contact: f64,
+    /// Coordination without rattlers.
+    pub coordination_nonrattler: f64,
+    /// Rate of dilatation over the block.
+    pub beta: f64,
+    /// Slope of `v_x` against `y`.
+    pub velocity_profile_slope: f64,
+    /// The stiffness-change work in Eq. 5's form.
+    pub mu_stiffness: f64,
+    /// Eq. 5 less Eq. 7 (total).
+    pub mu_eq5_minus_eq7: f64,
+    /// Eq. 7 total less contact.
+    pub mu_kinetic: f64,
+    /// The pressure control's work in Eq. 5's form.
+    pub mu_pressure_control: f64,
+    /// Eq. 5 + pressure control - Eq. 7: what the balance leaves unexplained.
+    pub mu_unexplained: f64,
+}
+
+impl From<[f64; 22]> for BlockRow {
+    fn from(
+        [
+            inertial_number,
+            pressure,
+            solid_fraction,
+            coordination,
+            mu_eq7_contact,
+            mu_eq7_total,
+            mu_eq5,
+            mu_n,
+            mu_s,
+            gamma_tilde,
+            gamma_n_per_contact,
+            gamma_s_per_contact,
+            kinetic_per_grain,
+            elastic_per_contact,
+            coordination_nonrattler,
+            beta,
+            velocity_profile_slope,
+            mu_stiffness,
+            mu_eq5_minus_eq7,
+            mu_kinetic,
+            mu_pressure_control,
+            mu_unexplained,
+        ]: [f64; 22],
+    ) -> Self {
+        Self {
+            inertial_number,
+            pressure,
+            solid_fraction,
+            coordination,
+            mu_eq7_contact,
+            mu_eq7_total,
+            mu_eq5,
+            mu_n,
+            mu_s,
+            gamma_tilde,
+            gamma_n_per_contact,
+            gamma_s_per_contact,
+            kinetic_per_grain,
+            elastic_per_contact,
+            coordination_nonrattler,
+            beta,
+            velocity_profile_slope,
+            mu_stiffness,
+            mu_eq5_minus_eq7,
+            mu_kinetic,
+            mu_pressure_control,
+            mu_unexplained,
+        }
+    }
+}
+
+impl From<BlockRow> for [f64; 22] {
+    fn from(b: BlockRow) -> Self {
+        [
+            b.inertial_number,
+            b.pressure,
+            b.solid_fraction,
+            b.coordination,
+            b.mu_eq7_contact,
+            b.mu_eq7_total,
+            b.mu_eq5,
+            b.mu_n,
+            b.mu_s,
+            b.gamma_tilde,
+            b.gamma_n_per_contact,
+            b.gamma_s_per_contact,
+            b.kinetic_per_grain,
+            b.elastic_per_contact,
+            b.coordination_nonrattler,
+            b.beta,
+            b.velocity_profile_slope,
+            b.mu_stiffness,
+            b.mu_eq5_minus_eq7,
+            b.mu_kinetic,
+            b.mu_pressure_control,
+            b.mu_unexplained,
+        ]
+    }
+}
 
 /// The summary of block rows: each column's mean and standard error.
 pub fn summary_from_blocks(
@@ -631,31 +868,31 @@ pub fn summary_from_blocks(
     particle_steps_per_second: f64,
     energy_residual_fraction: f64,
 ) -> ShearSummary {
-    let column = |k: usize| estimate(&blocks.iter().map(|b| b[k]).collect::<Vec<_>>());
+    let column = |k: fn(&BlockRow) -> f64| estimate(&blocks.iter().map(k).collect::<Vec<_>>());
     ShearSummary {
-        inertial_number: column(0),
-        pressure: column(1),
+        inertial_number: column(|b| b.inertial_number),
+        pressure: column(|b| b.pressure),
         shear_rate,
-        solid_fraction: column(2),
-        coordination: column(3),
-        coordination_nonrattler: column(14),
-        beta: column(15),
-        velocity_profile_slope: column(16),
-        mu_eq7_contact: column(4),
-        mu_eq7_total: column(5),
-        mu_eq5: column(6),
-        mu_stiffness: column(17),
-        mu_eq5_minus_eq7: column(18),
-        mu_kinetic: column(19),
-        mu_pressure_control: column(20),
-        mu_unexplained: column(21),
-        mu_n: column(7),
-        mu_s: column(8),
-        gamma_tilde: column(9),
-        gamma_n_per_contact: column(10),
-        gamma_s_per_contact: column(11),
-        kinetic_per_grain: column(12),
-        elastic_per_contact: column(13),
+        solid_fraction: column(|b| b.solid_fraction),
+        coordination: column(|b| b.coordination),
+        coordination_nonrattler: column(|b| b.coordination_nonrattler),
+        beta: column(|b| b.beta),
+        velocity_profile_slope: column(|b| b.velocity_profile_slope),
+        mu_eq7_contact: column(|b| b.mu_eq7_contact),
+        mu_eq7_total: column(|b| b.mu_eq7_total),
+        mu_eq5: column(|b| b.mu_eq5),
+        mu_stiffness: column(|b| b.mu_stiffness),
+        mu_eq5_minus_eq7: column(|b| b.mu_eq5_minus_eq7),
+        mu_kinetic: column(|b| b.mu_kinetic),
+        mu_pressure_control: column(|b| b.mu_pressure_control),
+        mu_unexplained: column(|b| b.mu_unexplained),
+        mu_n: column(|b| b.mu_n),
+        mu_s: column(|b| b.mu_s),
+        gamma_tilde: column(|b| b.gamma_tilde),
+        gamma_n_per_contact: column(|b| b.gamma_n_per_contact),
+        gamma_s_per_contact: column(|b| b.gamma_s_per_contact),
+        kinetic_per_grain: column(|b| b.kinetic_per_grain),
+        elastic_per_contact: column(|b| b.elastic_per_contact),
         strain,
         transient_strain,
         steps,

@@ -362,30 +362,30 @@ pub fn shear_walls(
         let scale = layer.coordination() * layer.solid_fraction() / inertial / gamma_tilde;
         let viscous = (layer.dissipation - layer.sliding) / layer.contacts;
         let sliding = layer.sliding / layer.contacts;
-        rows.push([
-            inertial,
-            layer.pressure(),
-            layer.solid_fraction(),
-            layer.coordination(),
-            layer.mu_contact(),
-            layer.mu_total(),
-            layer.mu_eq5(d, rho),
-            scale * viscous,
-            scale * sliding,
+        rows.push(crate::shear::BlockRow {
+            inertial_number: inertial,
+            pressure: layer.pressure(),
+            solid_fraction: layer.solid_fraction(),
+            coordination: layer.coordination(),
+            mu_eq7_contact: layer.mu_contact(),
+            mu_eq7_total: layer.mu_total(),
+            mu_eq5: layer.mu_eq5(d, rho),
+            mu_n: scale * viscous,
+            mu_s: scale * sliding,
             gamma_tilde,
-            viscous,
-            sliding,
-            layer.kinetic_per_grain(),
-            layer.elastic_per_contact(),
-            rattler_free / samples.len() as f64,
-            (gap_after / gap_before).ln() / ((sim.time() - time) * layer.shear_rate),
-            layer.shear_rate,
-            scale * layer.stiffness / layer.contacts,
-            layer.mu_eq5(d, rho) - layer.mu_total(),
-            layer.mu_total() - layer.mu_contact(),
-            0.0,
-            f64::NAN,
-        ]);
+            gamma_n_per_contact: viscous,
+            gamma_s_per_contact: sliding,
+            kinetic_per_grain: layer.kinetic_per_grain(),
+            elastic_per_contact: layer.elastic_per_contact(),
+            coordination_nonrattler: rattler_free / samples.len() as f64,
+            beta: (gap_after / gap_before).ln() / ((sim.time() - time) * layer.shear_rate),
+            velocity_profile_slope: layer.shear_rate,
+            mu_stiffness: scale * layer.stiffness / layer.contacts,
+            mu_eq5_minus_eq7: layer.mu_eq5(d, rho) - layer.mu_total(),
+            mu_kinetic: layer.mu_total() - layer.mu_contact(),
+            mu_pressure_control: 0.0,
+            mu_unexplained: f64::NAN,
+        });
     }
     let elapsed = started.elapsed().as_secs_f64();
     let summary = crate::shear::summary_from_blocks(
