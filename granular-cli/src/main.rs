@@ -16,13 +16,14 @@ use error::{Error, invalid};
 use fit::{FitModel, FitRequest, LossChoice};
 use granular_core::{ContactLaw, DampingModel, NormalModel, RestitutionTarget, TangentialModel};
 use granular_sim::SimError;
+use granular_sim::boundary::BoundaryKind;
 use granular_sim::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
 use granular_sim::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
 use granular_sim::names::Named;
-use granular_sim::presets::Preset;
+use granular_sim::presets::{Preset, PresetName};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -68,8 +69,8 @@ enum Command {
 #[derive(clap::Args)]
 struct AccuracyArgs {
     /// Preset (ds1, ds2, ds3).
-    #[arg(long, default_value = "ds1")]
-    preset: String,
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    preset: PresetName,
     /// Grains of the sheared packing.
     #[arg(long, default_value_t = 1000)]
     particles: usize,
@@ -90,8 +91,8 @@ struct AccuracyArgs {
 #[derive(clap::Args)]
 struct ScalingArgs {
     /// Preset (ds1, ds2, ds3).
-    #[arg(long, default_value = "ds1")]
-    preset: String,
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    preset: PresetName,
     /// Sizes (grains), each rounded to a tiling of the 1000-grain packing.
     #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
     sizes: Vec<usize>,
@@ -108,7 +109,7 @@ struct ScalingArgs {
 
 fn run_accuracy(args: &AccuracyArgs) -> Result<(), Error> {
     use granular_sim::accuracy;
-    let preset = Preset::named(&args.preset)?;
+    let preset = Preset::new(args.preset)?;
     let (particles, strain) = if args.quick {
         (300, 0.2)
     } else {
@@ -136,7 +137,7 @@ fn run_accuracy(args: &AccuracyArgs) -> Result<(), Error> {
 }
 
 fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
-    let preset = Preset::named(&args.preset)?;
+    let preset = Preset::new(args.preset)?;
     let rows = with_threads(args.threads, || {
         granular_sim::bench::scaling(&preset, &args.sizes, args.steps)
     })?;
@@ -165,8 +166,8 @@ fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
 #[derive(clap::Args)]
 struct StateArgs {
     /// Preset (ds1, ds2, ds3).
-    #[arg(long, default_value = "ds1")]
-    preset: String,
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    preset: PresetName,
     /// Number of grains.
     #[arg(long, default_value_t = 1000)]
     particles: usize,
@@ -242,7 +243,7 @@ struct ExportArgs {
 
 fn run_bench(args: &BenchArgs) -> Result<(), Error> {
     let s = &args.state;
-    let preset = Preset::named(&s.preset)?;
+    let preset = Preset::new(s.preset)?;
     let first = args.threads.first().copied().unwrap_or(1);
     let state = with_threads(first, || s.steady(&preset))?;
     for &threads in &args.threads {
@@ -284,7 +285,7 @@ fn print_bench(report: &granular_sim::bench::BenchReport, json: bool) -> Result<
 
 fn run_export(args: &ExportArgs) -> Result<(), Error> {
     let s = &args.state;
-    let preset = Preset::named(&s.preset)?;
+    let preset = Preset::new(s.preset)?;
     let sim = s.steady(&preset)?;
     granular_sim::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
     println!(
@@ -350,8 +351,8 @@ fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
 #[derive(clap::Args)]
 struct TransientArgs {
     /// Preset (ds1, ds2, ds3; the paper used ds1).
-    #[arg(long, default_value = "ds1")]
-    preset: String,
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    preset: PresetName,
     /// Inertial number of the pre-shear (default 0.001; 0.01 with --quick).
     #[arg(long)]
     from: Option<f64>,
@@ -392,7 +393,7 @@ struct RunArgs {
 }
 
 impl RunArgs {
-    fn folder(&self, command: &str, preset: &str) -> std::path::PathBuf {
+    fn folder(&self, command: &str, preset: PresetName) -> std::path::PathBuf {
         self.out
             .clone()
             .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/{command}-{preset}")))
@@ -402,7 +403,7 @@ impl RunArgs {
 fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     use granular_sim::transient::TransientRun;
     use verification::transient::transient;
-    let preset = Preset::named(&args.preset)?;
+    let preset = Preset::new(args.preset)?;
     let mut run =
         TransientRun::paper(
             args.particles
@@ -423,8 +424,8 @@ fn run_transient(args: &TransientArgs) -> Result<(), Error> {
 #[derive(clap::Args)]
 struct SweepArgs {
     /// Preset (ds1, ds2, ds3).
-    #[arg(long, default_value = "ds1")]
-    preset: String,
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    preset: PresetName,
     /// Inertial numbers (default log-spaced from 0.01 to 1).
     #[arg(long, value_delimiter = ',')]
     inertial: Option<Vec<f64>>,
@@ -443,7 +444,7 @@ struct SweepArgs {
 
 fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
     use granular_sim::shear::ShearRun;
-    let preset = Preset::named(&args.preset)?;
+    let preset = Preset::new(args.preset)?;
     let inertial = args.inertial.clone().unwrap_or_else(|| {
         if args.quick {
             vec![0.01, 0.03, 0.1, 0.3, 1.0]
@@ -478,8 +479,8 @@ struct ShearArgs {
     #[arg(long)]
     scene: Option<std::path::PathBuf>,
     /// Preset (ds1, ds2, ds3).
-    #[arg(long)]
-    preset: Option<String>,
+    #[arg(long, value_parser = named::<PresetName>())]
+    preset: Option<PresetName>,
     /// Target inertial number.
     #[arg(long)]
     inertial: Option<f64>,
@@ -503,8 +504,8 @@ struct ShearArgs {
     threads: Option<usize>,
     /// Boundary: lees-edwards (periodic, sheared images) or walls (rough walls, measured in the
     /// middle layer).
-    #[arg(long)]
-    boundary: Option<String>,
+    #[arg(long, value_parser = named::<BoundaryKind>())]
+    boundary: Option<BoundaryKind>,
     /// Run folder: the resolved scene (scene.toml), checkpoints (checkpoint.json), the summary
     /// (summary.json) and the layer profiles (profile.csv) go there.
     #[arg(long)]
@@ -529,10 +530,48 @@ struct ShearArgs {
     json: bool,
 }
 
-/// A parser of a [`Named`] choice: its names in the help, an error listing them otherwise.
-fn named<T: Named + Send + Sync + Clone>() -> impl clap::builder::TypedValueParser<Value = T> {
-    use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(T::NAMES).try_map(|s| T::parse(&s))
+/// A parser of a [`Named`] choice: its names in the help and in completions, and the choice's
+/// own error (the value and the names) otherwise.
+fn named<T: Named + Send + Sync + Clone>() -> NamedParser<T> {
+    NamedParser(std::marker::PhantomData)
+}
+
+/// See [`named`].
+#[derive(Clone)]
+struct NamedParser<T>(std::marker::PhantomData<T>);
+
+impl<T: Named + Send + Sync + Clone> clap::builder::TypedValueParser for NamedParser<T> {
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        let flag = arg.map_or(String::new(), |a| format!("{a}: "));
+        let parsed = value
+            .to_str()
+            .ok_or_else(|| format!("{value:?} is not UTF-8"))
+            .and_then(T::parse);
+        parsed.map_err(|message| {
+            clap::Error::raw(
+                clap::error::ErrorKind::InvalidValue,
+                format!("{flag}{message}\n"),
+            )
+            .with_cmd(cmd)
+        })
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(
+            T::NAMES
+                .iter()
+                .map(|n| clap::builder::PossibleValue::new(*n)),
+        ))
+    }
 }
 
 /// Run `work` on a pool of `threads` threads.
@@ -583,11 +622,11 @@ fn run_shear(args: &ShearArgs) -> Result<(), Error> {
         (None, Some(dir)) => Scene::read(&dir.join("scene.toml"))?,
         (None, None) => Scene::default(),
     };
-    if let Some(v) = &args.preset {
-        scene.preset.clone_from(v);
+    if let Some(v) = args.preset {
+        scene.preset = v;
     }
-    if let Some(v) = &args.boundary {
-        scene.boundary.clone_from(v);
+    if let Some(v) = args.boundary {
+        scene.boundary = v;
     }
     scene.inertial = args.inertial.unwrap_or(scene.inertial);
     scene.particles = args.particles.unwrap_or(scene.particles);
@@ -597,7 +636,7 @@ fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     scene.dt_fraction = args.dt_fraction.unwrap_or(scene.dt_fraction);
     scene.threads = args.threads.unwrap_or(scene.threads);
     scene.validate()?;
-    let preset = Preset::named(&scene.preset)?;
+    let preset = Preset::new(scene.preset)?;
     let out = args.resume.clone().or_else(|| args.out.clone());
     if args.dump.is_some() && out.is_none() {
         return Err(invalid(
@@ -616,7 +655,7 @@ fn run_shear(args: &ShearArgs) -> Result<(), Error> {
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
     let run = scene.run();
-    let (summary, profile) = if scene.boundary == "walls" {
+    let (summary, profile) = if scene.boundary == BoundaryKind::Walls {
         if args.resume.is_some() || args.dump.is_some() {
             return Err(invalid(
                 "--resume and --dump are implemented for the lees-edwards boundary only",
@@ -723,8 +762,8 @@ struct FitArgs {
 struct CollideArgs {
     /// Take the law and grains of these presets (comma list of ds1, ds2, ds3); other flags
     /// override them.
-    #[arg(long, value_delimiter = ',', default_value = "ds1")]
-    preset: Vec<String>,
+    #[arg(long, value_delimiter = ',', value_parser = named::<PresetName>(), default_value = "ds1")]
+    preset: Vec<PresetName>,
     /// Diameter of grain 1 (default: the preset's small diameter).
     #[arg(long)]
     d1: Option<f64>,
@@ -833,7 +872,7 @@ fn run_collide(args: &CollideArgs) -> Result<(), Error> {
     let presets = args
         .preset
         .iter()
-        .map(|name| Preset::named(name))
+        .map(|name| Preset::new(*name))
         .collect::<Result<Vec<_>, _>>()?;
     for preset in presets {
         run_preset(args, preset)?;
@@ -917,7 +956,7 @@ fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error> {
             let mut value =
                 serde_json::to_value(report).map_err(|e| SimError::Invalid(e.to_string()))?;
             if let Some(object) = value.as_object_mut() {
-                object.insert("preset".into(), preset.name.into());
+                object.insert("preset".into(), preset.name.name().into());
                 if let Some((e_n, duration)) = extrapolated {
                     object.insert("e_n_extrapolated".into(), (*e_n).into());
                     object.insert("contact_duration_extrapolated".into(), (*duration).into());

@@ -5,6 +5,8 @@
 use crate::Error;
 use crate::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
+use granular_sim::names::Named;
+use granular_sim::presets::PresetName;
 use granular_sim::shear::ShearSummary;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -51,7 +53,7 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     let mut coordination = Vec::new();
     let mut gamma = Vec::new();
     for (name, sweep) in &data.sweeps {
-        let label = name.to_uppercase();
+        let label = name.name().to_uppercase();
         mu.push(series(
             format!("{label} Eq. 7"),
             points(sweep, |s| s.mu_eq7_total.mean),
@@ -77,7 +79,7 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
             points(sweep, z_phi_over_i),
             Mark::Points,
         ));
-        if name == "ds1"
+        if *name == PresetName::Ds1
             && let Ok((low, high)) = coordination_scaling(sweep)
         {
             for e in [&low, &high] {
@@ -168,7 +170,7 @@ fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
     let points = data
         .sweeps
         .iter()
-        .flat_map(|(name, sweep)| sweep.iter().map(move |s| (name.as_str(), s)));
+        .flat_map(|(name, sweep)| sweep.iter().map(move |s| (name.name(), s)));
     let text = crate::sweep::csv(points).map_err(|e| output(&path, e))?;
     std::fs::write(&path, text).map_err(|e| output(&path, e))
 }
@@ -467,7 +469,7 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
             sweep.iter().map(move |s| {
                 let mut row = crate::sweep::row(s);
                 if let Some(object) = row.as_object_mut() {
-                    object.insert("preset".into(), name.clone().into());
+                    object.insert("preset".into(), name.name().into());
                 }
                 row
             })
@@ -481,11 +483,11 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     let findings_path = dir.join("findings.json");
     let findings = serde_json::json!({
         "plan": data.plan,
-        "agreement": data.sweeps.iter().map(|(n, s)| (n.clone(), agreement(s))).collect::<Vec<_>>(),
-        "rate_strengthening": data.sweeps.iter().map(|(n, s)| (n.clone(), rate_strengthening(s).ok())).collect::<Vec<_>>(),
-        "coordination_scaling": data.sweep("ds1").and_then(|s| coordination_scaling(s).ok()),
-        "dissipation_scaling": data.sweep("ds1").and_then(|s| dissipation_scaling(s).ok()),
-        "crossover": data.sweeps.iter().map(|(n, s)| (n.clone(), crossover(s))).collect::<Vec<_>>(),
+        "agreement": data.sweeps.iter().map(|(n, s)| (*n, agreement(s))).collect::<Vec<_>>(),
+        "rate_strengthening": data.sweeps.iter().map(|(n, s)| (*n, rate_strengthening(s).ok())).collect::<Vec<_>>(),
+        "coordination_scaling": data.sweep(PresetName::Ds1).and_then(|s| coordination_scaling(s).ok()),
+        "dissipation_scaling": data.sweep(PresetName::Ds1).and_then(|s| dissipation_scaling(s).ok()),
+        "crossover": data.sweeps.iter().map(|(n, s)| (*n, crossover(s))).collect::<Vec<_>>(),
         "wall_seconds": seconds,
     });
     std::fs::write(&findings_path, format!("{findings:#}\n"))

@@ -6,6 +6,7 @@ use crate::Error;
 use crate::error::invalid;
 use crate::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
+use granular_sim::names::Named;
 use granular_sim::presets::Preset;
 use granular_sim::shear::{Estimate, ShearRun, ShearSummary, flat_json};
 use granular_sim::sweep::points;
@@ -162,7 +163,7 @@ pub fn sweep(
         );
         summaries.push(s.clone());
         // Write as we go: what was written before an error stays consistent.
-        let text = csv(summaries.iter().map(|s| (preset.name, s)))
+        let text = csv(summaries.iter().map(|s| (preset.name.name(), s)))
             .map_err(|e| SimError::output(&out.join("sweep.csv"), e))?;
         write("sweep.csv", &text)?;
         let rows: Vec<serde_json::Value> = summaries.iter().map(row).collect();

@@ -138,7 +138,7 @@ fn scenes_errors_and_the_resolved_scene() {
         .unwrap();
     assert!(
         String::from_utf8_lossy(&output.stderr)
-            .contains("boundary 'mirror' is not known (known: lees-edwards, walls)")
+            .contains("unknown boundary 'mirror' (known: lees-edwards, walls)")
     );
 
     let scene = scratch("small.toml", "particles = 120\nstrain = 0.4\nblocks = 2\n");
@@ -281,7 +281,7 @@ fn run_option_errors_name_the_problem() {
         ),
         (
             vec!["shear", "--boundary", "slabs"],
-            "boundary 'slabs' is not known (known: lees-edwards, walls)",
+            "unknown boundary 'slabs' (known: lees-edwards, walls)",
         ),
         (
             vec!["shear", "--resume", "/nonexistent/granular-run"],

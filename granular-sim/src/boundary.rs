@@ -5,6 +5,18 @@ use crate::cell::ShearCell;
 use crate::walls::Walls;
 use granular_core::Vector;
 
+/// Which boundary a scene asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "&'static str")]
+pub enum BoundaryKind {
+    /// Lees-Edwards images at constant `sigma_yy` (the cell height follows the pressure).
+    LeesEdwards,
+    /// Rough walls, the top one free in y under the pressure; measured in the middle layer.
+    Walls,
+}
+
+crate::named!(BoundaryKind, "boundary", LeesEdwards => "lees-edwards", Walls => "walls");
+
 /// The boundary in y. It serializes as the optional walls of earlier checkpoints (`null` for
 /// Lees-Edwards images), so those still load.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]

@@ -8,14 +8,6 @@ pub enum SimError {
     /// A contact-law parameter or state was refused by the core.
     #[error(transparent)]
     Parameter(#[from] ParameterError),
-    /// An unknown preset name.
-    #[error("unknown preset '{name}' (known: {known})")]
-    UnknownPreset {
-        /// The name given.
-        name: String,
-        /// The known names.
-        known: &'static str,
-    },
     /// A combination of options that cannot be run.
     #[error("{0}")]
     Invalid(String),

@@ -30,8 +30,9 @@ pub trait Named: Sized + Copy + 'static {
     }
 }
 
-/// Implement [`Named`], `FromStr` and `Display` for an enum: `named!(Type, "what", Variant =>
-/// "name", ...)`.
+/// Implement [`Named`], `FromStr`, `Display` and the conversions from `String` and to
+/// `&'static str` (for `#[serde(try_from = "String", into = "&'static str")]`, whose errors
+/// then list the names) for an enum: `named!(Type, "what", Variant => "name", ...)`.
 #[macro_export]
 macro_rules! named {
     ($ty:ty, $what:literal, $($variant:ident => $name:literal),+ $(,)?) => {
@@ -49,6 +50,17 @@ macro_rules! named {
             type Err = String;
             fn from_str(text: &str) -> Result<Self, String> {
                 <$ty as $crate::names::Named>::parse(text)
+            }
+        }
+        impl TryFrom<String> for $ty {
+            type Error = String;
+            fn try_from(text: String) -> Result<Self, String> {
+                <$ty as $crate::names::Named>::parse(&text)
+            }
+        }
+        impl From<$ty> for &'static str {
+            fn from(value: $ty) -> Self {
+                $crate::names::Named::name(value)
             }
         }
         impl core::fmt::Display for $ty {

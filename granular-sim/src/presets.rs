@@ -1,4 +1,4 @@
-//! The presets DS1, DS2, DS3 of PHYSICS.md section 6, in reduced units: small diameter 1,
+//! The presets DS1, DS2, DS3 of docs/physics.md §6, in reduced units: small diameter 1,
 //! grain density 1, confining pressure 1.
 //!
 //! These are our choices (the paper's Fig. 1c is not in the text we have): they keep what
@@ -8,11 +8,25 @@
 use crate::SimError;
 use granular_core::{Attraction, ContactLaw, Hertz, HistorySpring, LammpsParameters, Viscoelastic};
 
+/// The presets' names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "String", into = "&'static str")]
+pub enum PresetName {
+    /// DS1: Hertz + viscoelastic + history, gamma_n 2000, mu_p 0.4.
+    Ds1,
+    /// DS2: DS1 with a higher restitution (gamma_n 250).
+    Ds2,
+    /// DS3: DS1 with a higher grain friction (mu_p 0.8).
+    Ds3,
+}
+
+crate::named!(PresetName, "preset", Ds1 => "ds1", Ds2 => "ds2", Ds3 => "ds3");
+
 /// A named data set: the contact law and the grains.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Preset {
-    /// Name (`ds1`, `ds2`, `ds3`).
-    pub name: &'static str,
+    /// Its name.
+    pub name: PresetName,
     /// LAMMPS `gran/hertz/history` parameters.
     pub parameters: LammpsParameters,
     /// Small diameter.
@@ -23,24 +37,20 @@ pub struct Preset {
     pub density: f64,
 }
 
-/// Names of the presets.
-pub const NAMES: &str = "ds1, ds2, ds3";
-
 const KN: f64 = 1e5;
 
 impl Preset {
-    /// The preset called `name`.
+    /// The preset called `name`, or an error listing the names.
     pub fn named(name: &str) -> Result<Self, SimError> {
-        let (gamma_n, gamma_t, friction, name) = match name {
-            "ds1" => (2000.0, 1000.0, 0.4, "ds1"),
-            "ds2" => (250.0, 125.0, 0.4, "ds2"),
-            "ds3" => (2000.0, 1000.0, 0.8, "ds3"),
-            other => {
-                return Err(SimError::UnknownPreset {
-                    name: other.to_string(),
-                    known: NAMES,
-                });
-            }
+        Self::new(name.parse().map_err(SimError::Invalid)?)
+    }
+
+    /// The preset `name`.
+    pub fn new(name: PresetName) -> Result<Self, SimError> {
+        let (gamma_n, gamma_t, friction) = match name {
+            PresetName::Ds1 => (2000.0, 1000.0, 0.4),
+            PresetName::Ds2 => (250.0, 125.0, 0.4),
+            PresetName::Ds3 => (2000.0, 1000.0, 0.8),
         };
         Ok(Self {
             name,

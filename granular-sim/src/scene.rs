@@ -2,6 +2,8 @@
 //! --scene FILE` reads one; every run writes the resolved scene next to its results.
 
 use crate::SimError;
+use crate::boundary::BoundaryKind;
+use crate::presets::PresetName;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -10,7 +12,7 @@ use std::path::Path;
 #[serde(deny_unknown_fields, default)]
 pub struct Scene {
     /// Preset (`ds1`, `ds2`, `ds3`). Default `ds1`.
-    pub preset: String,
+    pub preset: PresetName,
     /// Number of grains. Default 1000.
     pub particles: usize,
     /// Target inertial number. Default 0.1.
@@ -30,13 +32,13 @@ pub struct Scene {
     /// Boundary: `lees-edwards` (periodic with sheared images, constant `sigma_yy` by the cell
     /// height) or `walls` (rough walls, the top one free in y under the pressure; measured in
     /// the middle 30% of the gap). Default `lees-edwards`.
-    pub boundary: String,
+    pub boundary: BoundaryKind,
 }
 
 impl Default for Scene {
     fn default() -> Self {
         Self {
-            preset: "ds1".into(),
+            preset: PresetName::Ds1,
             particles: 1000,
             inertial: 0.1,
             transient_strain: 1.0,
@@ -45,7 +47,7 @@ impl Default for Scene {
             seed: 1,
             dt_fraction: 0.02,
             threads: 1,
-            boundary: "lees-edwards".into(),
+            boundary: BoundaryKind::LeesEdwards,
         }
     }
 }
@@ -101,13 +103,6 @@ impl Scene {
         if self.threads == 0 {
             return invalid("--threads 0: at least one thread is needed".into());
         }
-        if self.boundary != "lees-edwards" && self.boundary != "walls" {
-            return invalid(format!(
-                "boundary '{}' is not known (known: lees-edwards, walls)",
-                self.boundary
-            ));
-        }
-        crate::presets::Preset::named(&self.preset)?;
         Ok(())
     }
 

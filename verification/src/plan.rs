@@ -6,7 +6,7 @@
 use crate::Error;
 use crate::transient::{TransientReport, transient};
 use granular_sim::SimError;
-use granular_sim::presets::Preset;
+use granular_sim::presets::{Preset, PresetName};
 use granular_sim::shear::{ShearRun, ShearSummary};
 use granular_sim::transient::TransientRun;
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ use serde::Serialize;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
     /// Presets swept.
-    pub presets: Vec<&'static str>,
+    pub presets: Vec<PresetName>,
     /// Inertial numbers of each sweep, increasing.
     pub inertial: Vec<f64>,
     /// The shear run of each point (its `inertial` is replaced).
@@ -32,7 +32,7 @@ impl Plan {
         let mut transient = TransientRun::paper(1000);
         transient.from = 0.01;
         Self {
-            presets: vec!["ds1", "ds2", "ds3"],
+            presets: vec![PresetName::Ds1, PresetName::Ds2, PresetName::Ds3],
             inertial: vec![0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0],
             template: ShearRun {
                 particles: 500,
@@ -51,7 +51,7 @@ impl Plan {
     /// point; the transient from I = 0.001 to 0.5.
     pub fn full() -> Self {
         Self {
-            presets: vec!["ds1", "ds2", "ds3"],
+            presets: vec![PresetName::Ds1, PresetName::Ds2, PresetName::Ds3],
             inertial: (0..13)
                 .map(|k| 10f64.powf(-3.0 + 0.25 * f64::from(k)))
                 .collect(),
@@ -85,17 +85,17 @@ pub struct Data {
     /// The plan.
     pub plan: Plan,
     /// One sweep per preset, in the plan's order.
-    pub sweeps: Vec<(String, Vec<ShearSummary>)>,
+    pub sweeps: Vec<(PresetName, Vec<ShearSummary>)>,
     /// The transient.
     pub transient: TransientReport,
 }
 
 impl Data {
     /// The sweep of `preset`.
-    pub fn sweep(&self, preset: &str) -> Option<&[ShearSummary]> {
+    pub fn sweep(&self, preset: PresetName) -> Option<&[ShearSummary]> {
         self.sweeps
             .iter()
-            .find(|(name, _)| name == preset)
+            .find(|(name, _)| *name == preset)
             .map(|(_, points)| points.as_slice())
     }
 }
@@ -111,23 +111,26 @@ pub fn collect(
     if let Some(dir) = checkpoints {
         std::fs::create_dir_all(dir).map_err(|e| SimError::output(dir, e))?;
     }
-    enum Job<'a> {
-        Sweep(&'a str),
+    enum Job {
+        Sweep(PresetName),
         Transient,
     }
     /// A sweep or the transient.
-    type Outcome = (Option<(String, Vec<ShearSummary>)>, Option<TransientReport>);
+    type Outcome = (
+        Option<(PresetName, Vec<ShearSummary>)>,
+        Option<TransientReport>,
+    );
     let jobs: Vec<Job> = plan
         .presets
         .iter()
-        .map(|p| Job::Sweep(p))
+        .map(|p| Job::Sweep(*p))
         .chain(std::iter::once(Job::Transient))
         .collect();
     let results: Vec<Result<Outcome, Error>> = jobs
         .par_iter()
         .map(|job| match job {
             Job::Sweep(name) => {
-                let preset = Preset::named(name)?;
+                let preset = Preset::new(*name)?;
                 let checkpoint = checkpoints.map(|d| d.join(format!("sweep-{name}.json")));
                 let points = granular_sim::sweep::resumable_points(
                     &preset,
@@ -142,10 +145,10 @@ pub fn collect(
                         Ok(())
                     },
                 )?;
-                Ok((Some(((*name).to_string(), points)), None))
+                Ok((Some((*name, points)), None))
             }
             Job::Transient => {
-                let report = transient(&Preset::named("ds1")?, &plan.transient)?;
+                let report = transient(&Preset::new(PresetName::Ds1)?, &plan.transient)?;
                 progress("transient done");
                 Ok((None, Some(report)))
             }

@@ -3,6 +3,7 @@
 use super::{Claim, mean_of};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::presets::PresetName;
 use granular_sim::shear::{Estimate, ShearSummary};
 use serde::Serialize;
 
@@ -116,7 +117,7 @@ pub fn point_criteria(points: usize, blocks: usize) -> PointCriteria {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Point {
     /// The set.
-    pub preset: String,
+    pub preset: PresetName,
     /// Its numbers.
     pub agreement: Agreement,
     /// [`Agreement::agrees`].
@@ -132,7 +133,7 @@ pub struct Point {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SetMean {
     /// The set.
-    pub preset: String,
+    pub preset: PresetName,
     /// [`mean_difference`].
     pub difference: Estimate,
     /// Within 0.01 and within three of its standard errors.
@@ -212,7 +213,7 @@ pub fn check(data: &Data) -> Result<Verdict, Error> {
     for (preset, sweep) in &data.sweeps {
         let m = mean_difference(sweep);
         means.push(SetMean {
-            preset: preset.clone(),
+            preset: *preset,
             difference: m,
             holds: m.mean.abs() <= 0.01 && m.mean.abs() <= 3.0 * m.error,
         });
@@ -223,7 +224,7 @@ pub fn check(data: &Data) -> Result<Verdict, Error> {
         }
         for a in agreements {
             points.push(Point {
-                preset: preset.clone(),
+                preset: *preset,
                 agrees: a.agrees(),
                 within_hundredth: a.difference.mean.abs() <= 0.01,
                 beyond_bound: a.beyond(criteria.bound),

@@ -5,6 +5,7 @@ use crate::Error;
 use crate::plan::Data;
 use granular_fit::FitReport;
 use granular_fit::models::{MuJop, MuLinear};
+use granular_sim::presets::PresetName;
 use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
@@ -35,7 +36,7 @@ pub fn rate_strengthening(points: &[ShearSummary]) -> Result<RateStrengthening, 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verdict {
     /// Each set's fits, in the data's order.
-    pub sets: Vec<(String, RateStrengthening)>,
+    pub sets: Vec<(PresetName, RateStrengthening)>,
 }
 
 impl Verdict {
@@ -61,7 +62,7 @@ pub fn check(data: &Data) -> Result<Verdict, Error> {
         sets: data
             .sweeps
             .iter()
-            .map(|(name, sweep)| Ok((name.clone(), rate_strengthening(sweep)?)))
+            .map(|(name, sweep)| Ok((*name, rate_strengthening(sweep)?)))
             .collect::<Result<_, Error>>()?,
     })
 }

@@ -3,6 +3,7 @@
 use super::{Claim, Exponent, exponent, sweep};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::presets::PresetName;
 use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
@@ -63,6 +64,6 @@ impl Verdict {
 
 /// Judge finding 3 on the DS1 sweep of `data`.
 pub fn check(data: &Data) -> Result<Verdict, Error> {
-    let (low, high) = coordination_scaling(sweep(data, "ds1")?)?;
+    let (low, high) = coordination_scaling(sweep(data, PresetName::Ds1)?)?;
     Ok(Verdict { low, high })
 }

@@ -3,6 +3,7 @@
 use super::{Claim, Exponent, exponent, sweep};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::presets::PresetName;
 use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
@@ -60,6 +61,6 @@ impl Verdict {
 
 /// Judge finding 4 on the DS1 sweep of `data`.
 pub fn check(data: &Data) -> Result<Verdict, Error> {
-    let (sliding, viscous) = dissipation_scaling(sweep(data, "ds1")?)?;
+    let (sliding, viscous) = dissipation_scaling(sweep(data, PresetName::Ds1)?)?;
     Ok(Verdict { sliding, viscous })
 }

@@ -4,6 +4,7 @@
 use super::{Claim, column, sweep};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::presets::PresetName;
 use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
@@ -54,7 +55,7 @@ pub fn crossover(points: &[ShearSummary]) -> Option<Crossover> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Set {
     /// The set.
-    pub preset: String,
+    pub preset: PresetName,
     /// [`viscous_share`].
     pub share: Vec<f64>,
     /// [`crossover`].
@@ -85,8 +86,8 @@ impl Verdict {
 /// Judge finding 5 on the sweeps of `data` (DS1 and DS2 needed).
 pub fn check(data: &Data) -> Result<Verdict, Error> {
     let (a, b) = (
-        viscous_share(sweep(data, "ds1")?),
-        viscous_share(sweep(data, "ds2")?),
+        viscous_share(sweep(data, PresetName::Ds1)?),
+        viscous_share(sweep(data, PresetName::Ds2)?),
     );
     let sliding_dominates = a.first().is_some_and(|v| *v < 0.5)
         && a.last() > a.first()
@@ -96,7 +97,7 @@ pub fn check(data: &Data) -> Result<Verdict, Error> {
             .sweeps
             .iter()
             .map(|(name, sweep)| Set {
-                preset: name.clone(),
+                preset: *name,
                 share: viscous_share(sweep),
                 crossover: crossover(sweep),
             })

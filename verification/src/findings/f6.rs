@@ -5,6 +5,7 @@ use super::{Claim, mean_of, sweep};
 use crate::Error;
 use crate::plan::Data;
 use granular_fit::Parameter;
+use granular_sim::presets::PresetName;
 use granular_sim::shear::{Estimate, ShearSummary};
 use serde::Serialize;
 
@@ -79,7 +80,7 @@ impl Verdict {
 
 /// Judge finding 6 on the DS1 and DS3 sweeps of `data`.
 pub fn check(data: &Data) -> Result<Verdict, Error> {
-    let (ds1, ds3) = (sweep(data, "ds1")?, sweep(data, "ds3")?);
+    let (ds1, ds3) = (sweep(data, PresetName::Ds1)?, sweep(data, PresetName::Ds3)?);
     let shifts = shift(ds1, ds3);
     let slope = |s| -> Result<Parameter, Error> {
         Ok(rate_strengthening(s)?.log_linear.parameters[1].clone())

@@ -138,10 +138,10 @@ pub fn exponent(
 }
 
 /// The sweep of `preset`, or an error naming it.
-pub(crate) fn sweep<'a>(
-    data: &'a crate::plan::Data,
-    preset: &str,
-) -> Result<&'a [ShearSummary], Error> {
+pub(crate) fn sweep(
+    data: &crate::plan::Data,
+    preset: granular_sim::presets::PresetName,
+) -> Result<&[ShearSummary], Error> {
     data.sweep(preset)
         .ok_or_else(|| Error::Invalid(format!("the data hold no sweep of {preset}")))
 }
