@@ -70,8 +70,8 @@ pub type Vector = nalgebra::Vector3<f64>;
 /// A 3x3 tensor (stress contributions).
 pub type Tensor = nalgebra::Matrix3<f64>;
 
-/// `Ok` only when `value` is finite and strictly positive.
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ParameterError> {
+/// `Ok(value)` only when `value` is finite and strictly positive; the error names `name`.
+pub fn positive(name: &'static str, value: f64) -> Result<f64, ParameterError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -79,8 +79,8 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ParameterE
     }
 }
 
-/// `Ok` only when `value` is finite and not negative.
-pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64, ParameterError> {
+/// `Ok(value)` only when `value` is finite and not negative; the error names `name`.
+pub fn non_negative(name: &'static str, value: f64) -> Result<f64, ParameterError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {

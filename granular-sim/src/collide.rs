@@ -255,12 +255,25 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Runner<N, D, T> {
     }
 }
 
-/// Elastic contact time of `law` for this collision's pair at its normal speed, and the pair's
-/// effective mass and radius.
+/// The undamped impact of a collision's pair at its normal speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticImpact {
+    /// Contact duration.
+    pub duration: f64,
+    /// Largest overlap.
+    pub max_overlap: f64,
+    /// Effective mass of the pair (the grain's own against a wall).
+    pub effective_mass: f64,
+    /// Effective radius of the pair.
+    pub effective_radius: f64,
+}
+
+/// Elastic contact time and largest overlap of `law` for this collision's pair at its normal
+/// speed, with the pair's effective mass and radius.
 pub fn contact_time<N: NormalModel, D: DampingModel, T: TangentialModel>(
     law: &ContactLaw<N, D, T>,
     collision: &Collision,
-) -> Result<(f64, f64, f64, f64), SimError> {
+) -> Result<ElasticImpact, SimError> {
     let (i, j) = bodies(collision)?;
     let (m, r) = match collision.partner {
         Partner::Wall => (i.mass, i.radius),
@@ -270,18 +283,17 @@ pub fn contact_time<N: NormalModel, D: DampingModel, T: TangentialModel>(
         ),
     };
     let (duration, max_overlap) = law.normal.elastic_impact(m, r, collision.normal_speed);
-    Ok((duration, max_overlap, m, r))
+    Ok(ElasticImpact {
+        duration,
+        max_overlap,
+        effective_mass: m,
+        effective_radius: r,
+    })
 }
 
 fn bodies(collision: &Collision) -> Result<(Body, Body), SimError> {
     let mass = |d: f64| collision.density * core::f64::consts::PI * d * d * d / 6.0;
-    if !(collision.density.is_finite() && collision.density > 0.0) {
-        return Err(granular_core::ParameterError::NotPositive {
-            name: "density",
-            value: collision.density,
-        }
-        .into());
-    }
+    granular_core::positive("density", collision.density)?;
     let r1 = 0.5 * collision.diameter_1;
     let r2 = 0.5 * collision.diameter_2;
     let j = Body::sphere(Vector::zeros(), r2, mass(collision.diameter_2))?;
@@ -300,21 +312,14 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
 ) -> Result<CollisionReport, SimError> {
     let vn = collision.normal_speed;
     let vt = collision.tangential_speed;
-    if !(vn.is_finite() && vn > 0.0) {
-        return Err(granular_core::ParameterError::NotPositive {
-            name: "normal impact speed --vn",
-            value: vn,
-        }
-        .into());
-    }
-    if !(vt.is_finite() && vt >= 0.0) {
-        return Err(granular_core::ParameterError::Negative {
-            name: "tangential impact speed --vt",
-            value: vt,
-        }
-        .into());
-    }
-    let (duration, max_overlap_estimate, m_eff, r_eff) = contact_time(&law, collision)?;
+    granular_core::positive("normal impact speed --vn", vn)?;
+    granular_core::non_negative("tangential impact speed --vt", vt)?;
+    let ElasticImpact {
+        duration,
+        max_overlap: max_overlap_estimate,
+        effective_mass: m_eff,
+        effective_radius: r_eff,
+    } = contact_time(&law, collision)?;
     let dt = match collision.time_step {
         TimeStep::Absolute(dt) => dt,
         TimeStep::FractionOfContact(fraction) => fraction * duration,

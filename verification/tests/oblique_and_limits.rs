@@ -58,8 +58,8 @@ fn limit_for<N: NormalModel, D: DampingModel, T: TangentialModel>(
     law: &granular_core::ContactLaw<N, D, T>,
     vn: f64,
 ) -> f64 {
-    let (_, max_overlap, m, r) = contact_time(law, &impact(vn, 0.0, 0.01)).unwrap();
-    law.stability_limit(m, r, max_overlap)
+    let i = contact_time(law, &impact(vn, 0.0, 0.01)).unwrap();
+    law.stability_limit(i.effective_mass, i.effective_radius, i.max_overlap)
 }
 
 /// A step just under the stability limit runs (and stays bounded; at 0.99 of the limit e is

@@ -60,13 +60,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// Change the neighbour-list skin; the list is rebuilt at once, histories carried over.
     pub fn set_skin(&mut self, skin: f64) -> Result<(), SimError> {
-        if !(skin.is_finite() && skin > 0.0) {
-            return Err(granular_core::ParameterError::NotPositive {
-                name: "skin",
-                value: skin,
-            }
-            .into());
-        }
+        granular_core::positive("skin", skin)?;
         self.neighbors.skin = skin;
         self.rebuild_neighbors();
         Ok(())

@@ -21,20 +21,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     "pressure control with walls: the top wall carries the pressure".into(),
                 ));
             }
-            if !(c.target.is_finite() && c.target > 0.0) {
-                return Err(granular_core::ParameterError::NotPositive {
-                    name: "pressure target",
-                    value: c.target,
-                }
-                .into());
-            }
-            if !(c.rate.is_finite() && c.rate >= 0.0) {
-                return Err(granular_core::ParameterError::Negative {
-                    name: "pressure control rate",
-                    value: c.rate,
-                }
-                .into());
-            }
+            granular_core::positive("pressure target", c.target)?;
+            granular_core::non_negative("pressure control rate", c.rate)?;
         }
         self.pressure_control = control;
         Ok(())
@@ -48,26 +36,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// Damp peculiar velocities and spins as `exp(-alpha t)` (0 switches it off); `alpha`
     /// finite and >= 0.
     pub fn set_global_damping(&mut self, alpha: f64) -> Result<(), SimError> {
-        if !(alpha.is_finite() && alpha >= 0.0) {
-            return Err(granular_core::ParameterError::Negative {
-                name: "global damping",
-                value: alpha,
-            }
-            .into());
-        }
+        granular_core::non_negative("global damping", alpha)?;
         self.global_damping = alpha;
         Ok(())
     }
 
     /// The drag rate `alpha_w` on the top wall's vertical motion (finite, >= 0).
     pub fn set_wall_drag(&mut self, drag: f64) -> Result<(), SimError> {
-        if !(drag.is_finite() && drag >= 0.0) {
-            return Err(granular_core::ParameterError::Negative {
-                name: "wall drag",
-                value: drag,
-            }
-            .into());
-        }
+        granular_core::non_negative("wall drag", drag)?;
         let Boundary::Walls(walls) = &mut self.boundary else {
             return Err(SimError::Invalid("wall drag without walls".into()));
         };
@@ -270,15 +246,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         );
         self.force = vec![Vector::zeros(); self.grains.len()];
         self.torque = vec![Vector::zeros(); self.grains.len()];
-        let velocities = (
-            self.grains.velocity.clone(),
-            self.grains.angular_velocity.clone(),
-        );
-        self.evaluate_forces(
-            (&velocities.0, &velocities.1),
-            (&velocities.0, &velocities.1),
-            false,
-        )?;
+        self.evaluate_forces_at_rest()?;
         self.boundary_power = self.boundary_power_now();
         self.sliding_dissipation = 0.0;
         self.open_ledger();

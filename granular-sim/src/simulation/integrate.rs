@@ -7,9 +7,11 @@ use super::*;
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// Half kick with the old forces (wall grains take their wall's velocity), drift, wrap into
     /// the (already advanced) cell, in one pass over the grains; errors when a grain left the
-    /// gap between the walls or its position is no longer finite. With `track`, the same pass
-    /// does [`Self::track_and_pack`]'s work and returns its largest squared displacement.
-    pub(super) fn kick_drift_wrap(&mut self, track: bool) -> Result<Option<f64>, SimError> {
+    /// gap between the walls or its position is no longer finite. With
+    /// [`Packing::InTheDrift`], the same pass does [`Self::track_and_pack`]'s work and returns
+    /// its largest squared displacement.
+    pub(super) fn kick_drift_wrap(&mut self, packing: Packing) -> Result<Option<f64>, SimError> {
+        let track = packing == Packing::InTheDrift;
         let (dt, h, free, cell, walls) = (
             self.dt,
             0.5 * self.dt,
@@ -228,6 +230,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             total
         }))
     }
+}
+
+/// Where the step packs the grains for the pair loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Packing {
+    /// In the drift's own pass (nothing moves the grains between the drift and the pair loop).
+    InTheDrift,
+    /// In a pass of its own after the pressure control has strained the cell.
+    AfterTheControl,
 }
 
 /// Grains per chunk of the parallel passes and sums over grains (fixed, so that the sums, per

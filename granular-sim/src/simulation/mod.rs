@@ -131,13 +131,7 @@ impl<N, D, T: TangentialModel> Simulation<N, D, T> {
 
     /// Change the time step: finite and positive, or an error naming the value.
     pub fn set_dt(&mut self, dt: f64) -> Result<(), SimError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(granular_core::ParameterError::NotPositive {
-                name: "dt",
-                value: dt,
-            }
-            .into());
-        }
+        granular_core::positive("dt", dt)?;
         self.dt = dt;
         Ok(())
     }
@@ -215,20 +209,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         dt: f64,
         skin: f64,
     ) -> Result<Self, SimError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(granular_core::ParameterError::NotPositive {
-                name: "dt",
-                value: dt,
-            }
-            .into());
-        }
-        if !(skin.is_finite() && skin > 0.0) {
-            return Err(granular_core::ParameterError::NotPositive {
-                name: "skin",
-                value: skin,
-            }
-            .into());
-        }
+        granular_core::positive("dt", dt)?;
+        granular_core::positive("skin", skin)?;
         let neighbors = NeighborList::build(&cell, &grains, skin);
         let n = grains.len();
         let mut simulation = Self {
@@ -259,15 +241,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pressure_work: 0.0,
             boundary: Boundary::LeesEdwards,
         };
-        let velocities = (
-            simulation.grains.velocity.clone(),
-            simulation.grains.angular_velocity.clone(),
-        );
-        simulation.evaluate_forces(
-            (&velocities.0, &velocities.1),
-            (&velocities.0, &velocities.1),
-            false,
-        )?;
+        simulation.evaluate_forces_at_rest()?;
         simulation.boundary_power = simulation.boundary_power_now();
         simulation.open_ledger();
         Ok(simulation)
@@ -306,7 +280,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.cell.advance(dt);
         // Without pressure control nothing moves the grains between the drift and the
         // packing: one pass does both.
-        let fused = self.kick_drift_wrap(self.pressure_control.is_none())?;
+        let packing = match self.pressure_control {
+            None => Packing::InTheDrift,
+            Some(_) => Packing::AfterTheControl,
+        };
+        let fused = self.kick_drift_wrap(packing)?;
         if let Some(control) = self.pressure_control {
             // The control reads the stress with the velocities of the step's start (kept in
             // `previous_velocity` before the kick) and strains the half-step ones.
@@ -327,7 +305,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         if self.neighbors.stale_given(largest) {
             self.rebuild_neighbors();
         }
-        self.evaluate_pairs(true)?;
+        self.evaluate_pairs(Springs::Advance)?;
         // Second half kick with the new forces (and, without walls or damping, the sums of the
         // kinetic energy and of the boundary power in the same pass).
         let sums = self.gather_and_kick()?;

@@ -6,13 +6,9 @@
 use super::*;
 
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
-    /// Pack what the pair loop reads of each grain: dashpots see the `rate` velocities,
-    /// histories advance with the `step` velocities.
-    pub(super) fn pack_grains(
-        &mut self,
-        rate: (&[Vector], &[Vector]),
-        step: (&[Vector], &[Vector]),
-    ) {
+    /// Pack what the pair loop reads of each grain at the current state: the dashpots and
+    /// the histories see the same (current) velocities.
+    pub(super) fn pack_current(&mut self) {
         let (grains, free) = (&self.grains, self.free());
         let mut packed = std::mem::take(&mut self.pair_grains);
         packed.clear();
@@ -24,23 +20,19 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             } else {
                 f64::INFINITY
             },
-            rate_velocity: rate.0[i],
-            rate_spin: rate.1[i],
-            step_velocity: step.0[i],
-            step_spin: step.1[i],
+            rate_velocity: grains.velocity[i],
+            rate_spin: grains.angular_velocity[i],
+            step_velocity: grains.velocity[i],
+            step_spin: grains.angular_velocity[i],
         }));
         self.pair_grains = packed;
     }
 
-    /// Forces at the current positions from velocities `rate` and `step`, outside a step.
-    pub(super) fn evaluate_forces(
-        &mut self,
-        rate: (&[Vector], &[Vector]),
-        step: (&[Vector], &[Vector]),
-        advance: bool,
-    ) -> Result<(), SimError> {
-        self.pack_grains(rate, step);
-        self.evaluate_pairs(advance)?;
+    /// Forces at the current state outside a step, the springs held (the setup pass after
+    /// the simulation is made or the walls are attached).
+    pub(super) fn evaluate_forces_at_rest(&mut self) -> Result<(), SimError> {
+        self.pack_current();
+        self.evaluate_pairs(Springs::Hold)?;
         let parts = std::mem::take(&mut self.scatter);
         self.force
             .par_iter_mut()
@@ -56,7 +48,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// The pair loop over the packed grains: forces scattered into the parts' per-grain
-    /// buffers (gathered by the caller with [`gather`]), histories advanced (when `advance`),
+    /// buffers (gathered by the caller with [`gather`]), the springs advanced or held,
     /// the contact sums formed, records kept when [`Simulation::record_contacts`] is set.
     ///
     /// The pairs are split into [`SCATTER_PARTS`] fixed parts run in parallel, each scattering
@@ -66,7 +58,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// number of threads. Each part runs its pairs by blocks of [`PAIR_BLOCK`] in two passes,
     /// separations and kinematics first, then the contact law, scatter and sums of the pairs
     /// in overlap, in pair order: the same arithmetic in the same order as one pass.
-    pub(super) fn evaluate_pairs(&mut self, advance: bool) -> Result<(), SimError> {
+    pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
         let (cell, law, dt) = (&self.cell, &self.law, self.dt);
         let friction = law.tangential.friction();
         let n = self.grains.len();
@@ -126,8 +118,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                             }
                             continue;
                         }
-                        let bi = gi.body(true, Vector::zeros(), Vector::zeros());
-                        let bj = gj.body(true, shift, velocity_shift);
+                        let bi = gi.rate_body(Vector::zeros(), Vector::zeros());
+                        let bj = gj.rate_body(shift, velocity_shift);
                         // Every grain's state is checked finite once a step (Simulation::step).
                         let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
                             Ok(k) => k,
@@ -136,9 +128,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                                 return;
                             }
                         };
-                        let kinematics = if advance {
-                            let si = gi.body(false, Vector::zeros(), Vector::zeros());
-                            let sj = gj.body(false, shift, velocity_shift);
+                        let kinematics = if springs == Springs::Advance {
+                            let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                            let sj = gj.step_body(shift, velocity_shift);
                             kinematics.with_step_velocities(&si, &sj)
                         } else {
                             ContactKinematics {
@@ -459,6 +451,16 @@ pub(super) fn gather(parts: &[ScatterPart], g: usize) -> (Vector, Vector, u32) {
     (force, torque, count)
 }
 
+/// Whether a force evaluation advances the tangential springs (a step) or holds them (the
+/// setup pass, LAMMPS's `dt = 0`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Springs {
+    /// Advanced by the half-step velocities over dt.
+    Advance,
+    /// Held as they are.
+    Hold,
+}
+
 /// What one pair adds to its chunk's sums.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum PairSum {
@@ -488,15 +490,21 @@ pub(super) struct PairGrain {
 }
 
 impl PairGrain {
-    /// The body with the dashpots' (`rate`) or the history's velocities, at its image `shift`
-    /// moving `velocity_shift`.
+    /// The body with the dashpots' velocities (the predicted full-step ones), at its image
+    /// `shift` moving `velocity_shift`.
     #[inline(always)]
-    fn body(&self, rate: bool, shift: Vector, velocity_shift: Vector) -> Body {
-        let (velocity, spin) = if rate {
-            (self.rate_velocity, self.rate_spin)
-        } else {
-            (self.step_velocity, self.step_spin)
-        };
+    pub(super) fn rate_body(&self, shift: Vector, velocity_shift: Vector) -> Body {
+        self.body(self.rate_velocity, self.rate_spin, shift, velocity_shift)
+    }
+
+    /// The body with the velocities the history advances with (the half-step ones).
+    #[inline(always)]
+    pub(super) fn step_body(&self, shift: Vector, velocity_shift: Vector) -> Body {
+        self.body(self.step_velocity, self.step_spin, shift, velocity_shift)
+    }
+
+    #[inline(always)]
+    fn body(&self, velocity: Vector, spin: Vector, shift: Vector, velocity_shift: Vector) -> Body {
         Body {
             position: self.position + shift,
             velocity: velocity + velocity_shift,
