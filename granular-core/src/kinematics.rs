@@ -1,6 +1,6 @@
 //! Contact kinematics of two spheres, or of a sphere and a flat wall.
 //!
-//! Conventions (PHYSICS.md section 4): `r_ij = x_i - x_j` with the periodic image already
+//! Conventions (docs/physics.md §4): `r_ij = x_i - x_j` with the periodic image already
 //! applied by the caller, `n = r_ij / |r_ij|` points from j to i, the overlap is
 //! `R_i + R_j - |r_ij|`, and the relative velocity is that of i with respect to j.
 

@@ -1,4 +1,4 @@
-//! The energy ledger (PHYSICS.md section 5).
+//! The energy ledger (docs/physics.md §5).
 //!
 //! Per contact and per evaluation, [`ContactLedger`] holds the stored energies, the power of
 //! each viscous mechanism and the energy each discrete mechanism moved in this step. The
@@ -44,8 +44,8 @@ pub struct ContactLedger {
 
 /// Where a contact evaluation books its channels, one closure per channel: a
 /// [`ContactLedger`] runs them; [`Unbooked`], for a code that keeps no energy budget, drops them
-/// unrun, so their arithmetic is never done (model only what a scene needs: 20-25% of the
-/// history spring's batch time, `benches/RESULTS.md`).
+/// unrun, so their arithmetic is never done (model only what a scene needs; what it saves is
+/// measured in `benches/RESULTS.md`).
 pub trait Bookkeeping {
     /// Write channels of this evaluation: a [`ContactLedger`] runs `write` on itself,
     /// [`Unbooked`] drops it unrun.

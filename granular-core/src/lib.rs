@@ -2,7 +2,7 @@
 //!
 //! Contact laws for dry, spherical grains in the family of LAMMPS `pair gran/hooke/history`
 //! and `pair gran/hertz/history` (Silbert et al. 2001), with an energy ledger whose channels
-//! close to the integrator's error (PHYSICS.md sections 4 and 5).
+//! close to the integrator's error (docs/physics.md §4 and §5).
 //!
 //! `#![no_std]`, no allocation, no `unsafe`: the crate can be embedded in other DEM codes.
 //!

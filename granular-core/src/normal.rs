@@ -1,6 +1,6 @@
 //! Normal elastic models: the force scale `s` and the stored energy.
 //!
-//! The elastic normal force is `s k_n overlap` along n (PHYSICS.md section 4), with
+//! The elastic normal force is `s k_n overlap` along n (docs/physics.md §4), with
 //! `s = 1` (Hooke) or `s = sqrt(overlap R_eff)` (Hertz), as LAMMPS `gran/hooke/history` and
 //! `gran/hertz/history`. The same `s` multiplies the damping and tangential forces of the
 //! LAMMPS styles.

@@ -6,9 +6,9 @@
 //! full-step velocity `v_n + a_n dt` (Groot and Warren 1997 with lambda = 1), and the spring
 //! history advanced with the half-step velocities (a midpoint rule). LAMMPS's `fix nve/sphere`
 //! evaluates damping at the half-step velocity, which is first order in dt for velocity-dependent
-//! forces; this is second order. Measured on a linear dashpot (Kn 1e5, gamma_n 300, v 0.1),
-//! relative error of e at t_c/100, /200, /400: LAMMPS 6.8e-3, 3.4e-3, 1.7e-3
-//! (`verification/lammps/dashpot_order.sh`); granular 3.6e-4, 9.0e-5, 2.2e-5. The end of contact (overlap zero under `Allow`, normal force
+//! forces; this is second order (both orders are measured against the closed form of a linear
+//! dashpot by `verification/tests/restitution.rs` and `verification/lammps/dashpot_order.sh`).
+//! The end of contact (overlap zero under `Allow`, normal force
 //! zero under `Clamp`) is located within the last step by bisection on a shortened step, so the
 //! force jump at the end costs no first-order error.
 

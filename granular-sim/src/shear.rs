@@ -132,7 +132,7 @@ pub fn contact_time(preset: &Preset, pressure: f64) -> f64 {
     core::f64::consts::PI / (1.5 * k * (r * overlap).sqrt() / m).sqrt()
 }
 
-/// Equivalent diameter `(6 V_s / (pi N))^(1/3)` (PHYSICS.md section 1).
+/// Equivalent diameter `(6 V_s / (pi N))^(1/3)` (docs/physics.md §1).
 pub fn equivalent_diameter<N, D, T: TangentialModel>(sim: &Simulation<N, D, T>) -> f64 {
     (6.0 * sim.grains().solid_volume() / (core::f64::consts::PI * sim.grains().len() as f64)).cbrt()
 }

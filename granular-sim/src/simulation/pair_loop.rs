@@ -282,9 +282,8 @@ pub(super) struct PairForce {
 pub(super) const PAIR_CHUNK: usize = 2048;
 
 /// Pairs per block of the pair loop's two passes (separations and kinematics, then the law):
-/// a block's kinematics (160 bytes a pair in overlap, up to 40 KiB) fit the 48 KiB L1 of the
-/// development VM's cores. 64 and 256 measured alike, 4-7% faster than one pass
-/// (benches/RESULTS.md).
+/// a block's kinematics (160 bytes a pair in overlap, up to 40 KiB) fit a 48 KiB L1 data
+/// cache. What the blocks buy is measured in `benches/RESULTS.md`.
 pub(super) const PAIR_BLOCK: usize = 256;
 
 /// Sums of one chunk of pairs.
