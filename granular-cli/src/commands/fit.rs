@@ -1,9 +1,9 @@
 //! `granular fit MODEL FILE.csv`: fit one of the paper's models to two columns of a CSV file,
 //! print the parameters with their errors (or JSON), and draw data and fit.
 
-use crate::Error;
+use crate::error::Error;
 use crate::error::invalid;
-use crate::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_fit::models::{Eq10, Eq11, MuJop, MuLinear, Power, Power2};
 use granular_fit::{FitReport, Loss, Model, fit_auto};
 use granular_sim::SimError;
@@ -285,4 +285,47 @@ pub fn run(request: &FitRequest) -> Result<String, Error> {
         }
     }
     Ok(out)
+}
+
+#[derive(clap::Args)]
+pub(crate) struct FitArgs {
+    /// The model.
+    #[arg(value_enum)]
+    pub(crate) model: FitModel,
+    /// CSV file with a header row.
+    pub(crate) file: std::path::PathBuf,
+    /// x column, by name or 0-based index (default: the first).
+    #[arg(long)]
+    pub(crate) x: Option<String>,
+    /// y column, by name or 0-based index (default: the second).
+    #[arg(long)]
+    pub(crate) y: Option<String>,
+    /// Loss: least squares, or a robust Huber or Cauchy loss.
+    #[arg(long, value_enum, default_value = "squares")]
+    pub(crate) loss: LossChoice,
+    /// Width of the break of power2 in ln x (0: sharp corner).
+    #[arg(long, default_value_t = 0.0)]
+    pub(crate) smoothness: f64,
+    /// Print JSON.
+    #[arg(long)]
+    pub(crate) json: bool,
+    /// Draw data and fit into this PNG.
+    #[arg(long)]
+    pub(crate) plot: Option<std::path::PathBuf>,
+}
+
+/// Run `granular fit` with its arguments; prints the report.
+pub(crate) fn run_fit(args: &FitArgs) -> Result<(), Error> {
+    let text = run(&FitRequest {
+        model: args.model,
+        file: args.file.clone(),
+        x: args.x.clone(),
+        y: args.y.clone(),
+        loss: args.loss,
+        smoothness: args.smoothness,
+        json: args.json,
+        plot: args.plot.clone(),
+    })?;
+    print!("{text}");
+    Ok(())
 }

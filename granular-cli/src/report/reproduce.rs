@@ -2,8 +2,8 @@
 //! sweep's CSV and JSON, the findings in JSON, and REPRODUCTION.md with each finding, reproduced
 //! or not, beside the paper's claim. Every verdict is the one `verification::findings` judges.
 
-use crate::Error;
-use crate::plot::{Axes, Mark, Series, plot};
+use crate::error::Error;
+use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
 use granular_sim::names::Named;
 use granular_sim::presets::PresetName;
@@ -171,7 +171,7 @@ fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
         .sweeps
         .iter()
         .flat_map(|(name, sweep)| sweep.iter().map(move |s| (name.name(), s)));
-    let text = crate::sweep::csv(points).map_err(|e| output(&path, e))?;
+    let text = crate::report::sweep::csv(points).map_err(|e| output(&path, e))?;
     std::fs::write(&path, text).map_err(|e| output(&path, e))
 }
 
@@ -467,7 +467,7 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
         .iter()
         .flat_map(|(name, sweep)| {
             sweep.iter().map(move |s| {
-                let mut row = crate::sweep::row(s);
+                let mut row = crate::report::sweep::row(s);
                 if let Some(object) = row.as_object_mut() {
                     object.insert("preset".into(), name.name().into());
                 }
@@ -493,7 +493,7 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     std::fs::write(&findings_path, format!("{findings:#}\n"))
         .map_err(|e| output(&findings_path, e))?;
     figures(dir, data)?;
-    crate::transient::write(&data.transient, dir)?;
+    crate::report::transient::write(&data.transient, dir)?;
     let md = findings_markdown(data, seconds)?;
     let md_path = dir.join("REPRODUCTION.md");
     std::fs::write(&md_path, &md).map_err(|e| output(&md_path, e))?;

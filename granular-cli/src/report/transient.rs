@@ -2,7 +2,7 @@
 //! `transient.csv` (one row per window), `transient.json` (the whole analysis), the figures 4b
 //! and 4c, and a short table for the terminal.
 
-use crate::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -2,9 +2,9 @@
 //! (the flat summary of `granular shear --json` and the derived columns), as CSV and JSON, a
 //! table for the terminal, and PNG plots.
 
-use crate::Error;
+use crate::error::Error;
 use crate::error::invalid;
-use crate::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
 use granular_sim::names::Named;
 use granular_sim::presets::Preset;

@@ -1,7 +1,7 @@
 //! `granular accuracy`'s outputs: the Markdown tables, `accuracy.json`, and the Pareto plots
 //! of wall time per strain against the ledger residual and against the change of mu.
 
-use crate::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
 use granular_sim::accuracy::{
     CollisionAccuracy, DEFAULT_DT_FRACTION, DEFAULT_SKIN, ShearAccuracy, pareto_front,

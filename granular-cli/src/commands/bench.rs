@@ -1,0 +1,183 @@
+//! The speed commands: `granular bench`, `export-lammps`, `scaling` and `accuracy`.
+
+use crate::args::*;
+use crate::error::Error;
+use crate::with_threads;
+use granular_sim::SimError;
+use granular_sim::presets::{Preset, PresetName};
+
+#[derive(clap::Args)]
+pub(crate) struct BenchArgs {
+    #[command(flatten)]
+    pub(crate) state: StateArgs,
+    /// Threads for the force loop; a list (1,2) times each from the same state.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub(crate) threads: Vec<usize>,
+    /// One JSON object per thread count, one per line.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ExportArgs {
+    #[command(flatten)]
+    pub(crate) state: StateArgs,
+    /// Folder for data.lammps and in.lammps.
+    #[arg(long)]
+    pub(crate) out: std::path::PathBuf,
+}
+
+pub(crate) fn run_bench(args: &BenchArgs) -> Result<(), Error> {
+    let s = &args.state;
+    let preset = Preset::new(s.preset)?;
+    let first = args.threads.first().copied().unwrap_or(1);
+    let state = with_threads(first, || s.steady(&preset))?;
+    for &threads in &args.threads {
+        let mut sim = state.clone();
+        let report = with_threads(threads, || {
+            granular_sim::bench::time_steps(&mut sim, s.steps, threads)
+        })?;
+        print_bench(&report, args.json)?;
+    }
+    Ok(())
+}
+
+pub(crate) fn print_bench(
+    report: &granular_sim::bench::BenchReport,
+    json: bool,
+) -> Result<(), Error> {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&report).map_err(|e| SimError::Invalid(e.to_string()))?
+        );
+    } else {
+        println!(
+            "# granular bench: {} grains, {} steps, {} thread(s)\nparticle_steps_per_second {:.4e}\n\
+             contacts_per_grain {:.3}\nneighbors_per_grain {:.2}\nneighbor_builds {}\nmu {:.4}\n\
+             mu_contact {:.4}\npressure {:.4}\ncoordination {:.3}",
+            report.particles,
+            report.steps,
+            report.threads,
+            report.particle_steps_per_second,
+            report.contacts_per_grain,
+            report.neighbors_per_grain,
+            report.neighbor_builds,
+            report.mu,
+            report.mu_contact,
+            report.pressure,
+            report.coordination
+        );
+    }
+    Ok(())
+}
+
+pub(crate) fn run_export(args: &ExportArgs) -> Result<(), Error> {
+    let s = &args.state;
+    let preset = Preset::new(s.preset)?;
+    let sim = s.steady(&preset)?;
+    granular_sim::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
+    println!(
+        "wrote {} and {}: run with `lmp -in in.lammps` in that folder",
+        args.out.join("data.lammps").display(),
+        args.out.join("in.lammps").display()
+    );
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ScalingArgs {
+    /// Preset (ds1, ds2, ds3).
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    pub(crate) preset: PresetName,
+    /// Sizes (grains), each rounded to a tiling of the 1000-grain packing.
+    #[arg(long, value_delimiter = ',', default_value = "1000,10000,100000")]
+    pub(crate) sizes: Vec<usize>,
+    /// Steps timed at each size.
+    #[arg(long, default_value_t = 20)]
+    pub(crate) steps: u64,
+    /// Threads of the force loop.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) threads: usize,
+    /// One JSON object per size, one per line.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+pub(crate) fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
+    let preset = Preset::new(args.preset)?;
+    let rows = with_threads(args.threads, || {
+        granular_sim::bench::scaling(&preset, &args.sizes, args.steps)
+    })?;
+    if !args.json {
+        println!(
+            "# granular scaling: {} thread(s), {} steps each\n| N | neighbour build, ns per grain | step, ns per grain | contacts per grain |\n|---|---|---|---|",
+            args.threads, args.steps
+        );
+    }
+    for r in rows {
+        if args.json {
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(|e| SimError::Invalid(e.to_string()))?
+            );
+        } else {
+            println!(
+                "| {} | {:.0} | {:.0} | {:.2} |",
+                r.particles, r.build_ns_per_grain, r.step_ns_per_grain, r.contacts_per_grain
+            );
+        }
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub(crate) struct AccuracyArgs {
+    /// Preset (ds1, ds2, ds3).
+    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
+    pub(crate) preset: PresetName,
+    /// Grains of the sheared packing.
+    #[arg(long, default_value_t = 1000)]
+    pub(crate) particles: usize,
+    /// Strain of each shear run.
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) strain: f64,
+    /// 300 grains, strain 0.2 (a minute).
+    #[arg(long)]
+    pub(crate) quick: bool,
+    /// Threads of the force loop.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) threads: usize,
+    /// Folder for accuracy.json, accuracy.md and the plots.
+    #[arg(long, default_value = "runs/accuracy")]
+    pub(crate) out: std::path::PathBuf,
+}
+
+pub(crate) fn run_accuracy(args: &AccuracyArgs) -> Result<(), Error> {
+    use granular_sim::accuracy;
+    let preset = Preset::new(args.preset)?;
+    let (particles, strain) = if args.quick {
+        (300, 0.2)
+    } else {
+        (args.particles, args.strain)
+    };
+    let collisions = accuracy::collisions(&preset, &accuracy::DT_FRACTIONS)?;
+    let shear = with_threads(args.threads, || -> Result<_, Error> {
+        Ok(accuracy::shear(
+            &preset,
+            particles,
+            strain,
+            &accuracy::DT_FRACTIONS,
+            &accuracy::SKINS,
+        )?)
+    })?;
+    crate::report::accuracy::write(&args.out, &collisions, &shear)?;
+    println!(
+        "# granular accuracy: {} grains, strain {strain} per run, {} thread(s); written to {}\n{}",
+        particles,
+        args.threads,
+        args.out.display(),
+        crate::report::accuracy::markdown(&collisions, &shear)
+    );
+    Ok(())
+}

@@ -1,0 +1,9 @@
+//! One module a command: its arguments and what it runs.
+
+pub(crate) mod bench;
+pub(crate) mod collide;
+pub(crate) mod fit;
+pub(crate) mod reproduce;
+pub(crate) mod shear;
+pub(crate) mod sweep;
+pub(crate) mod transient;

@@ -1,0 +1,210 @@
+//! `granular shear`: one shear run from flags or a scene, with its run folder, checkpoints,
+//! resumption and dump.
+
+use crate::args::*;
+use crate::error::{Error, invalid};
+use crate::with_threads;
+use granular_sim::SimError;
+use granular_sim::boundary::BoundaryKind;
+use granular_sim::presets::{Preset, PresetName};
+
+#[derive(clap::Args)]
+pub(crate) struct ShearArgs {
+    /// A TOML scene (see granular_sim::scene::Scene for keys and defaults); flags override it.
+    #[arg(long)]
+    pub(crate) scene: Option<std::path::PathBuf>,
+    /// Preset (ds1, ds2, ds3).
+    #[arg(long, value_parser = named::<PresetName>())]
+    pub(crate) preset: Option<PresetName>,
+    /// Target inertial number.
+    #[arg(long)]
+    pub(crate) inertial: Option<f64>,
+    /// Number of grains.
+    #[arg(long)]
+    pub(crate) particles: Option<usize>,
+    /// Strain measured over (after the transient).
+    #[arg(long)]
+    pub(crate) strain: Option<f64>,
+    /// Blocks of the block averages.
+    #[arg(long)]
+    pub(crate) blocks: Option<usize>,
+    /// Packing seed.
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
+    /// Time step as a fraction of the contact time at the confining pressure.
+    #[arg(long)]
+    pub(crate) dt_fraction: Option<f64>,
+    /// Threads for the force loop (results do not depend on it).
+    #[arg(long)]
+    pub(crate) threads: Option<usize>,
+    /// Boundary: lees-edwards (periodic, sheared images) or walls (rough walls, measured in the
+    /// middle layer).
+    #[arg(long, value_parser = named::<BoundaryKind>())]
+    pub(crate) boundary: Option<BoundaryKind>,
+    /// Run folder: the resolved scene (scene.toml), checkpoints (checkpoint.json), the summary
+    /// (summary.json) and the layer profiles (profile.csv) go there.
+    #[arg(long)]
+    pub(crate) out: Option<std::path::PathBuf>,
+    /// Continue the run in DIR from its checkpoint (bit-identical to an uninterrupted run).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "out"])]
+    pub(crate) resume: Option<std::path::PathBuf>,
+    /// Seconds of wall time between checkpoints (with --out or --resume).
+    #[arg(long, default_value_t = 60.0)]
+    pub(crate) checkpoint_every: f64,
+    /// Stop after writing this many checkpoints, as if interrupted (to test --resume).
+    #[arg(long, hide = true)]
+    pub(crate) halt_after: Option<usize>,
+    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps.
+    #[arg(long, value_name = "EVERY")]
+    pub(crate) dump: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub(crate) quiet: bool,
+    /// One JSON summary object.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+pub(crate) fn output_error(path: &std::path::Path, e: impl ToString) -> SimError {
+    SimError::output(path, e.to_string())
+}
+
+pub(crate) fn write_file(dir: &std::path::Path, name: &str, text: &str) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
+    let path = dir.join(name);
+    std::fs::write(&path, text).map_err(|e| output_error(&path, e))?;
+    Ok(())
+}
+
+pub(crate) fn write_profile(
+    dir: &std::path::Path,
+    profile: &[granular_sim::shear::ProfileRow],
+) -> Result<(), Error> {
+    let path = dir.join("profile.csv");
+    let mut writer = csv::Writer::from_path(&path).map_err(|e| output_error(&path, e))?;
+    for row in profile {
+        writer.serialize(row).map_err(|e| output_error(&path, e))?;
+    }
+    writer.flush().map_err(|e| output_error(&path, e))?;
+    Ok(())
+}
+
+pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
+    use granular_sim::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
+    use granular_sim::scene::Scene;
+    use granular_sim::shear::{ShearState, flat_json, prepare};
+    let mut scene = match (&args.scene, &args.resume) {
+        (Some(path), _) => Scene::read(path)?,
+        (None, Some(dir)) => Scene::read(&dir.join("scene.toml"))?,
+        (None, None) => Scene::default(),
+    };
+    if let Some(v) = args.preset {
+        scene.preset = v;
+    }
+    if let Some(v) = args.boundary {
+        scene.boundary = v;
+    }
+    scene.inertial = args.inertial.unwrap_or(scene.inertial);
+    scene.particles = args.particles.unwrap_or(scene.particles);
+    scene.strain = args.strain.unwrap_or(scene.strain);
+    scene.blocks = args.blocks.unwrap_or(scene.blocks);
+    scene.seed = args.seed.unwrap_or(scene.seed);
+    scene.dt_fraction = args.dt_fraction.unwrap_or(scene.dt_fraction);
+    scene.threads = args.threads.unwrap_or(scene.threads);
+    scene.validate()?;
+    let preset = Preset::new(scene.preset)?;
+    let out = args.resume.clone().or_else(|| args.out.clone());
+    if args.dump.is_some() && out.is_none() {
+        return Err(invalid(
+            "--dump needs a run folder (--out DIR) to write dump.lammpstrj into",
+        ));
+    }
+    if !(args.checkpoint_every.is_finite() && args.checkpoint_every >= 0.0) {
+        return Err(invalid(format!(
+            "--checkpoint-every {} must be a number of seconds >= 0",
+            args.checkpoint_every
+        )));
+    }
+    if let Some(dir) = &out
+        && args.resume.is_none()
+    {
+        write_file(dir, "scene.toml", &scene.to_toml()?)?;
+    }
+    let run = scene.run();
+    let (summary, profile) = if scene.boundary == BoundaryKind::Walls {
+        if args.resume.is_some() || args.dump.is_some() {
+            return Err(invalid(
+                "--resume and --dump are implemented for the lees-edwards boundary only",
+            ));
+        }
+        with_threads(scene.threads, || {
+            granular_sim::transient::shear_walls(&preset, &run, 0.3, 3.0)
+        })?
+    } else {
+        let mut monitor = Monitor::quiet();
+        monitor.progress = Box::new(crate::progress::Bar(crate::progress::bar(
+            "shear", 1000, args.quiet,
+        )));
+        monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+        monitor.halt_after = args.halt_after;
+        if let Some(dir) = &out {
+            monitor.checkpoint = Some(dir.join("checkpoint.json"));
+            if let Some(every) = args.dump {
+                monitor.dump = Some(granular_sim::dump::Dump::open(
+                    &dir.join("dump.lammpstrj"),
+                    every,
+                    args.resume.is_some(),
+                )?);
+            }
+        }
+        let outcome = with_threads(scene.threads, || {
+            let (mut sim, mut state) = match &args.resume {
+                Some(dir) => {
+                    let ShearCheckpoint { sim, state } =
+                        load_checkpoint(&dir.join("checkpoint.json"))?;
+                    (sim, state)
+                }
+                None => {
+                    let mut sim = prepare(&preset, run.particles, run.seed, run.dt_fraction)?;
+                    let state = ShearState::begin(&mut sim, &run, &preset)?;
+                    (sim, state)
+                }
+            };
+            let outcome = drive(&mut sim, &mut state, &mut monitor)?;
+            Ok::<_, SimError>((outcome, state.profile()))
+        })?;
+        match outcome {
+            (Outcome::Finished(summary), profile) => (*summary, profile),
+            (Outcome::Halted, _) => {
+                eprintln!(
+                    "granular shear: halted after {} checkpoint(s); continue with --resume {}",
+                    args.halt_after.unwrap_or(0),
+                    out.as_deref()
+                        .unwrap_or(std::path::Path::new("."))
+                        .display()
+                );
+                return Ok(());
+            }
+        }
+    };
+    let value = flat_json(&summary);
+    if let Some(dir) = &out {
+        write_file(dir, "summary.json", &format!("{value:#}\n"))?;
+        write_profile(dir, &profile)?;
+    }
+    if args.json {
+        println!("{value}");
+    } else if let Some(object) = value.as_object() {
+        println!(
+            "# granular shear: preset {}, {} grains, I = {}, strain {}, boundary {}",
+            preset.name, run.particles, run.inertial, run.strain, scene.boundary
+        );
+        for (key, v) in object.iter().filter(|(k, _)| !k.ends_with("_err")) {
+            match object.get(&format!("{key}_err")) {
+                Some(e) => println!("{key:<28} {v:<24} +- {e}"),
+                None => println!("{key:<28} {v}"),
+            }
+        }
+    }
+    Ok(())
+}
