@@ -6,10 +6,10 @@
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use granular_sim::bench::{SKIN, copies_for, tiled_shear};
 use granular_sim::neighbors::NeighborList;
 use granular_sim::presets::Preset;
-use granular_sim::shear::prepare;
+use granular_sim::protocol::bench::{SKIN, copies_for, tiled_shear};
+use granular_sim::protocol::prepare::prepare;
 use std::hint::black_box;
 
 fn simulator(c: &mut Criterion) {

@@ -98,14 +98,20 @@ impl StateArgs {
     pub(crate) fn steady(
         &self,
         preset: &Preset,
-    ) -> Result<granular_sim::runner::PresetSimulation, SimError> {
-        let prepare =
-            || granular_sim::bench::steady_state(preset, self.particles, self.seed, self.inertial);
+    ) -> Result<granular_sim::protocol::runner::PresetSimulation, SimError> {
+        let prepare = || {
+            granular_sim::protocol::bench::steady_state(
+                preset,
+                self.particles,
+                self.seed,
+                self.inertial,
+            )
+        };
         let Some(path) = &self.state else {
             return prepare();
         };
         if path.exists() {
-            let sim = granular_sim::runner::PresetSimulation::load(path)?;
+            let sim = granular_sim::protocol::runner::PresetSimulation::load(path)?;
             if sim.grains().len() != self.particles || *sim.law() != preset.law()? {
                 return Err(SimError::Invalid(format!(
                     "state {} holds {} grains of another run; --particles {} --preset {} asked \

@@ -1,7 +1,7 @@
 //! Progress on stderr: an indicatif bar with the elapsed time and ETA, hidden with `--quiet` or
 //! when stderr is not a terminal.
 
-use granular_sim::runner::Progress;
+use granular_sim::protocol::runner::Progress;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// A bar of `length` units labelled `label`, or a hidden one when `quiet`.

@@ -156,12 +156,12 @@ fn scenes_errors_and_the_resolved_scene() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    let resolved = granular_sim::scene::Scene::read(&out.join("scene.toml")).unwrap();
+    let resolved = granular_sim::io::scene::Scene::read(&out.join("scene.toml")).unwrap();
     assert_eq!(resolved.particles, 120);
     assert_eq!(resolved.strain, 0.4);
     assert_eq!(
         resolved,
-        granular_sim::scene::Scene {
+        granular_sim::io::scene::Scene {
             particles: 120,
             strain: 0.4,
             blocks: 2,

@@ -5,31 +5,19 @@
 //! pressure control and global damping, measurements (Eq. 7 stress, layers, block averages),
 //! and the protocols built on them (prepare, shear, sweep, the transient's record, binary
 //! collisions, benchmarks, speed against error), checkpoints and dumps. No command line, plots
-//! or fits: progress reaches the caller through [`runner::Progress`].
+//! or fits: progress reaches the caller through [`protocol::runner::Progress`].
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]
 
-pub mod accuracy;
-pub mod bench;
-pub mod boundary;
-pub mod cell;
-pub mod collide;
-pub mod dump;
 pub mod error;
-pub mod files;
-pub mod grains;
+pub mod io;
 pub mod law_choice;
-pub mod layers;
+pub mod measure;
 pub mod names;
 pub mod neighbors;
-pub mod packing;
 pub mod presets;
-pub mod runner;
-pub mod scene;
-pub mod shear;
+pub mod protocol;
 pub mod simulation;
-pub mod sweep;
-pub mod transient;
-pub mod walls;
+pub mod state;
 
 pub use error::SimError;

@@ -9,8 +9,8 @@
 //! (Lees-Edwards streaming velocity, or the linear profile between rough walls) and `r_max` the
 //! largest search distance.
 
-use crate::cell::ShearCell;
-use crate::grains::Grains;
+use crate::state::cell::ShearCell;
+use crate::state::grains::Grains;
 use granular_core::Vector;
 use rayon::prelude::*;
 
@@ -174,7 +174,7 @@ impl NeighborList {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::packing::{bidisperse, random_loose};
+    use crate::state::packing::{bidisperse, random_loose};
 
     /// The cell list finds exactly the pairs an all-pairs search finds, with and without a
     /// Lees-Edwards offset.

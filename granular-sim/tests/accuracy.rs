@@ -1,7 +1,7 @@
 //! `granular accuracy` and `granular scaling` measure what they say.
 
-use granular_sim::accuracy::{self, DEFAULT_DT_FRACTION, DEFAULT_SKIN};
 use granular_sim::presets::Preset;
+use granular_sim::protocol::accuracy::{self, DEFAULT_DT_FRACTION, DEFAULT_SKIN};
 
 /// Restitution and the oblique ledger against dt. The ledger residual of an impact falls as
 /// dt^2 (velocity Verlet with the dashpot at the predicted velocity): measured orders 2.1, 2.0,
@@ -53,7 +53,7 @@ fn shear_residual_falls_with_dt() {
 #[test]
 fn scaling_tiles_the_packing() {
     let preset = Preset::named("ds1").unwrap();
-    let rows = granular_sim::bench::scaling(&preset, &[1000, 8000], 2).unwrap();
+    let rows = granular_sim::protocol::bench::scaling(&preset, &[1000, 8000], 2).unwrap();
     assert_eq!(rows[0].particles, 1000);
     assert_eq!(rows[1].particles, 8000);
     for r in &rows {

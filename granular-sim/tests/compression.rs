@@ -2,7 +2,7 @@
 //! a deviatoric stress left by a compression that should leave none).
 
 use granular_sim::presets::Preset;
-use granular_sim::shear::prepare;
+use granular_sim::protocol::prepare::prepare;
 
 /// Four packings of 300 DS1 grains compressed to P = 1: the mean stress is within 1% of the
 /// target (the preparation's stopping rule), and no axis is systematically loaded: for each

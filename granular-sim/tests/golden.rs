@@ -12,7 +12,7 @@
 
 use granular_core::{EnergyLedger, Hertz, HistorySpring, Vector, Viscoelastic};
 use granular_sim::presets::Preset;
-use granular_sim::shear::prepare;
+use granular_sim::protocol::prepare::prepare;
 use granular_sim::simulation::{Confinement, PressureControl, Simulation, Velocities};
 
 type Sim = Simulation<Hertz, Viscoelastic, HistorySpring>;
@@ -151,15 +151,16 @@ fn fixture(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
-const SHEAR_RUN: granular_sim::shear::ShearRun = granular_sim::shear::ShearRun {
-    particles: 150,
-    inertial: 0.2,
-    transient_strain: 0.5,
-    strain: 1.0,
-    blocks: 4,
-    seed: 3,
-    dt_fraction: 0.02,
-};
+const SHEAR_RUN: granular_sim::protocol::shear::ShearRun =
+    granular_sim::protocol::shear::ShearRun {
+        particles: 150,
+        inertial: 0.2,
+        transient_strain: 0.5,
+        strain: 1.0,
+        blocks: 4,
+        seed: 3,
+        dt_fraction: 0.02,
+    };
 
 /// Writes the fixtures; run once, by hand, on the code whose format they pin.
 #[test]
@@ -175,11 +176,12 @@ fn write_checkpoint_fixtures() {
     sim.save(&fixture("simulation-0.1.0.json")).unwrap();
     let preset = Preset::named("ds1").unwrap();
     let mut sim = start;
-    let mut state = granular_sim::shear::ShearState::begin(&mut sim, &SHEAR_RUN, &preset).unwrap();
+    let mut state =
+        granular_sim::protocol::shear::ShearState::begin(&mut sim, &SHEAR_RUN, &preset).unwrap();
     for _ in 0..STEPS / 2 {
         state.advance(&mut sim).unwrap();
     }
-    let checkpoint = granular_sim::runner::ShearCheckpoint { sim, state };
+    let checkpoint = granular_sim::protocol::runner::ShearCheckpoint { sim, state };
     std::fs::write(
         fixture("shear-checkpoint-0.1.0.json"),
         serde_json::to_string(&checkpoint).unwrap(),
@@ -204,7 +206,8 @@ const SHEAR_RESUMED: u64 = 0x3214_d13c_d731_d7b5;
 #[test]
 fn a_shear_checkpoint_written_before_the_move_loads_and_continues() {
     let mut checkpoint =
-        granular_sim::runner::load_checkpoint(&fixture("shear-checkpoint-0.1.0.json")).unwrap();
+        granular_sim::protocol::runner::load_checkpoint(&fixture("shear-checkpoint-0.1.0.json"))
+            .unwrap();
     for _ in 0..STEPS / 2 {
         checkpoint.state.advance(&mut checkpoint.sim).unwrap();
     }

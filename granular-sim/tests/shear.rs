@@ -1,7 +1,8 @@
 //! Steady Lees-Edwards shear at constant normal stress, reduced size (300 DS1 grains).
 
 use granular_sim::presets::Preset;
-use granular_sim::shear::{ShearRun, prepare, shear};
+use granular_sim::protocol::prepare::prepare;
+use granular_sim::protocol::shear::{ShearRun, shear};
 
 /// One run at I = 0.1 over a strain of 2 after a transient of 1 (about 10 s on one core):
 /// - Eq. 5 agrees with Eq. 7 (total stress) within three combined block standard errors;

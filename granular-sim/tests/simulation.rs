@@ -2,11 +2,11 @@
 //! Lees-Edwards shear, and histories that survive neighbour-list rebuilds.
 
 use granular_core::{ContactLaw, Frictionless, Hertz, Undamped, Vector};
-use granular_sim::cell::ShearCell;
-use granular_sim::grains::Grains;
-use granular_sim::packing::{Random, bidisperse, random_loose};
 use granular_sim::presets::Preset;
 use granular_sim::simulation::Simulation;
+use granular_sim::state::cell::ShearCell;
+use granular_sim::state::grains::Grains;
+use granular_sim::state::packing::{Random, bidisperse, random_loose};
 
 /// 300 DS1 grains at solid fraction 0.3 with random velocities of order 1 (a dense granular
 /// gas), optionally sheared at `shear_rate`.

@@ -2,8 +2,8 @@
 //! checkpoint made for other runs is refused with a message naming the file.
 
 use granular_sim::presets::Preset;
-use granular_sim::shear::ShearRun;
-use granular_sim::sweep::resumable_points;
+use granular_sim::protocol::shear::ShearRun;
+use granular_sim::protocol::sweep::resumable_points;
 
 #[test]
 fn a_sweep_resumes_from_its_checkpoint() {
@@ -33,10 +33,10 @@ fn a_sweep_resumes_from_its_checkpoint() {
         resumable_points(&preset, &[0.3, 0.6], &template, Some(&path), |_| Ok(())).unwrap_err();
     assert!(error.to_string().contains("made for other runs"), "{error}");
     // ...so extend it by hand: a checkpoint of [0.3] read as the start of [0.3, 0.6].
-    let mut saved: granular_sim::sweep::SweepCheckpoint =
-        granular_sim::files::load_json(&path, "a sweep checkpoint").unwrap();
+    let mut saved: granular_sim::protocol::sweep::SweepCheckpoint =
+        granular_sim::io::files::load_json(&path, "a sweep checkpoint").unwrap();
     saved.inertial = vec![0.3, 0.6];
-    granular_sim::files::save_json(&path, &saved).unwrap();
+    granular_sim::io::files::save_json(&path, &saved).unwrap();
     let mut seen = 0;
     let resumed = resumable_points(&preset, &[0.3, 0.6], &template, Some(&path), |_| {
         seen += 1;

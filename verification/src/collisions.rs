@@ -1,7 +1,7 @@
 //! Binary collisions as the restitution and closure tests set them up.
 
 use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
-use granular_sim::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
+use granular_sim::protocol::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
 
 /// A head-on or oblique impact of two d = 1, density 1 grains at `vn`, `vt` with step
 /// `fraction` of the elastic contact time.

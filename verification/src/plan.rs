@@ -6,9 +6,10 @@
 use crate::Error;
 use crate::transient::{TransientReport, transient};
 use granular_sim::SimError;
+use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::{Preset, PresetName};
-use granular_sim::shear::{ShearRun, ShearSummary};
-use granular_sim::transient::TransientRun;
+use granular_sim::protocol::shear::ShearRun;
+use granular_sim::protocol::transient::TransientRun;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -132,7 +133,7 @@ pub fn collect(
             Job::Sweep(name) => {
                 let preset = Preset::new(*name)?;
                 let checkpoint = checkpoints.map(|d| d.join(format!("sweep-{name}.json")));
-                let points = granular_sim::sweep::resumable_points(
+                let points = granular_sim::protocol::sweep::resumable_points(
                     &preset,
                     &plan.inertial,
                     &plan.template,

@@ -1,5 +1,5 @@
 //! The transient's analysis (docs/physics.md §2, Eqs. 6, 10 and 11): the recorded windows of
-//! `granular_sim::transient::record`, with beta fitted by Eq. 10 and the stored-energy term by
+//! `granular_sim::protocol::transient::record`, with beta fitted by Eq. 10 and the stored-energy term by
 //! Eq. 11 (its derivative taken analytically) before they enter Eq. 6,
 //!
 //! `mu = mu_ss + mu_t + beta`,
@@ -11,7 +11,7 @@ use crate::Error;
 use granular_fit::models::{Eq10, Eq11, StartingValues};
 use granular_fit::{FitOptions, FitReport, fit};
 use granular_sim::presets::Preset;
-use granular_sim::transient::{TransientRecord, TransientRun, WindowMeasurement, record};
+use granular_sim::protocol::transient::{TransientRecord, TransientRun, WindowMeasurement, record};
 use serde::Serialize;
 
 /// One time window after the step: what the layer measured and the terms of Eq. 6.

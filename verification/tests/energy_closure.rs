@@ -2,11 +2,11 @@
 
 use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
 use granular_sim::SimError;
-use granular_sim::collide::{CollisionReport, collide};
 use granular_sim::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
+use granular_sim::protocol::collide::{CollisionReport, collide};
 use verification::collisions::impact;
 
 struct Ladder(Vec<f64>, f64, f64);

@@ -10,8 +10,8 @@
 //! setup script). Absent, the tests say they were skipped; under `CI=true` they fail, since
 //! `.ci/run` runs the setup script first.
 
-use granular_sim::bench::{export_lammps, steady_state};
 use granular_sim::presets::Preset;
+use granular_sim::protocol::bench::{export_lammps, steady_state};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;

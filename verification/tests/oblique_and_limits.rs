@@ -1,8 +1,8 @@
 //! Oblique impacts (sliding and sticking) and the stability limit of the time step.
 
 use granular_core::{DampingModel, NormalModel, TangentialModel};
-use granular_sim::collide::{TimeStep, collide, contact_time};
 use granular_sim::presets::Preset;
+use granular_sim::protocol::collide::{TimeStep, collide, contact_time};
 use verification::collisions::{UNIT_MASS, impact, run};
 
 /// Gross sliding (v_t = 10 v_n): the tangential impulse is mu_p times the normal impulse, and
@@ -71,7 +71,7 @@ fn time_step_at_the_stability_limit() {
     let limit = limit_for(&law, 0.1);
     let under = collide(
         law,
-        &granular_sim::collide::Collision {
+        &granular_sim::protocol::collide::Collision {
             time_step: TimeStep::Absolute(0.99 * limit),
             ..impact(0.1, 0.0, 0.01)
         },
@@ -82,7 +82,7 @@ fn time_step_at_the_stability_limit() {
     assert!(under.e_n.is_finite() && under.e_n > 0.0 && under.e_n < 2.0);
     let over = collide(
         law,
-        &granular_sim::collide::Collision {
+        &granular_sim::protocol::collide::Collision {
             time_step: TimeStep::Absolute(1.01 * limit),
             ..impact(0.1, 0.0, 0.01)
         },

@@ -5,8 +5,8 @@ use granular_core::{
     Attraction, ContactLaw, Frictionless, Hertz, Hooke, LinearDashpot, RestitutionTarget, Tsuji,
     Undamped, restitution::normal_impact,
 };
-use granular_sim::collide::{Collision, Partner, TimeStep};
 use granular_sim::presets::Preset;
+use granular_sim::protocol::collide::{Collision, Partner, TimeStep};
 use verification::collisions::{UNIT_MASS, impact, run};
 
 const M_EFF: f64 = 0.5 * UNIT_MASS;

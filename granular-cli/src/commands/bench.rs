@@ -35,7 +35,7 @@ pub(crate) fn run_bench(args: &BenchArgs) -> Result<(), Error> {
     for &threads in &args.threads {
         let mut sim = state.clone();
         let report = with_threads(threads, || {
-            granular_sim::bench::time_steps(&mut sim, s.steps, threads)
+            granular_sim::protocol::bench::time_steps(&mut sim, s.steps, threads)
         })?;
         print_bench(&report, args.json)?;
     }
@@ -43,7 +43,7 @@ pub(crate) fn run_bench(args: &BenchArgs) -> Result<(), Error> {
 }
 
 pub(crate) fn print_bench(
-    report: &granular_sim::bench::BenchReport,
+    report: &granular_sim::protocol::bench::BenchReport,
     json: bool,
 ) -> Result<(), Error> {
     if json {
@@ -76,7 +76,7 @@ pub(crate) fn run_export(args: &ExportArgs) -> Result<(), Error> {
     let s = &args.state;
     let preset = Preset::new(s.preset)?;
     let sim = s.steady(&preset)?;
-    granular_sim::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
+    granular_sim::protocol::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
     println!(
         "wrote {} and {}: run with `lmp -in in.lammps` in that folder",
         args.out.join("data.lammps").display(),
@@ -107,7 +107,7 @@ pub(crate) struct ScalingArgs {
 pub(crate) fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
     let preset = Preset::new(args.preset)?;
     let rows = with_threads(args.threads, || {
-        granular_sim::bench::scaling(&preset, &args.sizes, args.steps)
+        granular_sim::protocol::bench::scaling(&preset, &args.sizes, args.steps)
     })?;
     if !args.json {
         println!(
@@ -154,7 +154,7 @@ pub(crate) struct AccuracyArgs {
 }
 
 pub(crate) fn run_accuracy(args: &AccuracyArgs) -> Result<(), Error> {
-    use granular_sim::accuracy;
+    use granular_sim::protocol::accuracy;
     let preset = Preset::new(args.preset)?;
     let (particles, strain) = if args.quick {
         (300, 0.2)

@@ -4,13 +4,13 @@ use crate::args::*;
 use crate::error::{Error, invalid};
 use granular_core::{ContactLaw, DampingModel, NormalModel, RestitutionTarget, TangentialModel};
 use granular_sim::SimError;
-use granular_sim::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
 use granular_sim::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
 use granular_sim::names::Named;
 use granular_sim::presets::{Preset, PresetName};
+use granular_sim::protocol::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
 
 #[derive(clap::Args)]
 pub(crate) struct CollideArgs {

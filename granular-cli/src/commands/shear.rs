@@ -5,12 +5,12 @@ use crate::args::*;
 use crate::error::{Error, invalid};
 use crate::with_threads;
 use granular_sim::SimError;
-use granular_sim::boundary::BoundaryKind;
 use granular_sim::presets::{Preset, PresetName};
+use granular_sim::state::boundary::BoundaryKind;
 
 #[derive(clap::Args)]
 pub(crate) struct ShearArgs {
-    /// A TOML scene (see granular_sim::scene::Scene for keys and defaults); flags override it.
+    /// A TOML scene (see granular_sim::io::scene::Scene for keys and defaults); flags override it.
     #[arg(long)]
     pub(crate) scene: Option<std::path::PathBuf>,
     /// Preset (ds1, ds2, ds3).
@@ -78,7 +78,7 @@ pub(crate) fn write_file(dir: &std::path::Path, name: &str, text: &str) -> Resul
 
 pub(crate) fn write_profile(
     dir: &std::path::Path,
-    profile: &[granular_sim::shear::ProfileRow],
+    profile: &[granular_sim::measure::summary::ProfileRow],
 ) -> Result<(), Error> {
     let path = dir.join("profile.csv");
     let mut writer = csv::Writer::from_path(&path).map_err(|e| output_error(&path, e))?;
@@ -90,9 +90,13 @@ pub(crate) fn write_profile(
 }
 
 pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
-    use granular_sim::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
-    use granular_sim::scene::Scene;
-    use granular_sim::shear::{ShearState, flat_json, prepare};
+    use granular_sim::io::scene::Scene;
+    use granular_sim::measure::summary::flat_json;
+    use granular_sim::protocol::prepare::prepare;
+    use granular_sim::protocol::runner::{
+        Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint,
+    };
+    use granular_sim::protocol::shear::ShearState;
     let mut scene = match (&args.scene, &args.resume) {
         (Some(path), _) => Scene::read(path)?,
         (None, Some(dir)) => Scene::read(&dir.join("scene.toml"))?,
@@ -138,7 +142,7 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
             ));
         }
         with_threads(scene.threads, || {
-            granular_sim::transient::shear_walls(&preset, &run, 0.3, 3.0)
+            granular_sim::protocol::transient::shear_walls(&preset, &run, 0.3, 3.0)
         })?
     } else {
         let mut monitor = Monitor::quiet();
@@ -150,7 +154,7 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
         if let Some(dir) = &out {
             monitor.checkpoint = Some(dir.join("checkpoint.json"));
             if let Some(every) = args.dump {
-                monitor.dump = Some(granular_sim::dump::Dump::open(
+                monitor.dump = Some(granular_sim::io::dump::Dump::open(
                     &dir.join("dump.lammpstrj"),
                     every,
                     args.resume.is_some(),

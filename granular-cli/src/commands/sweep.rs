@@ -27,7 +27,7 @@ pub(crate) struct SweepArgs {
 }
 
 pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
-    use granular_sim::shear::ShearRun;
+    use granular_sim::protocol::shear::ShearRun;
     let preset = Preset::new(args.preset)?;
     let inertial = args.inertial.clone().unwrap_or_else(|| {
         if args.quick {

@@ -36,7 +36,7 @@ pub(crate) struct TransientArgs {
 }
 
 pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
-    use granular_sim::transient::TransientRun;
+    use granular_sim::protocol::transient::TransientRun;
     use verification::transient::transient;
     let preset = Preset::new(args.preset)?;
     let mut run =

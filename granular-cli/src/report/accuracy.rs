@@ -3,7 +3,7 @@
 
 use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
-use granular_sim::accuracy::{
+use granular_sim::protocol::accuracy::{
     CollisionAccuracy, DEFAULT_DT_FRACTION, DEFAULT_SKIN, ShearAccuracy, pareto_front,
 };
 use serde::Serialize;
@@ -66,7 +66,7 @@ pub fn write(
         collisions: &'a [CollisionAccuracy],
         shear: &'a [ShearAccuracy],
     }
-    granular_sim::files::save_json(&dir.join("accuracy.json"), &Report { collisions, shear })?;
+    granular_sim::io::files::save_json(&dir.join("accuracy.json"), &Report { collisions, shear })?;
     let path = dir.join("accuracy.md");
     std::fs::write(&path, markdown(collisions, shear)).map_err(|e| SimError::output(&path, e))?;
     let by = |skin: bool| -> Vec<&ShearAccuracy> {

@@ -5,9 +5,9 @@
 use crate::error::Error;
 use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
+use granular_sim::measure::summary::ShearSummary;
 use granular_sim::names::Named;
 use granular_sim::presets::PresetName;
-use granular_sim::shear::ShearSummary;
 use std::fmt::Write as _;
 use std::path::Path;
 use verification::Data;

@@ -1,7 +1,7 @@
 //! The sheared assembly: grains in a Lees-Edwards cell, a contact law, the neighbour list, the
 //! contact histories keyed by pair, and the energy ledger, advanced by velocity Verlet.
 //!
-//! The integrator is the one of [`crate::collide`]: dashpots see the predicted full-step velocity
+//! The integrator is the one of [`crate::protocol::collide`]: dashpots see the predicted full-step velocity
 //! `v_n + a_n dt`, histories advance with the half-step velocities, kicks use the forces at the
 //! step ends. Energies are kept relative to the mean flow `u = gammadot (y - Ly/2) x`: with
 //! Lees-Edwards images, Newton's equations for the total velocity are SLLOD's for the peculiar
@@ -10,11 +10,11 @@
 //! dashpot powers over the kicks (trapezoid).
 
 use crate::SimError;
-use crate::boundary::Boundary;
-use crate::cell::ShearCell;
-use crate::grains::Grains;
 use crate::neighbors::NeighborList;
-use crate::walls::Walls;
+use crate::state::boundary::Boundary;
+use crate::state::cell::ShearCell;
+use crate::state::grains::Grains;
+use crate::state::walls::Walls;
 use granular_core::{
     Body, ContactKinematics, ContactLaw, ContactLedger, DampingModel, EnergyLedger, NormalModel,
     TangentialModel, Tensor, Vector, stress_contribution,
@@ -357,7 +357,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         T: serde::Serialize,
         T::History: serde::Serialize,
     {
-        crate::files::save_json(path, self)
+        crate::io::files::save_json(path, self)
     }
 
     /// Read a checkpoint written by [`Simulation::save`].
@@ -368,7 +368,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         T: serde::de::DeserializeOwned,
         T::History: serde::de::DeserializeOwned,
     {
-        crate::files::load_json(path, "a checkpoint")
+        crate::io::files::load_json(path, "a checkpoint")
     }
 }
 

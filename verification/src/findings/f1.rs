@@ -3,8 +3,8 @@
 use super::{Claim, mean_of};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::measure::summary::{Estimate, ShearSummary};
 use granular_sim::presets::PresetName;
-use granular_sim::shear::{Estimate, ShearSummary};
 use serde::Serialize;
 
 /// Eq. 5 against Eq. 7 at one point.

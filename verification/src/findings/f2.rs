@@ -5,8 +5,8 @@ use crate::Error;
 use crate::plan::Data;
 use granular_fit::FitReport;
 use granular_fit::models::{MuJop, MuLinear};
+use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::PresetName;
-use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
 /// The friction laws fitted to one sweep's Eq. 7 (total stress).

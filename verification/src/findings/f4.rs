@@ -3,8 +3,8 @@
 use super::{Claim, Exponent, exponent, sweep};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::PresetName;
-use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
 /// `<Gamma_n> / Gamma~` of a point.

@@ -4,8 +4,8 @@
 use super::{Claim, column, sweep};
 use crate::Error;
 use crate::plan::Data;
+use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::PresetName;
-use granular_sim::shear::ShearSummary;
 use serde::Serialize;
 
 /// Where `mu_n` overtakes `mu_s`, if it does within the sweep.

@@ -5,8 +5,8 @@ use super::{Claim, mean_of, sweep};
 use crate::Error;
 use crate::plan::Data;
 use granular_fit::Parameter;
+use granular_sim::measure::summary::{Estimate, ShearSummary};
 use granular_sim::presets::PresetName;
-use granular_sim::shear::{Estimate, ShearSummary};
 use serde::Serialize;
 
 /// `upper - lower` at each common I (Eq. 7, total), with the combined error.

@@ -14,7 +14,7 @@ pub mod f7;
 use crate::Error;
 use granular_fit::models::{Power, StartingValues};
 use granular_fit::{FitReport, Loss, Model, Parameter, fit_auto};
-use granular_sim::shear::{Estimate, ShearSummary};
+use granular_sim::measure::summary::{Estimate, ShearSummary};
 use serde::Serialize;
 
 /// One claim of a finding, judged on the data.

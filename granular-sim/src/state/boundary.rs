@@ -1,8 +1,8 @@
 //! What bounds the cell in y (docs/physics.md §3): Lees-Edwards images sliding at the shear
 //! rate, or rough walls. Periodic in x and z either way.
 
-use crate::cell::ShearCell;
-use crate::walls::Walls;
+use crate::state::cell::ShearCell;
+use crate::state::walls::Walls;
 use granular_core::Vector;
 
 /// Which boundary a scene asks for.

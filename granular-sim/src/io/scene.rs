@@ -2,8 +2,8 @@
 //! --scene FILE` reads one; every run writes the resolved scene next to its results.
 
 use crate::SimError;
-use crate::boundary::BoundaryKind;
 use crate::presets::PresetName;
+use crate::state::boundary::BoundaryKind;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -107,8 +107,8 @@ impl Scene {
     }
 
     /// The shear run this scene describes.
-    pub fn run(&self) -> crate::shear::ShearRun {
-        crate::shear::ShearRun {
+    pub fn run(&self) -> crate::protocol::shear::ShearRun {
+        crate::protocol::shear::ShearRun {
             particles: self.particles,
             inertial: self.inertial,
             transient_strain: self.transient_strain,

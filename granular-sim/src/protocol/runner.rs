@@ -3,9 +3,10 @@
 //! sums; saving one does not touch the state).
 
 use crate::SimError;
-use crate::dump::Dump;
-use crate::files::{load_json, save_json};
-use crate::shear::{ShearState, ShearSummary, Stage};
+use crate::io::dump::Dump;
+use crate::io::files::{load_json, save_json};
+use crate::measure::summary::ShearSummary;
+use crate::protocol::shear::{ShearState, Stage};
 use crate::simulation::Simulation;
 use granular_core::{Hertz, HistorySpring, Viscoelastic};
 use std::path::{Path, PathBuf};

@@ -2,8 +2,10 @@
 //! started from the previous state, resumable from a checkpoint after each point.
 
 use crate::SimError;
+use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
-use crate::shear::{ShearRun, ShearSummary, prepare, shear};
+use crate::protocol::prepare::prepare;
+use crate::protocol::shear::{ShearRun, shear};
 use std::path::Path;
 
 /// One preparation, then steady shear at each I of `inertial` in turn, each started from the
@@ -26,7 +28,7 @@ pub struct SweepCheckpoint {
     /// The inertial numbers it was made for.
     pub inertial: Vec<f64>,
     /// The simulation after the last finished point.
-    pub sim: crate::runner::PresetSimulation,
+    pub sim: crate::protocol::runner::PresetSimulation,
     /// The finished points.
     pub summaries: Vec<ShearSummary>,
 }
@@ -48,7 +50,7 @@ pub fn resumable_points(
     }
     let saved: Option<SweepCheckpoint> = match checkpoint {
         Some(path) if path.exists() => {
-            let saved: SweepCheckpoint = crate::files::load_json(path, "a sweep checkpoint")?;
+            let saved: SweepCheckpoint = crate::io::files::load_json(path, "a sweep checkpoint")?;
             if saved.template != *template || saved.inertial != inertial {
                 return Err(SimError::Input {
                     path: path.display().to_string(),
@@ -85,7 +87,7 @@ pub fn resumable_points(
         each(&summary)?;
         summaries.push(summary);
         if let Some(path) = checkpoint {
-            crate::files::save_json(
+            crate::io::files::save_json(
                 path,
                 &SweepCheckpoint {
                     template: *template,

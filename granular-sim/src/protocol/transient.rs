@@ -7,9 +7,10 @@
 //! and 11 that turn the record into Eq. 6 are the analysis's (`verification::transient`).
 
 use crate::SimError;
-use crate::layers::{LayerSample, middle};
+use crate::measure::layers::{LayerSample, middle};
+use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
-use crate::shear::{ShearSummary, equivalent_diameter, prepare};
+use crate::protocol::prepare::{equivalent_diameter, prepare};
 use crate::simulation::Simulation;
 use granular_core::{DampingModel, NormalModel, TangentialModel};
 use serde::Serialize;
@@ -215,8 +216,8 @@ pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
         let last = mu.len().saturating_sub(4);
         if strain >= least
             && mu.len() >= 4
-            && crate::shear::steady(&mu[last..])
-            && crate::shear::steady(&gap[last..])
+            && crate::protocol::shear::steady(&mu[last..])
+            && crate::protocol::shear::steady(&gap[last..])
         {
             break;
         }
@@ -308,10 +309,10 @@ pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, Si
 /// `run.blocks` blocks. `beta` is the rate of change of the gap.
 pub fn shear_walls(
     preset: &Preset,
-    run: &crate::shear::ShearRun,
+    run: &crate::protocol::shear::ShearRun,
     layer_fraction: f64,
     wall_drag: f64,
-) -> Result<(ShearSummary, Vec<crate::shear::ProfileRow>), SimError> {
+) -> Result<(ShearSummary, Vec<crate::measure::summary::ProfileRow>), SimError> {
     if !(run.inertial.is_finite() && run.inertial > 0.0) {
         return Err(SimError::Invalid(format!(
             "inertial number I = {} must be positive",
@@ -336,8 +337,11 @@ pub fn shear_walls(
     let per_block =
         ((run.strain / run.blocks as f64) / (sim.shear_rate() * sim.dt())).ceil() as u64;
     let sample_every = (per_block / 100).max(1);
-    let mut rows: Vec<crate::shear::BlockRow> = Vec::new();
-    let mut profile = vec![crate::shear::ProfileRow::default(); crate::shear::PROFILE_LAYERS];
+    let mut rows: Vec<crate::measure::summary::BlockRow> = Vec::new();
+    let mut profile = vec![
+        crate::measure::summary::ProfileRow::default();
+        crate::measure::summary::PROFILE_LAYERS
+    ];
     for _ in 0..run.blocks {
         let (time, gap_before) = (sim.time(), sim.walls().map_or(f64::NAN, |w| w.gap()));
         let mut samples = Vec::new();
@@ -348,10 +352,10 @@ pub fn shear_walls(
             if s % sample_every == 0 {
                 samples.push(middle(&sim, layer_fraction)?);
                 rattler_free += sim.coordination_without_rattlers();
-                for (row, layer) in profile
-                    .iter_mut()
-                    .zip(crate::layers::profile(&sim, crate::shear::PROFILE_LAYERS)?)
-                {
+                for (row, layer) in profile.iter_mut().zip(crate::measure::layers::profile(
+                    &sim,
+                    crate::measure::summary::PROFILE_LAYERS,
+                )?) {
                     row.add(&layer);
                 }
             }
@@ -362,7 +366,7 @@ pub fn shear_walls(
         let scale = layer.coordination() * layer.solid_fraction() / inertial / gamma_tilde;
         let viscous = (layer.dissipation - layer.sliding) / layer.contacts;
         let sliding = layer.sliding / layer.contacts;
-        rows.push(crate::shear::BlockRow {
+        rows.push(crate::measure::summary::BlockRow {
             inertial_number: inertial,
             pressure: layer.pressure(),
             solid_fraction: layer.solid_fraction(),
@@ -388,7 +392,7 @@ pub fn shear_walls(
         });
     }
     let elapsed = started.elapsed().as_secs_f64();
-    let summary = crate::shear::summary_from_blocks(
+    let summary = crate::measure::summary::summary_from_blocks(
         &rows,
         sim.shear_rate(),
         run.strain,
@@ -399,6 +403,9 @@ pub fn shear_walls(
     );
     Ok((
         summary,
-        profile.iter().map(crate::shear::ProfileRow::mean).collect(),
+        profile
+            .iter()
+            .map(crate::measure::summary::ProfileRow::mean)
+            .collect(),
     ))
 }

@@ -12,10 +12,11 @@
 //! standard errors: a change below about twice them is noise, not time-step error.
 
 use crate::SimError;
-use crate::collide::{Collision, Partner, TimeStep, collide};
 use crate::presets::Preset;
-use crate::runner::PresetSimulation;
-use crate::shear::{ShearRun, ShearState, Stage, contact_time, prepare};
+use crate::protocol::collide::{Collision, Partner, TimeStep, collide};
+use crate::protocol::prepare::{contact_time, prepare};
+use crate::protocol::runner::PresetSimulation;
+use crate::protocol::shear::{ShearRun, ShearState, Stage};
 use serde::Serialize;
 
 /// The dt fractions of t_c the command runs.

@@ -2,8 +2,8 @@
 //! addition), reproducible from a seed, to be compressed to the target pressure afterwards.
 
 use crate::SimError;
-use crate::cell::ShearCell;
-use crate::grains::Grains;
+use crate::state::cell::ShearCell;
+use crate::state::grains::Grains;
 use granular_core::Vector;
 
 /// A small, fast, seeded generator (SplitMix64): the same seed gives the same packing on every

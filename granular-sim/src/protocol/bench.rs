@@ -8,8 +8,9 @@
 
 use crate::SimError;
 use crate::presets::Preset;
-use crate::runner::PresetSimulation;
-use crate::shear::{ShearRun, ShearState, Stage, prepare};
+use crate::protocol::prepare::prepare;
+use crate::protocol::runner::PresetSimulation;
+use crate::protocol::shear::{ShearRun, ShearState, Stage};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -227,7 +228,7 @@ pub fn export_lammps(
 }
 
 /// A prepared `preset` packing of `base` grains (seed 1, P = 1, at rest) tiled `copies` times
-/// ([`crate::packing::tile`]) and set in homogeneous shear at the rate of `inertial`, the
+/// ([`crate::state::packing::tile`]) and set in homogeneous shear at the rate of `inertial`, the
 /// velocities given the mean flow: one packing for every size of the scaling benchmarks.
 pub fn tiled_shear(
     preset: &Preset,
@@ -235,8 +236,8 @@ pub fn tiled_shear(
     copies: [usize; 3],
     inertial: f64,
 ) -> Result<PresetSimulation, SimError> {
-    let (mut cell, mut grains) = crate::packing::tile(base.cell(), base.grains(), copies)?;
-    let d = crate::shear::equivalent_diameter(base);
+    let (mut cell, mut grains) = crate::state::packing::tile(base.cell(), base.grains(), copies)?;
+    let d = crate::protocol::prepare::equivalent_diameter(base);
     cell.shear_rate = inertial / d * (1.0 / preset.density).sqrt(); // P = 1
     for (v, p) in grains.velocity.iter_mut().zip(&grains.position) {
         *v += cell.streaming_velocity(p.y);

@@ -1,0 +1,347 @@
+//! Block averages (docs/physics.md §2): each block's means, the summary of a steady run as each
+//! quantity's mean over blocks with its standard error, and the layer profiles.
+
+use serde::Serialize;
+
+/// A mean and its standard error over blocks.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct Estimate {
+    /// Mean over blocks.
+    pub mean: f64,
+    /// Standard error of the mean (block standard deviation / sqrt(blocks)).
+    pub error: f64,
+}
+
+/// Mean and standard error of block values.
+pub fn estimate(values: &[f64]) -> Estimate {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let variance = if values.len() > 1 {
+        values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        f64::NAN
+    };
+    Estimate {
+        mean,
+        error: (variance / n).sqrt(),
+    }
+}
+
+/// Block-averaged steady-state measurements.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct ShearSummary {
+    /// Inertial number `gammadot d / sqrt(P / rho)` with the measured P.
+    pub inertial_number: Estimate,
+    /// `sigma_yy` (contact + kinetic).
+    pub pressure: Estimate,
+    /// Imposed shear rate.
+    pub shear_rate: f64,
+    /// Solid fraction.
+    pub solid_fraction: Estimate,
+    /// Coordination `2 N_c / N`.
+    pub coordination: Estimate,
+    /// Coordination without rattlers (grains with fewer than 2 contacts, removed repeatedly).
+    pub coordination_nonrattler: Estimate,
+    /// Rate of dilatation `(d ln Ly / dt) / gammadot` (0 in steady state).
+    pub beta: Estimate,
+    /// Least-squares slope of `v_x` against `y` over all grains, averaged over the samples: the
+    /// shear rate the grains actually have.
+    pub velocity_profile_slope: Estimate,
+    /// `-sigma_yx / sigma_yy`, contact stress only.
+    pub mu_eq7_contact: Estimate,
+    /// `-sigma_yx / sigma_yy`, total stress.
+    pub mu_eq7_total: Estimate,
+    /// Eq. 5, `(Z phi / I) <Gamma_c> / Gamma~`, with `Gamma_c` the net energy a contact takes
+    /// from the flow: its dissipation less the work its stiffness change does on the tangential
+    /// spring (the ledger's `stiffness_change`, an energy source of the Hertz-scaled spring).
+    pub mu_eq5: Estimate,
+    /// `mu_eq5 - mu_eq7_total` block by block: its error is that of the difference, smaller than
+    /// the two errors combined because both follow the same fluctuations.
+    pub mu_eq5_minus_eq7: Estimate,
+    /// The pressure control's work in Eq. 5's form, `-W_p / (gammadot sigma_yy V t)`: what the
+    /// control takes out of the flow, so that Eq. 7 = Eq. 5 + this, up to the ledger residual.
+    pub mu_pressure_control: Estimate,
+    /// `mu_eq5 + mu_pressure_control - mu_eq7_total` block by block: what the energy balance
+    /// leaves unexplained (the integrator's residual, in Eq. 5's form).
+    pub mu_unexplained: Estimate,
+    /// `mu_eq7_total - mu_eq7_contact` block by block: what the kinetic stress adds.
+    pub mu_kinetic: Estimate,
+    /// The stiffness-change work in Eq. 5's form (`mu_eq5 + mu_stiffness` is Eq. 5 with the
+    /// dissipation alone).
+    pub mu_stiffness: Estimate,
+    /// Eq. 8, viscous part: the net contact loss but that of sliding contacts.
+    pub mu_n: Estimate,
+    /// Eq. 8, sliding part: the tangential work of contacts at the Coulomb limit.
+    pub mu_s: Estimate,
+    /// `Gamma~ = pi d^2 sigma_yy^(3/2) / (3 sqrt(rho))`.
+    pub gamma_tilde: Estimate,
+    /// Viscous dissipation rate per contact (total less sliding).
+    pub gamma_n_per_contact: Estimate,
+    /// Sliding dissipation rate per contact (tangential work at the Coulomb limit).
+    pub gamma_s_per_contact: Estimate,
+    /// Kinetic energy per grain relative to the mean flow, `<T_p>`.
+    pub kinetic_per_grain: Estimate,
+    /// Elastic energy per contact, `<U_c>`.
+    pub elastic_per_contact: Estimate,
+    /// Strain measured over.
+    pub strain: f64,
+    /// Strain sheared before measuring: the fixed transient plus what the steady-state test
+    /// needed.
+    pub transient_strain: f64,
+    /// Steps of the whole run.
+    pub steps: u64,
+    /// Whole-run throughput.
+    pub particle_steps_per_second: f64,
+    /// Ledger residual over the measurement, as a fraction of the dissipation.
+    pub energy_residual_fraction: f64,
+}
+
+/// Layers of the measured profiles.
+pub const PROFILE_LAYERS: usize = 10;
+
+/// One layer of a profile along y: sums over samples until [`ProfileRow::mean`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+pub struct ProfileRow {
+    /// Height of the layer's middle.
+    pub y: f64,
+    /// Mean `v_x`.
+    pub velocity: f64,
+    /// Local shear rate.
+    pub shear_rate: f64,
+    /// Solid fraction.
+    pub solid_fraction: f64,
+    /// Coordination.
+    pub coordination: f64,
+    /// `sigma_yy` (total).
+    pub pressure: f64,
+    /// `-sigma_yx` (total).
+    pub shear_stress: f64,
+    /// Samples summed.
+    pub samples: f64,
+}
+
+impl ProfileRow {
+    /// Add one sample of the layer.
+    pub fn add(&mut self, layer: &crate::measure::layers::LayerSample) {
+        let stress = layer.stress();
+        self.y += 0.5 * (layer.bottom + layer.top);
+        self.velocity += layer.velocity;
+        self.shear_rate += layer.shear_rate;
+        self.solid_fraction += layer.solid_fraction();
+        self.coordination += layer.coordination();
+        self.pressure += stress[(1, 1)];
+        self.shear_stress += -stress[(1, 0)];
+        self.samples += 1.0;
+    }
+
+    /// The means of the samples added.
+    pub fn mean(&self) -> Self {
+        let n = self.samples.max(1.0);
+        Self {
+            y: self.y / n,
+            velocity: self.velocity / n,
+            shear_rate: self.shear_rate / n,
+            solid_fraction: self.solid_fraction / n,
+            coordination: self.coordination / n,
+            pressure: self.pressure / n,
+            shear_stress: self.shear_stress / n,
+            samples: self.samples,
+        }
+    }
+}
+
+/// One block's measurements, each the block's mean (docs/physics.md §2). A checkpoint stores
+/// a block as an array of the fields in declaration order.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+#[serde(from = "[f64; 22]", into = "[f64; 22]")]
+pub struct BlockRow {
+    /// Inertial number with the block's pressure (Eq. 1).
+    pub inertial_number: f64,
+    /// `sigma_yy`, contact and kinetic.
+    pub pressure: f64,
+    /// Solid fraction.
+    pub solid_fraction: f64,
+    /// Coordination `2 N_c / N`.
+    pub coordination: f64,
+    /// Eq. 7 from the contact stress.
+    pub mu_eq7_contact: f64,
+    /// Eq. 7 from the total stress.
+    pub mu_eq7_total: f64,
+    /// Eq. 5 with the net contact loss.
+    pub mu_eq5: f64,
+    /// Eq. 8, viscous part.
+    pub mu_n: f64,
+    /// Eq. 8, sliding part.
+    pub mu_s: f64,
+    /// `Gamma~`.
+    pub gamma_tilde: f64,
+    /// Viscous loss rate per contact.
+    pub gamma_n_per_contact: f64,
+    /// Sliding loss rate per contact.
+    pub gamma_s_per_contact: f64,
+    /// `<T_p>`.
+    pub kinetic_per_grain: f64,
+    /// `<U_c>`.
+    pub elastic_per_contact: f64,
+    /// Coordination without rattlers.
+    pub coordination_nonrattler: f64,
+    /// Rate of dilatation over the block.
+    pub beta: f64,
+    /// Slope of `v_x` against `y`.
+    pub velocity_profile_slope: f64,
+    /// The stiffness-change work in Eq. 5's form.
+    pub mu_stiffness: f64,
+    /// Eq. 5 less Eq. 7 (total).
+    pub mu_eq5_minus_eq7: f64,
+    /// Eq. 7 total less contact.
+    pub mu_kinetic: f64,
+    /// The pressure control's work in Eq. 5's form.
+    pub mu_pressure_control: f64,
+    /// Eq. 5 + pressure control - Eq. 7: what the balance leaves unexplained.
+    pub mu_unexplained: f64,
+}
+
+impl From<[f64; 22]> for BlockRow {
+    fn from(
+        [
+            inertial_number,
+            pressure,
+            solid_fraction,
+            coordination,
+            mu_eq7_contact,
+            mu_eq7_total,
+            mu_eq5,
+            mu_n,
+            mu_s,
+            gamma_tilde,
+            gamma_n_per_contact,
+            gamma_s_per_contact,
+            kinetic_per_grain,
+            elastic_per_contact,
+            coordination_nonrattler,
+            beta,
+            velocity_profile_slope,
+            mu_stiffness,
+            mu_eq5_minus_eq7,
+            mu_kinetic,
+            mu_pressure_control,
+            mu_unexplained,
+        ]: [f64; 22],
+    ) -> Self {
+        Self {
+            inertial_number,
+            pressure,
+            solid_fraction,
+            coordination,
+            mu_eq7_contact,
+            mu_eq7_total,
+            mu_eq5,
+            mu_n,
+            mu_s,
+            gamma_tilde,
+            gamma_n_per_contact,
+            gamma_s_per_contact,
+            kinetic_per_grain,
+            elastic_per_contact,
+            coordination_nonrattler,
+            beta,
+            velocity_profile_slope,
+            mu_stiffness,
+            mu_eq5_minus_eq7,
+            mu_kinetic,
+            mu_pressure_control,
+            mu_unexplained,
+        }
+    }
+}
+
+impl From<BlockRow> for [f64; 22] {
+    fn from(b: BlockRow) -> Self {
+        [
+            b.inertial_number,
+            b.pressure,
+            b.solid_fraction,
+            b.coordination,
+            b.mu_eq7_contact,
+            b.mu_eq7_total,
+            b.mu_eq5,
+            b.mu_n,
+            b.mu_s,
+            b.gamma_tilde,
+            b.gamma_n_per_contact,
+            b.gamma_s_per_contact,
+            b.kinetic_per_grain,
+            b.elastic_per_contact,
+            b.coordination_nonrattler,
+            b.beta,
+            b.velocity_profile_slope,
+            b.mu_stiffness,
+            b.mu_eq5_minus_eq7,
+            b.mu_kinetic,
+            b.mu_pressure_control,
+            b.mu_unexplained,
+        ]
+    }
+}
+
+/// The summary of block rows: each column's mean and standard error.
+pub fn summary_from_blocks(
+    blocks: &[BlockRow],
+    shear_rate: f64,
+    strain: f64,
+    transient_strain: f64,
+    steps: u64,
+    particle_steps_per_second: f64,
+    energy_residual_fraction: f64,
+) -> ShearSummary {
+    let column = |k: fn(&BlockRow) -> f64| estimate(&blocks.iter().map(k).collect::<Vec<_>>());
+    ShearSummary {
+        inertial_number: column(|b| b.inertial_number),
+        pressure: column(|b| b.pressure),
+        shear_rate,
+        solid_fraction: column(|b| b.solid_fraction),
+        coordination: column(|b| b.coordination),
+        coordination_nonrattler: column(|b| b.coordination_nonrattler),
+        beta: column(|b| b.beta),
+        velocity_profile_slope: column(|b| b.velocity_profile_slope),
+        mu_eq7_contact: column(|b| b.mu_eq7_contact),
+        mu_eq7_total: column(|b| b.mu_eq7_total),
+        mu_eq5: column(|b| b.mu_eq5),
+        mu_stiffness: column(|b| b.mu_stiffness),
+        mu_eq5_minus_eq7: column(|b| b.mu_eq5_minus_eq7),
+        mu_kinetic: column(|b| b.mu_kinetic),
+        mu_pressure_control: column(|b| b.mu_pressure_control),
+        mu_unexplained: column(|b| b.mu_unexplained),
+        mu_n: column(|b| b.mu_n),
+        mu_s: column(|b| b.mu_s),
+        gamma_tilde: column(|b| b.gamma_tilde),
+        gamma_n_per_contact: column(|b| b.gamma_n_per_contact),
+        gamma_s_per_contact: column(|b| b.gamma_s_per_contact),
+        kinetic_per_grain: column(|b| b.kinetic_per_grain),
+        elastic_per_contact: column(|b| b.elastic_per_contact),
+        strain,
+        transient_strain,
+        steps,
+        particle_steps_per_second,
+        energy_residual_fraction,
+    }
+}
+
+/// The summary as one flat JSON object: each mean under its name with an `_err` twin.
+pub fn flat_json(summary: &ShearSummary) -> serde_json::Value {
+    let mut out = serde_json::Map::new();
+    if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(summary) {
+        for (key, value) in fields {
+            match (value.get("mean"), value.get("error")) {
+                (Some(mean), Some(error)) => {
+                    out.insert(format!("{key}_err"), error.clone());
+                    out.insert(key, mean.clone());
+                }
+                _ => {
+                    out.insert(key, value);
+                }
+            }
+        }
+    }
+    serde_json::Value::Object(out)
+}
