@@ -126,10 +126,7 @@ impl StateArgs {
         }
         let sim = prepare()?;
         if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
-            std::fs::create_dir_all(folder).map_err(|e| SimError::Output {
-                path: folder.display().to_string(),
-                message: e.to_string(),
-            })?;
+            std::fs::create_dir_all(folder).map_err(|e| SimError::output(folder, e.to_string()))?;
         }
         sim.save(path)?;
         Ok(sim)

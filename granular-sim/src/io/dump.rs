@@ -32,10 +32,7 @@ impl Dump {
             .write(true)
             .truncate(!append)
             .open(path)
-            .map_err(|e| SimError::Output {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
+            .map_err(|e| SimError::output(path, e.to_string()))?;
         Ok(Self {
             file: std::io::BufWriter::new(file),
             path: path.to_path_buf(),
@@ -104,9 +101,6 @@ impl Dump {
         self.file
             .write_all(text.as_bytes())
             .and_then(|()| self.file.flush())
-            .map_err(|e| SimError::Output {
-                path: self.path.display().to_string(),
-                message: e.to_string(),
-            })
+            .map_err(|e| SimError::output(&self.path, e.to_string()))
     }
 }

@@ -18,12 +18,6 @@ pub fn save_json<S: serde::Serialize>(path: &Path, value: &S) -> Result<(), SimE
 
 /// Read JSON written by [`save_json`]; `what` names the expected content in the error.
 pub fn load_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Result<T, SimError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SimError::Input {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    serde_json::from_str(&text).map_err(|e| SimError::Input {
-        path: path.display().to_string(),
-        message: format!("not {what}: {e}"),
-    })
+    let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e.to_string()))?;
+    serde_json::from_str(&text).map_err(|e| SimError::input(path, format!("not {what}: {e}")))
 }

@@ -55,14 +55,10 @@ impl Default for Scene {
 impl Scene {
     /// Read a TOML scene; errors name the file, the key and the line.
     pub fn read(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Input {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let scene: Self = toml::from_str(&text).map_err(|e| SimError::Input {
-            path: path.display().to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| SimError::input(path, e.to_string()))?;
+        let scene: Self = toml::from_str(&text)
+            .map_err(|e| SimError::input(path, e.to_string().trim_end().to_string()))?;
         scene.validate()?;
         Ok(scene)
     }

@@ -135,10 +135,7 @@ pub fn export_lammps(
     steps: u64,
     dir: &Path,
 ) -> Result<(), SimError> {
-    let output = |path: &Path, e: std::io::Error| SimError::Output {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
+    let output = |path: &Path, e: std::io::Error| SimError::output(path, e.to_string());
     std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
     let (g, l) = (&sim.grains(), sim.cell().length);
     // LAMMPS keeps the tilt within half the box length: the same image, shifted by Lx.

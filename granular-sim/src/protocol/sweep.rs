@@ -52,12 +52,11 @@ pub fn resumable_points(
         Some(path) if path.exists() => {
             let saved: SweepCheckpoint = crate::io::files::load_json(path, "a sweep checkpoint")?;
             if saved.template != *template || saved.inertial != inertial {
-                return Err(SimError::Input {
-                    path: path.display().to_string(),
-                    message: "the checkpoint was made for other runs (grains, strain or I); \
-                              remove it or choose another folder"
-                        .into(),
-                });
+                return Err(SimError::input(
+                    path,
+                    "the checkpoint was made for other runs (grains, strain or I); \
+                              remove it or choose another folder",
+                ));
             }
             Some(saved)
         }
