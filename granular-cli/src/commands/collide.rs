@@ -134,11 +134,51 @@ pub(crate) fn run_collide(args: &CollideArgs) -> Result<(), Error> {
     Ok(())
 }
 
-pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error> {
+/// The colliding pair's grains: the flags' or the preset's.
+#[derive(Debug, Clone, Copy)]
+struct PairGrains {
+    d1: f64,
+    d2: f64,
+    density: f64,
+}
+
+impl PairGrains {
+    fn of(args: &CollideArgs, preset: &Preset) -> Self {
+        Self {
+            d1: args.d1.unwrap_or(preset.small_diameter),
+            d2: args.d2.unwrap_or(preset.small_diameter),
+            density: args.density.unwrap_or(preset.density),
+        }
+    }
+
+    /// Effective mass and radius of the pair (the grain's own against a wall).
+    fn effective(&self, wall: bool) -> RestitutionPair {
+        let mass = |d: f64| self.density * std::f64::consts::PI * d * d * d / 6.0;
+        let (d1, d2) = (self.d1, self.d2);
+        if wall {
+            RestitutionPair {
+                mass: mass(d1),
+                radius: 0.5 * d1,
+            }
+        } else {
+            RestitutionPair {
+                mass: mass(d1) * mass(d2) / (mass(d1) + mass(d2)),
+                radius: 0.25 * d1 * d2 / (d1 + d2),
+            }
+        }
+    }
+}
+
+/// Effective mass and radius of a pair.
+#[derive(Debug, Clone, Copy)]
+struct RestitutionPair {
+    mass: f64,
+    radius: f64,
+}
+
+/// The law the flags compose, over the preset's parameters.
+fn law_spec(args: &CollideArgs, preset: &Preset, grains: PairGrains) -> Result<LawSpec, Error> {
     let p = preset.parameters;
-    let d1 = args.d1.unwrap_or(preset.small_diameter);
-    let d2 = args.d2.unwrap_or(preset.small_diameter);
-    let density = args.density.unwrap_or(preset.density);
     let kn = args.kn.unwrap_or(p.kn);
     let damping_parameter = match args.damping {
         DampingChoice::Tsuji => match (args.alpha, args.restitution) {
@@ -150,16 +190,8 @@ pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error
         },
         _ => args.gamma_n.unwrap_or(p.gamma_n),
     };
-    let mass = |d: f64| density * std::f64::consts::PI * d * d * d / 6.0;
-    let (m_eff, r_eff) = if args.wall {
-        (mass(d1), 0.5 * d1)
-    } else {
-        (
-            mass(d1) * mass(d2) / (mass(d1) + mass(d2)),
-            0.25 * d1 * d2 / (d1 + d2),
-        )
-    };
-    let spec = LawSpec {
+    let pair = grains.effective(args.wall);
+    Ok(LawSpec {
         normal: args.normal,
         damping: args.damping,
         tangential: args.tangential,
@@ -175,32 +207,45 @@ pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error
         restitution: args.restitution.map(|e| RestitutionTarget {
             restitution: e,
             impact_speed: args.v_ref,
-            effective_mass: m_eff,
-            effective_radius: r_eff,
+            effective_mass: pair.mass,
+            effective_radius: pair.radius,
         }),
-    };
+    })
+}
+
+/// One collision for every pair of the normal and tangential speeds asked for.
+fn collisions(args: &CollideArgs, grains: PairGrains) -> Vec<Collision> {
     let time_step = match args.dt {
         Some(dt) => TimeStep::Absolute(dt),
         None => TimeStep::FractionOfContact(args.dt_fraction),
+    };
+    let partner = if args.wall {
+        Partner::Wall
+    } else {
+        Partner::Sphere
     };
     let mut collisions = Vec::new();
     for &vn in &args.vn {
         for &vt in &args.vt {
             collisions.push(Collision {
-                diameter_1: d1,
-                diameter_2: d2,
-                density,
-                partner: if args.wall {
-                    Partner::Wall
-                } else {
-                    Partner::Sphere
-                },
+                diameter_1: grains.d1,
+                diameter_2: grains.d2,
+                density: grains.density,
+                partner,
                 normal_speed: vn,
                 tangential_speed: vt,
                 time_step,
             });
         }
     }
+    collisions
+}
+
+pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error> {
+    let grains = PairGrains::of(args, &preset);
+    let PairGrains { d1, d2, density } = grains;
+    let spec = law_spec(args, &preset, grains)?;
+    let collisions = collisions(args, grains);
     let reports = spec.visit(Impacts {
         collisions: &collisions,
         extrapolate: args.extrapolate,

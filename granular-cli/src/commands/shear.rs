@@ -5,8 +5,16 @@ use crate::args::*;
 use crate::error::{Error, invalid};
 use crate::with_threads;
 use granular_sim::SimError;
+use granular_sim::io::dump::Dump;
+use granular_sim::io::scene::Scene;
+use granular_sim::measure::summary::{ProfileRow, ShearSummary, flat_json};
 use granular_sim::presets::{Preset, PresetName};
+use granular_sim::protocol::prepare::prepare;
+use granular_sim::protocol::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
+use granular_sim::protocol::shear::ShearState;
+use granular_sim::protocol::transient::shear_walls;
 use granular_sim::state::boundary::BoundaryKind;
+use std::path::Path;
 
 #[derive(clap::Args)]
 pub(crate) struct ShearArgs {
@@ -89,14 +97,8 @@ pub(crate) fn write_profile(
     Ok(())
 }
 
-pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
-    use granular_sim::io::scene::Scene;
-    use granular_sim::measure::summary::flat_json;
-    use granular_sim::protocol::prepare::prepare;
-    use granular_sim::protocol::runner::{
-        Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint,
-    };
-    use granular_sim::protocol::shear::ShearState;
+/// The scene of a run: the file's (or the resumed run's), the flags over it, validated.
+fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     let mut scene = match (&args.scene, &args.resume) {
         (Some(path), _) => Scene::read(path)?,
         (None, Some(dir)) => Scene::read(&dir.join("scene.toml"))?,
@@ -116,6 +118,57 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     scene.dt_fraction = args.dt_fraction.unwrap_or(scene.dt_fraction);
     scene.threads = args.threads.unwrap_or(scene.threads);
     scene.validate()?;
+    Ok(scene)
+}
+
+/// A Lees-Edwards run driven with progress, checkpoints in `out` and the dump; `None` when it
+/// halted after the requested checkpoints.
+fn shear_lees_edwards(
+    args: &ShearArgs,
+    scene: &Scene,
+    preset: &Preset,
+    out: Option<&Path>,
+) -> Result<Option<(ShearSummary, Vec<ProfileRow>)>, Error> {
+    let run = scene.run();
+    let mut monitor = Monitor::quiet();
+    monitor.progress = Box::new(crate::progress::Bar(crate::progress::bar(
+        "shear", 1000, args.quiet,
+    )));
+    monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+    monitor.halt_after = args.halt_after;
+    if let Some(dir) = out {
+        monitor.checkpoint = Some(dir.join("checkpoint.json"));
+        if let Some(every) = args.dump {
+            monitor.dump = Some(Dump::open(
+                &dir.join("dump.lammpstrj"),
+                every,
+                args.resume.is_some(),
+            )?);
+        }
+    }
+    let (outcome, profile) = with_threads(scene.threads, || {
+        let (mut sim, mut state) = match &args.resume {
+            Some(dir) => {
+                let ShearCheckpoint { sim, state } = load_checkpoint(&dir.join("checkpoint.json"))?;
+                (sim, state)
+            }
+            None => {
+                let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
+                let state = ShearState::begin(&mut sim, &run, preset)?;
+                (sim, state)
+            }
+        };
+        let outcome = drive(&mut sim, &mut state, &mut monitor)?;
+        Ok::<_, SimError>((outcome, state.profile()))
+    })?;
+    Ok(match outcome {
+        Outcome::Finished(summary) => Some((*summary, profile)),
+        Outcome::Halted => None,
+    })
+}
+
+pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
+    let scene = resolve_scene(args)?;
     let preset = Preset::new(scene.preset)?;
     let out = args.resume.clone().or_else(|| args.out.clone());
     if args.dump.is_some() && out.is_none() {
@@ -141,51 +194,15 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
                 "--resume and --dump are implemented for the lees-edwards boundary only",
             ));
         }
-        with_threads(scene.threads, || {
-            granular_sim::protocol::transient::shear_walls(&preset, &run, 0.3, 3.0)
-        })?
+        with_threads(scene.threads, || shear_walls(&preset, &run, 0.3, 3.0))?
     } else {
-        let mut monitor = Monitor::quiet();
-        monitor.progress = Box::new(crate::progress::Bar(crate::progress::bar(
-            "shear", 1000, args.quiet,
-        )));
-        monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
-        monitor.halt_after = args.halt_after;
-        if let Some(dir) = &out {
-            monitor.checkpoint = Some(dir.join("checkpoint.json"));
-            if let Some(every) = args.dump {
-                monitor.dump = Some(granular_sim::io::dump::Dump::open(
-                    &dir.join("dump.lammpstrj"),
-                    every,
-                    args.resume.is_some(),
-                )?);
-            }
-        }
-        let outcome = with_threads(scene.threads, || {
-            let (mut sim, mut state) = match &args.resume {
-                Some(dir) => {
-                    let ShearCheckpoint { sim, state } =
-                        load_checkpoint(&dir.join("checkpoint.json"))?;
-                    (sim, state)
-                }
-                None => {
-                    let mut sim = prepare(&preset, run.particles, run.seed, run.dt_fraction)?;
-                    let state = ShearState::begin(&mut sim, &run, &preset)?;
-                    (sim, state)
-                }
-            };
-            let outcome = drive(&mut sim, &mut state, &mut monitor)?;
-            Ok::<_, SimError>((outcome, state.profile()))
-        })?;
-        match outcome {
-            (Outcome::Finished(summary), profile) => (*summary, profile),
-            (Outcome::Halted, _) => {
+        match shear_lees_edwards(args, &scene, &preset, out.as_deref())? {
+            Some(finished) => finished,
+            None => {
                 eprintln!(
                     "granular shear: halted after {} checkpoint(s); continue with --resume {}",
                     args.halt_after.unwrap_or(0),
-                    out.as_deref()
-                        .unwrap_or(std::path::Path::new("."))
-                        .display()
+                    out.as_deref().unwrap_or(Path::new(".")).display()
                 );
                 return Ok(());
             }
