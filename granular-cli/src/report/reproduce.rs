@@ -195,7 +195,7 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
          test, Lees-Edwards at constant sigma_yy = 1. Transient: {} grains between rough walls, \
          I = {} to {}, wall drag {}, global damping {}. Wall time of this invocation {:.0} s \
          (sweep points found in the run folder's checkpoints are not run again).\n",
-        plan.presets,
+        plan.presets.iter().map(|p| p.name()).collect::<Vec<_>>(),
         plan.template.particles,
         plan.inertial,
         plan.template.strain,
