@@ -356,12 +356,12 @@ fn finding_3(md: &mut String, v: &f3::Verdict) {
         low.exponent.value,
         low.exponent.lower,
         low.exponent.upper,
-        verdict(low.admits(-1.0)),
+        verdict(v.low_is_minus_one()),
         high.points,
         high.exponent.value,
         high.exponent.lower,
         high.exponent.upper,
-        verdict(high.admits(-2.0)),
+        verdict(v.high_is_minus_two()),
         verdict(v.steeper_at_high_i())
     );
 }
@@ -377,11 +377,11 @@ fn finding_4(md: &mut String, v: &f4::Verdict) {
         sliding.exponent.value,
         sliding.exponent.lower,
         sliding.exponent.upper,
-        verdict(sliding.admits(2.0)),
+        verdict(v.sliding_as_i_squared()),
         viscous.exponent.value,
         viscous.exponent.lower,
         viscous.exponent.upper,
-        verdict(viscous.exponent.lower > 2.0),
+        verdict(v.viscous_faster_than_i_squared()),
         verdict(v.viscous_faster())
     );
 }

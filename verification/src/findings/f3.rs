@@ -39,16 +39,26 @@ impl Verdict {
         self.high.exponent.upper < self.low.exponent.lower
     }
 
+    /// The paper's low regime: -1 within the low exponent's 95% interval.
+    pub fn low_is_minus_one(&self) -> bool {
+        self.low.admits(-1.0)
+    }
+
+    /// The paper's high regime: -2 within the high exponent's 95% interval.
+    pub fn high_is_minus_two(&self) -> bool {
+        self.high.admits(-2.0)
+    }
+
     /// The claims.
     pub fn claims(&self) -> Vec<Claim> {
         vec![
             Claim::reported(
                 "-1 within the low exponent's interval",
-                self.low.admits(-1.0),
+                self.low_is_minus_one(),
             ),
             Claim::reported(
                 "-2 within the high exponent's interval",
-                self.high.admits(-2.0),
+                self.high_is_minus_two(),
             ),
             Claim::asserted(
                 "the high exponent steeper than the low one, intervals apart",

@@ -40,16 +40,26 @@ impl Verdict {
         self.viscous.exponent.lower > self.sliding.exponent.upper
     }
 
+    /// The paper's sliding dissipation as `I^2`: 2 within its 95% interval.
+    pub fn sliding_as_i_squared(&self) -> bool {
+        self.sliding.admits(2.0)
+    }
+
+    /// The paper's viscous dissipation faster than `I^2`: its 95% interval above 2.
+    pub fn viscous_faster_than_i_squared(&self) -> bool {
+        self.viscous.exponent.lower > 2.0
+    }
+
     /// The claims.
     pub fn claims(&self) -> Vec<Claim> {
         vec![
             Claim::reported(
                 "Gamma_s as I^2: 2 within its interval",
-                self.sliding.admits(2.0),
+                self.sliding_as_i_squared(),
             ),
             Claim::reported(
                 "Gamma_n faster than I^2: its interval above 2",
-                self.viscous.exponent.lower > 2.0,
+                self.viscous_faster_than_i_squared(),
             ),
             Claim::asserted(
                 "Gamma_n grows faster than Gamma_s, intervals apart",
