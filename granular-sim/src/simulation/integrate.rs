@@ -113,7 +113,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             h,
             free: self.free(),
             cell: self.cell,
-            walls: self.boundary.walls(),
+            boundary: self.boundary,
             predicted_walls: self.boundary.walls().map(|mut w| {
                 w.top_velocity += h * w.top_acceleration(w.top_force, area);
                 w
@@ -294,7 +294,7 @@ pub(super) struct Tracking {
     /// Grains below this index are free, the rest wall grains.
     free: usize,
     cell: ShearCell,
-    walls: Option<Walls>,
+    boundary: Boundary,
     /// The walls at the top wall's predicted full-step speed.
     predicted_walls: Option<Walls>,
 }
@@ -313,10 +313,7 @@ impl Tracking {
         (mass, radius): (f64, f64),
         displacement: &mut Vector,
     ) -> (PairGrain, f64) {
-        let flow = match &self.walls {
-            Some(walls) => walls.mean_flow(position.y),
-            None => self.cell.streaming_velocity(position.y),
-        };
+        let flow = self.boundary.mean_flow(&self.cell, position.y);
         *displacement += (velocity - flow) * self.dt;
         let (mut rate_velocity, mut rate_spin) =
             half_kick((velocity, spin), load, mass, radius, self.h);
