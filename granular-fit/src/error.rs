@@ -3,8 +3,10 @@
 /// Why a fit was refused or could not give an answer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FitError {
-    /// Fewer data points than parameters.
-    #[error("{points} data points cannot determine {parameters} parameters")]
+    /// No more data points than parameters: no degree of freedom is left for the errors.
+    #[error(
+        "{points} data points leave no degree of freedom for {parameters} parameters (the errors need more points than parameters)"
+    )]
     TooFewPoints {
         /// Points given.
         points: usize,
@@ -84,6 +86,12 @@ pub enum FitError {
         value: f64,
         /// What it must be.
         requirement: &'static str,
+    },
+    /// A quantity of the fit overflowed: the data lie beyond the model's floating-point range.
+    #[error("the {what} is not finite: the data lie beyond the model's floating-point range")]
+    NotFinite {
+        /// What overflowed.
+        what: &'static str,
     },
     /// An error from argmin.
     #[error("argmin: {0}")]

@@ -53,7 +53,9 @@ impl<M: Model> CurveFit<M> {
                 return Err(FitError::NonFiniteData { what, index, value });
             }
         }
-        if y.len() < n {
+        // At least one degree of freedom: with as many points as parameters the curve passes
+        // through every point and the residual variance, hence every error, is undefined.
+        if y.len() <= n {
             return Err(FitError::TooFewPoints {
                 points: y.len(),
                 parameters: n,

@@ -254,6 +254,13 @@ fn median_absolute(values: &DVector<f64>) -> f64 {
     }
 }
 
+/// The most QR sweeps an SVD may take (a well-posed Jacobian needs a few dozen).
+pub const SVD_SWEEPS: usize = 10_000;
+
+/// The SVD's convergence tolerance: nalgebra's own default (`5 epsilon`), so that results do not
+/// change from its `svd`.
+pub const SVD_EPSILON: f64 = 5.0 * f64::EPSILON;
+
 /// Covariance `s^2 (J^T J)^-1` from the SVD of `J` (in the model's own parameters), or the
 /// names of the unidentifiable parameters when `J` is singular.
 pub fn covariance<M: Model + Clone>(
@@ -264,7 +271,17 @@ pub fn covariance<M: Model + Clone>(
     let plain = fit.untransformed();
     let jacobian = plain.jacobian_matrix(p);
     let n = p.len();
-    let svd = jacobian.svd(false, true);
+    if jacobian.iter().any(|v| !v.is_finite()) {
+        return Err(FitError::NotFinite {
+            what: "Jacobian at the solution",
+        });
+    }
+    // A bounded number of sweeps: nalgebra's unbounded default never returns on some inputs.
+    let svd = jacobian
+        .try_svd(false, true, SVD_EPSILON, SVD_SWEEPS)
+        .ok_or(FitError::NotFinite {
+            what: "SVD of the Jacobian (it did not converge)",
+        })?;
     let v_t = svd
         .v_t
         .ok_or_else(|| FitError::Argmin("SVD failed".into()))?;

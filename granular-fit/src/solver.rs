@@ -340,7 +340,17 @@ where
         for (j, mut column) in scaled.column_iter_mut().enumerate() {
             column /= self.diag[j];
         }
-        let svd = scaled.svd(true, true);
+        if scaled.iter().any(|v| !v.is_finite()) {
+            return Err(missing("the scaled Jacobian is not finite"));
+        }
+        let svd = scaled
+            .try_svd(
+                true,
+                true,
+                crate::report::SVD_EPSILON,
+                crate::report::SVD_SWEEPS,
+            )
+            .ok_or_else(|| missing("the SVD of the scaled Jacobian did not converge"))?;
         let (u, v_t) = match (&svd.u, &svd.v_t) {
             (Some(u), Some(v_t)) => (u, v_t),
             _ => return Err(missing("SVD failed")),

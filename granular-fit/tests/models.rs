@@ -253,7 +253,7 @@ fn bad_input_is_a_clear_error() {
             &[0.1, 0.2, 1.0],
             FitOptions::default()
         )),
-        "2 data points cannot determine 3 parameters"
+        "2 data points leave no degree of freedom for 3 parameters (the errors need more points than parameters)"
     );
     assert_eq!(
         err(fit(
@@ -280,13 +280,13 @@ fn bad_input_is_a_clear_error() {
     assert!(
         err(fit(
             Eq11,
-            t.clone(),
+            vec![1.0, 2.0, 3.0, 4.0],
             1,
-            vec![0.5; 3],
+            vec![0.5; 4],
             &[0.1, 0.2, 1.0],
             FitOptions::default()
         ))
-        .contains("all 3 y values equal 0.5")
+        .contains("all 4 y values equal 0.5")
     );
     assert!(
         err(fit(
