@@ -4,7 +4,7 @@
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum ParameterError {
     /// A quantity that must be finite and strictly positive (radius, mass, stiffness).
-    #[error("{name} = {value} must be finite and greater than 0")]
+    #[error("{name} = {value} must be finite and greater than 0 (and not subnormal)")]
     NotPositive {
         /// Which parameter.
         name: &'static str,
@@ -45,6 +45,12 @@ pub enum ParameterError {
         /// The offending component.
         value: f64,
     },
+    /// Two bodies of infinite mass (two wall grains): the effective mass is infinite and the
+    /// contact moves nothing it could integrate.
+    #[error(
+        "both bodies have infinite mass: the effective mass of the contact is infinite (a contact needs at least one body of finite mass)"
+    )]
+    BothFixed,
     /// Two centres at the same point: the contact normal is undefined.
     #[error("the centres coincide (distance {distance}): the contact normal is undefined")]
     CoincidentCentres {

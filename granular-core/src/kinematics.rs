@@ -135,9 +135,13 @@ pub struct ContactKinematics {
 
 impl ContactKinematics {
     /// Kinematics of sphere i against sphere j. Errors on NaN, coincident centres, an overlap
-    /// deeper than [`MAX_OVERLAP_FRACTION`] of the smaller radius, or a non-positive `dt`.
+    /// deeper than [`MAX_OVERLAP_FRACTION`] of the smaller radius, two bodies of infinite mass,
+    /// or a non-positive `dt`.
     pub fn between(i: &Body, j: &Body, dt: f64) -> Result<Self, ParameterError> {
         positive("dt", dt)?;
+        if i.mass.is_infinite() && j.mass.is_infinite() {
+            return Err(ParameterError::BothFixed);
+        }
         for body in [i, j] {
             finite_vector("position", &body.position)?;
             finite_vector("velocity", &body.velocity)?;

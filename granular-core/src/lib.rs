@@ -70,9 +70,10 @@ pub type Vector = nalgebra::Vector3<f64>;
 /// A 3x3 tensor (stress contributions).
 pub type Tensor = nalgebra::Matrix3<f64>;
 
-/// `Ok(value)` only when `value` is finite and strictly positive; the error names `name`.
+/// `Ok(value)` only when `value` is finite and strictly positive, and not subnormal (below
+/// `f64::MIN_POSITIVE` its reciprocal overflows); the error names `name`.
 pub fn positive(name: &'static str, value: f64) -> Result<f64, ParameterError> {
-    if value.is_finite() && value > 0.0 {
+    if value.is_finite() && value >= f64::MIN_POSITIVE {
         Ok(value)
     } else {
         Err(ParameterError::NotPositive { name, value })

@@ -185,6 +185,18 @@ pub fn evaluate(
                 format!("mass of body {name} = {} must be positive", b.mass),
             ));
         }
+        for (what, v) in [
+            ("position", b.position),
+            ("velocity", b.velocity),
+            ("angular velocity", b.angular_velocity),
+        ] {
+            if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
+                return Err((
+                    GRANULAR_INVALID_STATE,
+                    format!("{what} of body {name} = {v:?} is not finite"),
+                ));
+            }
+        }
     }
     let mut spring = SpringHistory {
         displacement: Vector::new(history[0], history[1], history[2]),
@@ -202,6 +214,14 @@ pub fn evaluate(
             GranularLaw::Hooke(l) => l.release(&spring),
             GranularLaw::Hertz(l) => l.release(&spring),
         };
+        if !released.is_finite() {
+            return Err((
+                GRANULAR_INVALID_STATE,
+                format!(
+                    "history {history:?} holds a spring energy that is not finite ({released})"
+                ),
+            ));
+        }
         *history = [0.0; HISTORY_DOUBLES];
         return Ok(GranularOutcome {
             released,
@@ -221,6 +241,33 @@ pub fn evaluate(
         GranularLaw::Hooke(l) => l.evaluate(&kinematics, &mut spring),
         GranularLaw::Hertz(l) => l.evaluate(&kinematics, &mut spring),
     };
+    let l = &out.ledger;
+    let outputs = [
+        out.force.norm(),
+        out.torque_i.norm(),
+        out.torque_j.norm(),
+        out.normal_force,
+        spring.displacement.norm(),
+        spring.scale,
+        l.normal_elastic,
+        l.tangential_elastic,
+        l.normal_viscous_power,
+        l.tangential_viscous_power,
+        l.coulomb_sliding,
+        l.stiffness_change,
+        l.history_projection,
+    ];
+    if outputs.iter().any(|v| !v.is_finite()) {
+        // The history is left as it was: the caller may retry with a smaller step.
+        return Err((
+            GRANULAR_INVALID_STATE,
+            format!(
+                "the contact's force or ledger overflowed (force {:?}, normal force {}): the \
+                 state or the parameters are out of f64's range",
+                out.force, out.normal_force
+            ),
+        ));
+    }
     *history = [
         spring.displacement.x,
         spring.displacement.y,
