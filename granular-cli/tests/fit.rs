@@ -82,6 +82,6 @@ fn fit_errors_name_the_line_and_column() {
         .unwrap();
     assert!(
         String::from_utf8_lossy(&output.stderr)
-            .contains("2 data points cannot determine 3 parameters")
+            .contains("2 data points leave no degree of freedom for 3 parameters")
     );
 }

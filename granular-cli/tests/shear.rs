@@ -73,15 +73,15 @@ fn shear_errors_name_the_value() {
         (vec!["shear", "--preset", "ds7"], "unknown preset 'ds7'"),
         (
             vec!["shear", "--inertial=-0.1"],
-            "inertial number I = -0.1 must be positive",
+            "inertial = -0.1 (--inertial): the inertial number must be positive",
         ),
         (
             vec!["shear", "--particles", "3"],
-            "--particles 3: at least 10 grains are needed",
+            "particles = 3 (--particles): at least 10 grains are needed",
         ),
         (
             vec!["shear", "--dt-fraction", "0.5"],
-            "--dt-fraction 0.5 must lie in (0, 0.1]",
+            "dt_fraction = 0.5 (--dt-fraction) must lie in (0, 0.1]",
         ),
     ] {
         let output = granular().args(&args).output().unwrap();

@@ -37,6 +37,10 @@ pub enum SimError {
         /// Why.
         message: String,
     },
+    /// An integration whose result is not a measurement: energy created, or a ledger that does
+    /// not close to its bound.
+    #[error("failed integration: {0}")]
+    FailedIntegration(String),
     /// A collision that did not end within the step budget.
     #[error(
         "the collision did not end within {steps} steps (t = {time}): overdamped, or the grains stick"

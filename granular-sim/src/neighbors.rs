@@ -51,6 +51,12 @@ impl NeighborList {
         &mut self.displacement
     }
 
+    /// How many grains the displacements are kept for (as many as the grains, unless read
+    /// from a damaged file).
+    pub fn displacement_count(&self) -> usize {
+        self.displacement.len()
+    }
+
     /// Record one step of length `dt` of a mean flow with shear rate `shear_rate`.
     pub fn record_shear(&mut self, shear_rate: f64, dt: f64) {
         self.sheared += shear_rate.abs() * dt;
@@ -78,8 +84,14 @@ impl NeighborList {
         self.sheared = 0.0;
         self.strain = 0.0;
         self.builds += 1;
-        let bins: [usize; 3] =
+        let mut bins: [usize; 3] =
             [0, 1, 2].map(|a| ((cell.length[a] / self.reach).floor() as usize).max(1));
+        // At most a few bins a grain: wider bins find the same pairs (each at least `reach`
+        // wide), and a cell far larger than its grains cannot ask for more bins than memory.
+        while bins.iter().map(|&b| b as f64).product::<f64>() > (8 * n + 27) as f64 {
+            let widest = (0..3).max_by_key(|&a| bins[a]).unwrap_or(0);
+            bins[widest] = (bins[widest] / 2).max(1);
+        }
         let within = |i: usize, j: usize| {
             let (d, _, _) = cell.minimum_image(&grains.position[i], &grains.position[j]);
             d.norm() < grains.radius[i] + grains.radius[j] + self.skin

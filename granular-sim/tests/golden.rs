@@ -160,6 +160,7 @@ const SHEAR_RUN: granular_sim::protocol::shear::ShearRun =
         blocks: 4,
         seed: 3,
         dt_fraction: 0.02,
+        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
     };
 
 /// Writes the fixtures; run once, by hand, on the code whose format they pin.
@@ -181,7 +182,11 @@ fn write_checkpoint_fixtures() {
     for _ in 0..STEPS / 2 {
         state.advance(&mut sim).unwrap();
     }
-    let checkpoint = granular_sim::protocol::runner::ShearCheckpoint { sim, state };
+    let checkpoint = granular_sim::protocol::runner::ShearCheckpoint {
+        format: granular_sim::protocol::runner::CHECKPOINT_FORMAT,
+        sim,
+        state,
+    };
     std::fs::write(
         fixture("shear-checkpoint-0.1.0.json"),
         serde_json::to_string(&checkpoint).unwrap(),

@@ -21,6 +21,7 @@ fn steady_shear_eq5_matches_eq7_and_the_profile_is_linear() {
         blocks: 5,
         seed: 1,
         dt_fraction: 0.02,
+        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
     };
     let s = shear(&mut sim, &run, &preset).unwrap();
     let combined = (s.mu_eq5.error.powi(2) + s.mu_eq7_total.error.powi(2)).sqrt();

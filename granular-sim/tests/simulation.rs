@@ -288,3 +288,39 @@ fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
     let refused = unrecorded.contact_records().err().unwrap().to_string();
     assert!(refused.contains("kept no contact records"), "{refused}");
 }
+
+/// Under Lees-Edwards the dump's box is LAMMPS's triclinic one: `xy` the image offset (taken
+/// into [-Lx/2, Lx/2)), the x bounds its bounding box, so that a viewer draws the sheared images
+/// where they are.
+#[test]
+fn the_dump_writes_the_sheared_box_as_a_triclinic_one() {
+    let mut cell = ShearCell::new(Vector::new(8.0, 6.0, 5.0));
+    let mut grains = Grains::default();
+    grains.push(Vector::new(1.0, 1.0, 1.0), 0.5, 1.0);
+    grains.push(Vector::new(5.0, 4.0, 3.0), 0.5, 1.0);
+    let lx = cell.length.x;
+    for (offset, tilt) in [(0.25 * lx, 0.25 * lx), (0.75 * lx, -0.25 * lx)] {
+        cell.shear_offset = offset;
+        let law = ContactLaw::new(Hertz::new(1e5).unwrap(), Undamped, Frictionless);
+        let sim = Simulation::new(law, cell, grains.clone(), 1e-4, 0.1).unwrap();
+        let path =
+            std::env::temp_dir().join(format!("granular-dump-{}.lammpstrj", std::process::id()));
+        let mut dump = granular_sim::io::dump::Dump::open(&path, 1, false).unwrap();
+        dump.write(&sim).unwrap();
+        drop(dump);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let at = lines
+            .iter()
+            .position(|l| l.starts_with("ITEM: BOX BOUNDS"))
+            .unwrap();
+        assert_eq!(lines[at], "ITEM: BOX BOUNDS xy xz yz pp pp pp");
+        let x: Vec<f64> = lines[at + 1]
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(x, vec![tilt.min(0.0), lx + tilt.max(0.0), tilt]);
+        assert_eq!(lines[at + 2], format!("0 {} 0", cell.length.y));
+        assert_eq!(lines[at + 3], format!("0 {} 0", cell.length.z));
+    }
+}

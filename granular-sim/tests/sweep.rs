@@ -16,6 +16,7 @@ fn a_sweep_resumes_from_its_checkpoint() {
         blocks: 2,
         seed: 4,
         dt_fraction: 0.02,
+        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
     };
     let path = std::env::temp_dir().join(format!(
         "granular-sweep-checkpoint-{}.json",

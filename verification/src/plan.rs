@@ -43,6 +43,7 @@ impl Plan {
                 blocks: 5,
                 seed: 1,
                 dt_fraction: 0.02,
+                max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
             },
             transient,
         }
@@ -64,6 +65,7 @@ impl Plan {
                 blocks: 5,
                 seed: 1,
                 dt_fraction: 0.02,
+                max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
             },
             transient: TransientRun::paper(10_000),
         }

@@ -62,9 +62,10 @@ fn limit_for<N: NormalModel, D: DampingModel, T: TangentialModel>(
     law.stability_limit(i.effective_mass, i.effective_radius, i.max_overlap)
 }
 
-/// A step just under the stability limit runs (and stays bounded; at 0.99 of the limit e is
-/// 1.107 for ds1 at v = 0.1, so the limit is one of stability, not of accuracy); just over, a
-/// clear error that names the step and the limit.
+/// A step just under the stability limit integrates without blowing up, but its rebound is
+/// faster than the approach (e = 1.107 for ds1 at v = 0.1 at 0.99 of the limit, so the limit
+/// is one of stability, not of accuracy): a failed integration, refused as one with e_n named;
+/// just over the limit, a clear error that names the step and the limit.
 #[test]
 fn time_step_at_the_stability_limit() {
     let law = Preset::named("ds1").unwrap().law().unwrap();
@@ -75,11 +76,13 @@ fn time_step_at_the_stability_limit() {
             time_step: TimeStep::Absolute(0.99 * limit),
             ..impact(0.1, 0.0, 0.01)
         },
-    )
-    .unwrap();
-    println!("limit {limit:.4e}: e at 0.99 limit = {}", under.e_n);
-    // Bounded, not accurate: a blow-up gives NaN or e >> 1 (e = 1.107 measured).
-    assert!(under.e_n.is_finite() && under.e_n > 0.0 && under.e_n < 2.0);
+    );
+    let message = under.unwrap_err().to_string();
+    println!("limit {limit:.4e}: at 0.99 limit: {message}");
+    assert!(
+        message.starts_with("failed integration: e_n = 1.1") && message.contains("> 1"),
+        "{message}"
+    );
     let over = collide(
         law,
         &granular_sim::protocol::collide::Collision {

@@ -30,6 +30,7 @@ pub(crate) struct ExportArgs {
 pub(crate) fn run_bench(args: &BenchArgs) -> Result<(), Error> {
     let s = &args.state;
     let preset = Preset::new(s.preset)?;
+    granular_sim::protocol::bench::check_timed_steps(s.steps)?;
     let first = args.threads.first().copied().unwrap_or(1);
     let state = with_threads(first, || s.steady(&preset))?;
     for &threads in &args.threads {
@@ -75,6 +76,8 @@ pub(crate) fn print_bench(
 pub(crate) fn run_export(args: &ExportArgs) -> Result<(), Error> {
     let s = &args.state;
     let preset = Preset::new(s.preset)?;
+    granular_sim::protocol::bench::check_timed_steps(s.steps)?;
+    granular_sim::io::files::check_writable_folder(&args.out)?;
     let sim = s.steady(&preset)?;
     granular_sim::protocol::bench::export_lammps(&sim, &preset, s.steps, &args.out)?;
     println!(
@@ -161,6 +164,7 @@ pub(crate) fn run_accuracy(args: &AccuracyArgs) -> Result<(), Error> {
     } else {
         (args.particles, args.strain)
     };
+    granular_sim::io::files::check_writable_folder(&args.out)?;
     let collisions = accuracy::collisions(&preset, &accuracy::DT_FRACTIONS)?;
     let shear = with_threads(args.threads, || -> Result<_, Error> {
         Ok(accuracy::shear(

@@ -199,6 +199,10 @@ pub fn run(request: &FitRequest) -> Result<String, Error> {
             request.smoothness
         )));
     }
+    if let Some(path) = &request.plot {
+        // Before the fit: a plot that cannot be written fails the command at once.
+        std::fs::File::create(path).map_err(|e| SimError::output(path, e))?;
+    }
     let (x_name, x, y_name, y) =
         read_columns(&request.file, request.x.as_deref(), request.y.as_deref())?;
     let loss = match request.loss {

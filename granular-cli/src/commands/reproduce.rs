@@ -34,6 +34,7 @@ pub(crate) fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
         .out
         .clone()
         .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/reproduce-{name}")));
+    granular_sim::io::files::check_writable_folder(&out)?;
     let bar = crate::progress::bar(
         "reproduce",
         (plan.presets.len() * plan.inertial.len() + 1) as u64,

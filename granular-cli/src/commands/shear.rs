@@ -45,6 +45,13 @@ pub(crate) struct ShearArgs {
     /// Threads for the force loop (results do not depend on it).
     #[arg(long)]
     pub(crate) threads: Option<usize>,
+    /// The most steps the run may take; a run that could take more is refused before it
+    /// starts (default 1e8).
+    #[arg(long)]
+    pub(crate) max_steps: Option<u64>,
+    /// Write into an --out folder that already holds a run.
+    #[arg(long)]
+    pub(crate) overwrite: bool,
     /// Boundary: lees-edwards (periodic, sheared images) or walls (rough walls, measured in the
     /// middle layer).
     #[arg(long, value_parser = named::<BoundaryKind>())]
@@ -97,6 +104,23 @@ pub(crate) fn write_profile(
     Ok(())
 }
 
+/// Files that make a folder a run folder.
+const RUN_FILES: [&str; 3] = ["scene.toml", "checkpoint.json", "summary.json"];
+
+/// Refuse an `--out` folder that holds another run, unless asked to overwrite it.
+pub(crate) fn refuse_a_run_folder(dir: &Path, overwrite: bool) -> Result<(), Error> {
+    if let Some(file) = RUN_FILES.iter().find(|f| dir.join(f).exists())
+        && !overwrite
+    {
+        return Err(invalid(format!(
+            "--out {}: the folder holds another run ({file}); choose another folder, or \
+             --overwrite",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 /// The scene of a run: the file's (or the resumed run's), the flags over it, validated.
 fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     let mut scene = match (&args.scene, &args.resume) {
@@ -117,6 +141,7 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     scene.seed = args.seed.unwrap_or(scene.seed);
     scene.dt_fraction = args.dt_fraction.unwrap_or(scene.dt_fraction);
     scene.threads = args.threads.unwrap_or(scene.threads);
+    scene.max_steps = args.max_steps.unwrap_or(scene.max_steps);
     scene.validate()?;
     Ok(scene)
 }
@@ -149,7 +174,9 @@ fn shear_lees_edwards(
     let (outcome, profile) = with_threads(scene.threads, || {
         let (mut sim, mut state) = match &args.resume {
             Some(dir) => {
-                let ShearCheckpoint { sim, state } = load_checkpoint(&dir.join("checkpoint.json"))?;
+                let ShearCheckpoint { sim, state, .. } =
+                    load_checkpoint(&dir.join("checkpoint.json"))?;
+                scene.check_resumes(&state)?;
                 (sim, state)
             }
             None => {
@@ -171,20 +198,24 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     let scene = resolve_scene(args)?;
     let preset = Preset::new(scene.preset)?;
     let out = args.resume.clone().or_else(|| args.out.clone());
+    if args.dump == Some(0) {
+        return Err(invalid(
+            "--dump 0: a frame every 0 steps is not a frequency; give at least 1",
+        ));
+    }
     if args.dump.is_some() && out.is_none() {
         return Err(invalid(
             "--dump needs a run folder (--out DIR) to write dump.lammpstrj into",
         ));
     }
-    if !(args.checkpoint_every.is_finite() && args.checkpoint_every >= 0.0) {
-        return Err(invalid(format!(
-            "--checkpoint-every {} must be a number of seconds >= 0",
-            args.checkpoint_every
-        )));
+    // The hidden --halt-after, which tests resuming, may checkpoint every step.
+    if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
+        granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
     }
     if let Some(dir) = &out
         && args.resume.is_none()
     {
+        refuse_a_run_folder(dir, args.overwrite)?;
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
     let run = scene.run();

@@ -51,6 +51,7 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     run.global_damping = args.damping;
     run.wall_drag = args.wall_drag;
     let out = args.common.folder("transient", preset.name);
+    granular_sim::io::files::check_writable_folder(&out)?;
     let report = with_threads(args.common.threads, || transient(&preset, &run))?;
     print!("{}", crate::report::transient::write(&report, &out)?);
     Ok(())

@@ -76,6 +76,8 @@ pub fn plot(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), SimError>
             plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| ());
     });
     registered.map_err(|_| output_error(path, "the shipped font could not be loaded"))?;
+    // The backend reports a file it cannot write as its own debug text: try the file first.
+    std::fs::File::create(path).map_err(|e| output_error(path, e))?;
     let root = BitMapBackend::new(path, (900, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| output_error(path, e))?;
     let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));

@@ -1,6 +1,8 @@
 //! LAMMPS-style text dumps (`dump custom ... id type radius x y z vx vy vz omegax omegay
 //! omegaz`), one frame every so many steps, which OVITO and LAMMPS's own tools read. Types: 1
-//! flowing grains, 2 bottom-wall grains, 3 top-wall grains.
+//! flowing grains, 2 bottom-wall grains, 3 top-wall grains. Under Lees-Edwards the box is
+//! triclinic (`ITEM: BOX BOUNDS xy xz yz`, tilt `xy` the current image offset), so that a viewer
+//! draws the sheared images where they are; between walls it is orthogonal, fixed in y.
 
 use crate::SimError;
 use crate::simulation::Simulation;
@@ -59,22 +61,38 @@ impl Dump {
         let g = &sim.grains();
         let l = sim.cell().length;
         let mut text = String::with_capacity(120 * g.len() + 300);
-        let boundary = if sim.walls().is_some() {
-            "pp ff pp"
-        } else {
-            "pp pp pp"
-        };
         let _ = write!(
             text,
-            "ITEM: TIMESTEP\n{}\nITEM: TIME\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS {boundary}\n\
-             0 {}\n0 {}\n0 {}\nITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n",
+            "ITEM: TIMESTEP\n{}\nITEM: TIME\n{}\nITEM: NUMBER OF ATOMS\n{}\n",
             sim.steps(),
             sim.time(),
             g.len(),
-            l.x,
-            l.y,
-            l.z
         );
+        if sim.walls().is_some() {
+            let _ = write!(
+                text,
+                "ITEM: BOX BOUNDS pp ff pp\n0 {}\n0 {}\n0 {}\n",
+                l.x, l.y, l.z
+            );
+        } else {
+            // Lees-Edwards: the image above is displaced by the offset, LAMMPS's tilt xy (taken
+            // in [-Lx/2, Lx/2), the same images); the bounds are the box's bounding box.
+            let offset = sim.cell().shear_offset;
+            let xy = if offset >= 0.5 * l.x {
+                offset - l.x
+            } else {
+                offset
+            };
+            let _ = write!(
+                text,
+                "ITEM: BOX BOUNDS xy xz yz pp pp pp\n{} {} {xy}\n0 {} 0\n0 {} 0\n",
+                xy.min(0.0),
+                l.x + xy.max(0.0),
+                l.y,
+                l.z
+            );
+        }
+        text.push_str("ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n");
         for i in 0..g.len() {
             let kind = match &sim.walls() {
                 Some(w) if i >= w.top_start => 3,

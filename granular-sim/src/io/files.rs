@@ -21,3 +21,12 @@ pub fn load_json<T: serde::de::DeserializeOwned>(path: &Path, what: &str) -> Res
     let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e.to_string()))?;
     serde_json::from_str(&text).map_err(|e| SimError::input(path, format!("not {what}: {e}")))
 }
+
+/// Make sure files can be written into the folder `dir` (created if missing), before a run
+/// spends its time: a probe file is written and removed.
+pub fn check_writable_folder(dir: &Path) -> Result<(), SimError> {
+    std::fs::create_dir_all(dir).map_err(|e| SimError::output(dir, e))?;
+    let probe = dir.join(".granular-write-probe");
+    std::fs::write(&probe, b"").map_err(|e| SimError::output(dir, e))?;
+    std::fs::remove_file(&probe).map_err(|e| SimError::output(dir, e))
+}

@@ -2,7 +2,8 @@
 //! --scene FILE` reads one; every run writes the resolved scene next to its results.
 
 use crate::SimError;
-use crate::presets::PresetName;
+use crate::presets::{Preset, PresetName};
+use crate::protocol::shear::{ShearRun, ShearState};
 use crate::state::boundary::BoundaryKind;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -33,6 +34,9 @@ pub struct Scene {
     /// height) or `walls` (rough walls, the top one free in y under the pressure; measured in
     /// the middle 30% of the gap). Default `lees-edwards`.
     pub boundary: BoundaryKind,
+    /// The most steps the run may take (a run that could take more is refused before it
+    /// starts). Default 1e8 ([`crate::limits::DEFAULT_MAX_STEPS`]).
+    pub max_steps: u64,
 }
 
 impl Default for Scene {
@@ -48,6 +52,7 @@ impl Default for Scene {
             dt_fraction: 0.02,
             threads: 1,
             boundary: BoundaryKind::LeesEdwards,
+            max_steps: crate::limits::DEFAULT_MAX_STEPS,
         }
     }
 }
@@ -63,48 +68,78 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Check every value against its limit.
+    /// Check every value against its limit (the run's, [`ShearRun::check`], at the preset's
+    /// time step and shear rate).
     pub fn validate(&self) -> Result<(), SimError> {
-        let invalid = |message: String| Err(SimError::Invalid(message));
-        if !(self.inertial.is_finite() && self.inertial > 0.0) {
-            return invalid(format!(
-                "inertial number I = {} must be positive",
-                self.inertial
-            ));
-        }
-        if self.particles < 10 {
-            return invalid(format!(
-                "--particles {}: at least 10 grains are needed",
-                self.particles
-            ));
-        }
-        if !(self.strain.is_finite() && self.strain > 0.0) || self.blocks < 2 {
-            return invalid(format!(
-                "--strain {} must be positive and --blocks {} at least 2",
-                self.strain, self.blocks
-            ));
-        }
-        if !(self.transient_strain.is_finite() && self.transient_strain >= 0.0) {
-            return invalid(format!(
-                "transient_strain = {} must be finite and >= 0",
-                self.transient_strain
-            ));
-        }
-        if !(self.dt_fraction.is_finite() && self.dt_fraction > 0.0 && self.dt_fraction <= 0.1) {
-            return invalid(format!(
-                "--dt-fraction {} must lie in (0, 0.1]",
-                self.dt_fraction
-            ));
-        }
         if self.threads == 0 {
-            return invalid("--threads 0: at least one thread is needed".into());
+            return Err(SimError::Invalid(
+                "threads = 0 (--threads): at least one thread is needed".into(),
+            ));
         }
-        Ok(())
+        let run = self.run();
+        run.check(run.steps_per_strain(&Preset::new(self.preset)?))
+    }
+
+    /// Refuse to continue `state` (a checkpoint's) under this scene where they disagree: every
+    /// key but `threads` (results do not depend on it) must be the checkpoint's, so that what a
+    /// run folder says it holds is what it holds.
+    pub fn check_resumes(&self, state: &ShearState) -> Result<(), SimError> {
+        let (mine, theirs) = (self.run(), &state.run);
+        let mut differ: Vec<String> = Vec::new();
+        let mut compare = |key: &str, a: String, b: String| {
+            if a != b {
+                differ.push(format!("{key} = {a} (the checkpoint's: {b})"));
+            }
+        };
+        if let Some(preset) = state.preset {
+            compare("preset", self.preset.to_string(), preset.to_string());
+        }
+        compare(
+            "boundary",
+            self.boundary.to_string(),
+            BoundaryKind::LeesEdwards.to_string(),
+        );
+        compare(
+            "particles",
+            mine.particles.to_string(),
+            theirs.particles.to_string(),
+        );
+        compare(
+            "inertial",
+            mine.inertial.to_string(),
+            theirs.inertial.to_string(),
+        );
+        compare(
+            "transient_strain",
+            mine.transient_strain.to_string(),
+            theirs.transient_strain.to_string(),
+        );
+        compare("strain", mine.strain.to_string(), theirs.strain.to_string());
+        compare("blocks", mine.blocks.to_string(), theirs.blocks.to_string());
+        compare("seed", mine.seed.to_string(), theirs.seed.to_string());
+        compare(
+            "dt_fraction",
+            mine.dt_fraction.to_string(),
+            theirs.dt_fraction.to_string(),
+        );
+        compare(
+            "max_steps",
+            mine.max_steps.to_string(),
+            theirs.max_steps.to_string(),
+        );
+        if differ.is_empty() {
+            Ok(())
+        } else {
+            Err(SimError::Invalid(format!(
+                "the scene and flags contradict the checkpoint they would continue: {}",
+                differ.join(", ")
+            )))
+        }
     }
 
     /// The shear run this scene describes.
-    pub fn run(&self) -> crate::protocol::shear::ShearRun {
-        crate::protocol::shear::ShearRun {
+    pub fn run(&self) -> ShearRun {
+        ShearRun {
             particles: self.particles,
             inertial: self.inertial,
             transient_strain: self.transient_strain,
@@ -112,6 +147,7 @@ impl Scene {
             blocks: self.blocks,
             seed: self.seed,
             dt_fraction: self.dt_fraction,
+            max_steps: self.max_steps,
         }
     }
 

@@ -131,6 +131,7 @@ pub fn steady(preset: &Preset, particles: usize) -> Result<PresetSimulation, Sim
         blocks: 2,
         seed: 1,
         dt_fraction: DEFAULT_DT_FRACTION,
+        max_steps: crate::limits::DEFAULT_MAX_STEPS,
     };
     let mut state = ShearState::begin(&mut sim, &run, preset)?;
     while state.stage != Stage::Measuring {

@@ -34,6 +34,7 @@ pub fn steady_state(
         blocks: 2,
         seed,
         dt_fraction: 0.02,
+        max_steps: crate::limits::DEFAULT_MAX_STEPS,
     };
     let mut state = ShearState::begin(&mut sim, &run, preset)?;
     while state.stage != Stage::Measuring {
@@ -79,12 +80,23 @@ pub struct BenchReport {
     pub dt: f64,
 }
 
+/// Refuse fewer timed steps than one sample needs: mu, P and Z are sampled every 10th step.
+pub fn check_timed_steps(steps: u64) -> Result<(), SimError> {
+    if steps < 10 {
+        return Err(SimError::Invalid(format!(
+            "--steps {steps}: at least 10 are needed (mu, P and Z are sampled every 10th step)"
+        )));
+    }
+    Ok(())
+}
+
 /// Time `steps` steps of `sim`.
 pub fn time_steps(
     sim: &mut PresetSimulation,
     steps: u64,
     threads: usize,
 ) -> Result<BenchReport, SimError> {
+    check_timed_steps(steps)?;
     // Timed steps keep no per-contact records (neither does LAMMPS).
     sim.set_record_contacts(false);
     let builds = sim.neighbor_builds();

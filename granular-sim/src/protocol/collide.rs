@@ -19,6 +19,19 @@ use granular_core::{
 };
 use serde::Serialize;
 
+/// The largest share of the impact's kinetic energy the ledger may leave unexplained, and the
+/// most a rebound may gain, before a collision counts as a failed integration. The residual is
+/// the integrator's error, second order in dt: at dt = t_c/10, the largest step `granular
+/// accuracy` sweeps, it is at most 2% of the kinetic energy for the presets' laws; beyond 5% the
+/// step is outside the range in which the integrator's numbers mean anything.
+pub const RESIDUAL_LIMIT: f64 = 0.05;
+
+/// The most steps one collision may take.
+pub const MAX_COLLISION_STEPS: usize = 10_000_000;
+
+/// How finely f64 positions must resolve the largest overlap: to one part in a million.
+pub const OVERLAP_RESOLUTION: f64 = 1e-6;
+
 /// What the first grain hits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Partner {
@@ -326,6 +339,17 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
     };
     law.check_time_step(dt, m_eff, r_eff, max_overlap_estimate)?;
     let (mut i, mut j) = bodies(collision)?;
+    check_resolved(collision, &i, &j, dt, max_overlap_estimate)?;
+    // Damping lengthens the contact past the elastic duration, but not tenfold before the
+    // grains stick (an overdamped contact ends with NoSeparation at the budget anyway).
+    if (duration / dt).is_nan() || duration / dt > MAX_COLLISION_STEPS as f64 / 10.0 {
+        return Err(SimError::Invalid(format!(
+            "dt = {dt:.3e} would take about {:.3e} steps through a contact of {duration:.3e}, \
+             over a tenth of the budget of {MAX_COLLISION_STEPS} steps: a larger --dt or \
+             --dt-fraction",
+            duration / dt
+        )));
+    }
     let relative = Vector::new(-vn, vt, 0.0);
     let wall = match collision.partner {
         Partner::Wall => {
@@ -377,7 +401,7 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
     let mut time = 0.0;
     let mut overlaps = [0.0_f64; 3];
     let mut peak = 0.0_f64;
-    let max_steps = 10_000_000usize;
+    let max_steps = MAX_COLLISION_STEPS;
     let mut steps = 0usize;
     loop {
         let mut tau = dt;
@@ -450,10 +474,12 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
             ));
     let dissipated = ledger.dissipated();
     let residual = ledger.residual();
+    let e_n = v_n_after / vn;
+    check_closed(e_n, residual, ledger.initial, dt)?;
     Ok(CollisionReport {
         v_n: vn,
         v_t: vt,
-        e_n: v_n_after / vn,
+        e_n,
         e_t: if vt > 0.0 {
             Some(-contact_after.y / vt)
         } else {
@@ -475,7 +501,7 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
         kinetic_before: ledger.initial,
         kinetic_after: after.0 + after.1,
         residual,
-        residual_fraction: if dissipated > 0.0 {
+        residual_fraction: if dissipated > 1e-9 * ledger.initial {
             residual / dissipated
         } else {
             residual / ledger.initial
@@ -483,6 +509,71 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
         dt,
         steps,
     })
+}
+
+/// Refuse an impact the step cannot resolve: an overlap deeper than the core accepts
+/// ([`granular_core::MAX_OVERLAP_FRACTION`] of the smaller radius), one too shallow for f64
+/// positions to resolve ([`OVERLAP_RESOLUTION`]), or grains that travel more than the overlap
+/// limit in one step (they would cross each other within it).
+fn check_resolved(
+    collision: &Collision,
+    i: &Body,
+    j: &Body,
+    dt: f64,
+    max_overlap: f64,
+) -> Result<(), SimError> {
+    let smaller = i.radius.min(j.radius);
+    let limit = granular_core::MAX_OVERLAP_FRACTION * smaller;
+    let (vn, vt) = (collision.normal_speed, collision.tangential_speed);
+    if max_overlap.is_nan() || max_overlap > limit {
+        return Err(SimError::Invalid(format!(
+            "an impact at --vn {vn} overlaps by about {max_overlap:.3e}, beyond the limit of \
+             {} of the smaller radius ({limit:.3e}): the law is far outside its validity",
+            granular_core::MAX_OVERLAP_FRACTION
+        )));
+    }
+    let resolution = f64::EPSILON * (i.position.norm() + j.position.norm() + i.radius + j.radius);
+    if (max_overlap * OVERLAP_RESOLUTION).is_nan() || max_overlap * OVERLAP_RESOLUTION < resolution
+    {
+        return Err(SimError::Invalid(format!(
+            "an impact at --vn {vn} overlaps by about {max_overlap:.3e}, which f64 positions \
+             resolve only to {resolution:.3e}: not to {OVERLAP_RESOLUTION} of the overlap (a \
+             softer --kn or a faster impact)"
+        )));
+    }
+    let travel = vn.hypot(vt) * dt;
+    if travel.is_nan() || travel > limit {
+        return Err(SimError::Invalid(format!(
+            "at --vn {vn} and --vt {vt} the grains move {travel:.3e} in one step of {dt:.3e}, \
+             beyond the overlap limit {limit:.3e}: they would cross each other within a step \
+             (a smaller --dt or --dt-fraction)"
+        )));
+    }
+    Ok(())
+}
+
+/// Refuse a result that is not a measurement: a rebound faster than the approach beyond the
+/// integration error, or a ledger residual above [`RESIDUAL_LIMIT`] of the impact's energy.
+fn check_closed(e_n: f64, residual: f64, kinetic: f64, dt: f64) -> Result<(), SimError> {
+    if e_n < 0.0 {
+        return Err(SimError::FailedIntegration(format!(
+            "e_n = {e_n} < 0: the grains still approach after the contact ended (dt = {dt:.3e})"
+        )));
+    }
+    if (e_n * e_n).is_nan() || e_n * e_n > 1.0 + RESIDUAL_LIMIT {
+        return Err(SimError::FailedIntegration(format!(
+            "e_n = {e_n} > 1: the step dt = {dt:.3e} created energy (more than {RESIDUAL_LIMIT} \
+             of the impact's); use a smaller --dt-fraction"
+        )));
+    }
+    if residual.abs().is_nan() || residual.abs() > RESIDUAL_LIMIT * kinetic {
+        return Err(SimError::FailedIntegration(format!(
+            "the ledger leaves {residual:.3e} of the impact's kinetic energy {kinetic:.3e} \
+             unexplained, over its bound of {RESIDUAL_LIMIT} of it (dt = {dt:.3e}); use a \
+             smaller --dt-fraction"
+        )));
+    }
+    Ok(())
 }
 
 fn with_step(error: SimError, step: usize) -> SimError {

@@ -38,9 +38,10 @@ pub fn prepare(
 > {
     if particles < 10 {
         return Err(SimError::Invalid(format!(
-            "--particles {particles}: at least 10 grains are needed"
+            "particles = {particles} (--particles): at least 10 grains are needed"
         )));
     }
+    crate::limits::check_particles(particles, crate::limits::available_memory())?;
     let diameters = bidisperse(particles, preset.small_diameter, preset.large_diameter);
     let (cell, grains) = random_loose(&diameters, preset.density, 0.3, seed)?;
     // Spatial order, on bins of the neighbour search's size: the compression is affine and the

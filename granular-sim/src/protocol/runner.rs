@@ -4,7 +4,7 @@
 
 use crate::SimError;
 use crate::io::dump::Dump;
-use crate::io::files::{load_json, save_json};
+use crate::io::files::save_json;
 use crate::measure::summary::ShearSummary;
 use crate::protocol::shear::{ShearState, Stage};
 use crate::simulation::Simulation;
@@ -15,9 +15,20 @@ use std::time::{Duration, Instant};
 /// The simulation the presets describe.
 pub type PresetSimulation = Simulation<Hertz, Viscoelastic, HistorySpring>;
 
+/// The checkpoint format this version writes: 2 added the format, the run's preset and its
+/// step budget to format 1 (granular 0.1.0, which wrote no number), and reads both.
+pub const CHECKPOINT_FORMAT: u32 = 2;
+
+fn first_format() -> u32 {
+    1
+}
+
 /// A checkpoint of a shear run.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ShearCheckpoint {
+    /// The format ([`CHECKPOINT_FORMAT`]; 1 where a file has none).
+    #[serde(default = "first_format")]
+    pub format: u32,
     /// The simulation, whole.
     pub sim: PresetSimulation,
     /// Where the run stands.
@@ -27,13 +38,32 @@ pub struct ShearCheckpoint {
 /// A checkpoint borrowed from the running state (serializes as [`ShearCheckpoint`]).
 #[derive(serde::Serialize)]
 struct CheckpointRef<'a> {
+    format: u32,
     sim: &'a PresetSimulation,
     state: &'a ShearState,
 }
 
-/// Read a checkpoint of a shear run.
+/// Read a checkpoint of a shear run and check it whole ([`Simulation::validate`],
+/// [`ShearState::validate`], the format): a checkpoint that fails is refused with what failed.
 pub fn load_checkpoint(path: &Path) -> Result<ShearCheckpoint, SimError> {
-    load_json(path, "a shear checkpoint")
+    let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
+    parse_checkpoint(&text, path)
+}
+
+/// [`load_checkpoint`] of a checkpoint's text (`path` names it in errors).
+pub fn parse_checkpoint(text: &str, path: &Path) -> Result<ShearCheckpoint, SimError> {
+    let checkpoint: ShearCheckpoint = serde_json::from_str(text)
+        .map_err(|e| SimError::input(path, format!("not a shear checkpoint: {e}")))?;
+    let refuse = |e: SimError| SimError::input(path, e);
+    if !(1..=CHECKPOINT_FORMAT).contains(&checkpoint.format) {
+        return Err(refuse(SimError::Invalid(format!(
+            "checkpoint format {} is not one this version reads (1 to {CHECKPOINT_FORMAT})",
+            checkpoint.format
+        ))));
+    }
+    checkpoint.sim.validate().map_err(refuse)?;
+    checkpoint.state.validate(&checkpoint.sim).map_err(refuse)?;
+    Ok(checkpoint)
 }
 
 /// What a driven run tells its caller as it goes (a progress bar, a log line).
@@ -133,7 +163,14 @@ pub fn drive(
         if let Some(path) = &monitor.checkpoint
             && last_checkpoint.elapsed() >= monitor.checkpoint_every
         {
-            save_json(path, &CheckpointRef { sim, state })?;
+            save_json(
+                path,
+                &CheckpointRef {
+                    format: CHECKPOINT_FORMAT,
+                    sim,
+                    state,
+                },
+            )?;
             last_checkpoint = Instant::now();
             written += 1;
             if monitor.halt_after.is_some_and(|k| written >= k) {

@@ -3,10 +3,11 @@
 //! everything Eqs. 5, 7 and 8 need.
 
 use crate::SimError;
+use crate::limits;
 use crate::measure::summary::{
     BlockRow, PROFILE_LAYERS, ProfileRow, ShearSummary, summary_from_blocks,
 };
-use crate::presets::Preset;
+use crate::presets::{Preset, PresetName};
 use crate::protocol::prepare::equivalent_diameter;
 use crate::simulation::{Confinement, PressureControl, Simulation, Velocities};
 use granular_core::{DampingModel, NormalModel, TangentialModel};
@@ -30,6 +31,82 @@ pub struct ShearRun {
     pub seed: u64,
     /// Time step as a fraction of the contact time at the confining pressure.
     pub dt_fraction: f64,
+    /// The most steps the run may take ([`limits::DEFAULT_MAX_STEPS`] unless raised): a run
+    /// that could take more is refused before it starts, and stopped if it reaches it.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+fn default_max_steps() -> u64 {
+    limits::DEFAULT_MAX_STEPS
+}
+
+impl ShearRun {
+    /// The longest strain the settling stage may take before the measurement starts anyway.
+    pub fn settle_limit(&self) -> f64 {
+        self.transient_strain.max(1.0) * 10.0
+    }
+
+    /// Steps per unit strain of this run with `preset`, before its packing is made: the shear
+    /// rate of [`ShearState::begin`] from the mixture's equivalent diameter, the time step of
+    /// [`crate::protocol::prepare::prepare`].
+    pub fn steps_per_strain(&self, preset: &Preset) -> f64 {
+        let diameters = crate::state::packing::bidisperse(
+            self.particles.min(1000),
+            preset.small_diameter,
+            preset.large_diameter,
+        );
+        let mean_cube =
+            diameters.iter().map(|d| d * d * d).sum::<f64>() / diameters.len().max(1) as f64;
+        let shear_rate = self.inertial / mean_cube.cbrt() * (1.0 / preset.density).sqrt();
+        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, 1.0);
+        1.0 / (shear_rate * dt)
+    }
+
+    /// Check every value against its limit, with `steps_per_strain` at the run's shear rate
+    /// and time step: the grain count against the memory it needs, the blocks against
+    /// [`limits::check_blocks`], the longest the run can take against `max_steps`.
+    pub fn check(&self, steps_per_strain: f64) -> Result<(), SimError> {
+        let invalid = |message: String| Err(SimError::Invalid(message));
+        if self.particles < 10 {
+            return invalid(format!(
+                "particles = {} (--particles): at least 10 grains are needed",
+                self.particles
+            ));
+        }
+        limits::check_particles(self.particles, limits::available_memory())?;
+        if !(self.inertial.is_finite() && self.inertial > 0.0) {
+            return invalid(format!(
+                "inertial = {} (--inertial): the inertial number must be positive",
+                self.inertial
+            ));
+        }
+        if !(self.transient_strain.is_finite() && self.transient_strain >= 0.0) {
+            return invalid(format!(
+                "transient_strain = {} must be finite and >= 0",
+                self.transient_strain
+            ));
+        }
+        if !(self.dt_fraction.is_finite() && self.dt_fraction > 0.0 && self.dt_fraction <= 0.1) {
+            return invalid(format!(
+                "dt_fraction = {} (--dt-fraction) must lie in (0, 0.1]",
+                self.dt_fraction
+            ));
+        }
+        limits::check_blocks(self.strain, self.blocks, steps_per_strain)?;
+        let longest = self.transient_strain + self.settle_limit() + self.strain;
+        limits::check_steps(
+            longest * steps_per_strain,
+            self.max_steps,
+            &format!(
+                "transient strain {} + settling up to {} + strain {}, at {steps_per_strain:.3e} \
+                 steps per unit strain",
+                self.transient_strain,
+                self.settle_limit(),
+                self.strain
+            ),
+        )
+    }
 }
 
 /// Least-squares slope of `v_x` against `y`.
@@ -74,6 +151,9 @@ pub fn steady(series: &[f64]) -> bool {
 pub struct ShearState {
     /// The run.
     pub run: ShearRun,
+    /// The preset the run was made of (absent from checkpoints of granular 0.1.0).
+    #[serde(default)]
+    pub preset: Option<PresetName>,
     /// Imposed shear rate.
     pub shear_rate: f64,
     /// Equivalent diameter.
@@ -97,10 +177,18 @@ pub struct ShearState {
     samples: f64,
     block_start: BlockStart,
     measured_steps: u64,
+    /// The step count at which the run has spent its budget, `max_steps` after it began.
+    #[serde(default = "no_step_limit")]
+    last_step: u64,
     /// Layer profiles summed over the samples of the measurement.
     profile: Vec<ProfileRow>,
     /// Wall-clock seconds spent measuring (for the throughput), summed over resumptions.
     pub measuring_seconds: f64,
+}
+
+/// A checkpoint written before runs had a budget has none.
+fn no_step_limit() -> u64 {
+    u64::MAX
 }
 
 /// The stage of a shear run.
@@ -238,18 +326,20 @@ impl ShearState {
     ) -> Result<Self, SimError> {
         if !(run.inertial.is_finite() && run.inertial > 0.0) {
             return Err(SimError::Invalid(format!(
-                "inertial number I = {} must be positive",
+                "inertial = {} (--inertial): the inertial number must be positive",
                 run.inertial
             )));
         }
-        if !(run.strain.is_finite() && run.strain > 0.0) || run.blocks < 2 {
+        if run.particles != sim.grains().len() {
             return Err(SimError::Invalid(format!(
-                "--strain {} must be positive and --blocks {} at least 2",
-                run.strain, run.blocks
+                "particles = {} (--particles) but the simulation holds {} grains",
+                run.particles,
+                sim.grains().len()
             )));
         }
         let d = equivalent_diameter(sim);
         let shear_rate = run.inertial / d * (1.0 / preset.density).sqrt(); // P = 1
+        run.check(1.0 / (shear_rate * sim.dt()))?;
         // Keep the velocities relative to the flow, and switch the flow to the new rate.
         sim.set_shear_rate(shear_rate, Velocities::RelativeToFlow)?;
         // The cell height relaxes to the pressure over a strain of about one.
@@ -261,6 +351,7 @@ impl ShearState {
         let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt())).ceil() as u64;
         Ok(Self {
             run: *run,
+            preset: Some(preset.name),
             shear_rate,
             diameter: d,
             density: preset.density,
@@ -272,9 +363,10 @@ impl ShearState {
             settle_mu: Vec::new(),
             settle_phi: Vec::new(),
             settled_strain: 0.0,
-            settle_limit: run.transient_strain.max(1.0) * 10.0,
+            settle_limit: run.settle_limit(),
             per_block,
-            sample_every: (per_block / 50).max(1),
+            sample_every: (per_block / limits::SAMPLES_PER_BLOCK).max(1),
+            last_step: sim.steps().saturating_add(run.max_steps),
             blocks: Vec::new(),
             sums: SampleSums::default(),
             samples: 0.0,
@@ -283,6 +375,80 @@ impl ShearState {
             profile: Vec::new(),
             measuring_seconds: 0.0,
         })
+    }
+
+    /// Check a state read from a checkpoint against its simulation `sim`: the run's values
+    /// against their limits, every counter positive where the stage divides by it or counts
+    /// up to it, the sums' lengths against the run.
+    pub fn validate<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
+        let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
+        for (what, value) in [
+            ("state.shear_rate", self.shear_rate),
+            ("state.diameter", self.diameter),
+            ("state.density", self.density),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return invalid(format!("{what} = {value} must be finite and > 0"));
+            }
+        }
+        if self.run.particles != sim.free() {
+            return invalid(format!(
+                "state.run.particles = {} but the simulation holds {} flowing grains",
+                self.run.particles,
+                sim.free()
+            ));
+        }
+        self.run.check(1.0 / (self.shear_rate * sim.dt()))?;
+        for (what, value) in [
+            ("state.per_block", self.per_block),
+            ("state.sample_every", self.sample_every),
+            ("state.chunk", self.chunk),
+        ] {
+            if value == 0 {
+                return invalid(format!("{what} = 0 must be at least 1"));
+            }
+        }
+        let limit = match self.stage {
+            Stage::Transient => self.transient_steps,
+            Stage::Settling => self.chunk,
+            Stage::Measuring => self.per_block,
+            Stage::Done => u64::MAX,
+        };
+        if self.done > limit {
+            return invalid(format!(
+                "state.done = {} is past the {limit} steps of stage {:?}",
+                self.done, self.stage
+            ));
+        }
+        if self.settle_mu.len() != self.settle_phi.len() {
+            return invalid(format!(
+                "state.settle_mu holds {} chunks but state.settle_phi {}",
+                self.settle_mu.len(),
+                self.settle_phi.len()
+            ));
+        }
+        let finished = self.blocks.len() == self.run.blocks;
+        if self.blocks.len() > self.run.blocks || finished != (self.stage == Stage::Done) {
+            return invalid(format!(
+                "state.blocks holds {} blocks of {} in stage {:?}",
+                self.blocks.len(),
+                self.run.blocks,
+                self.stage
+            ));
+        }
+        if self.profile.len() > PROFILE_LAYERS {
+            return invalid(format!(
+                "state.profile holds {} layers, more than the {PROFILE_LAYERS} measured",
+                self.profile.len()
+            ));
+        }
+        if !(self.samples.is_finite() && self.samples >= 0.0) {
+            return invalid(format!("state.samples = {} must be >= 0", self.samples));
+        }
+        Ok(())
     }
 
     /// Fraction of the run done (the settling stage counted at its least length).
@@ -310,6 +476,15 @@ impl ShearState {
         &mut self,
         sim: &mut Simulation<N, D, T>,
     ) -> Result<(), SimError> {
+        if sim.steps() >= self.last_step && self.stage != Stage::Done {
+            return Err(SimError::Invalid(format!(
+                "the run reached its budget of max_steps = {} (--max-steps) at step {} in \
+                 stage {:?}",
+                self.run.max_steps,
+                sim.steps(),
+                self.stage
+            )));
+        }
         match self.stage {
             Stage::Transient => {
                 if self.done >= self.transient_steps {

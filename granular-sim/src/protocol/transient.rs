@@ -61,7 +61,8 @@ impl TransientRun {
         }
     }
 
-    fn validate(&self) -> Result<(), SimError> {
+    /// Check every value against its limit.
+    pub fn validate(&self) -> Result<(), SimError> {
         for (name, value) in [
             ("--from", self.from),
             ("--to", self.to),
@@ -74,6 +75,23 @@ impl TransientRun {
                 )));
             }
         }
+        for (name, value) in [
+            ("--damping", self.global_damping),
+            ("--wall-drag", self.wall_drag),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(SimError::Invalid(format!(
+                    "{name} = {value}: a damping rate must be finite and >= 0"
+                )));
+            }
+        }
+        if !(self.dt_fraction.is_finite() && self.dt_fraction > 0.0 && self.dt_fraction <= 0.1) {
+            return Err(SimError::Invalid(format!(
+                "dt fraction {} must lie in (0, 0.1]",
+                self.dt_fraction
+            )));
+        }
+        crate::limits::check_particles(self.particles, crate::limits::available_memory())?;
         if !(self.layer_fraction > 0.0 && self.layer_fraction <= 1.0) {
             return Err(SimError::Invalid(format!(
                 "layer fraction {} must lie in (0, 1]",

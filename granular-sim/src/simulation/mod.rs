@@ -26,12 +26,14 @@ mod controls;
 mod integrate;
 mod observables;
 mod pair_loop;
+mod validate;
 
 use controls::set_wall_velocities;
 pub use controls::{Confinement, PressureControl, Velocities};
 use integrate::*;
 use pair_loop::*;
 pub use pair_loop::{ContactRecord, ContactSums};
+pub use validate::MIN_SOLID_FRACTION;
 
 /// A sheared assembly with contact law `ContactLaw<N, D, T>`. It serializes whole (every
 /// field, histories and neighbour-list bookkeeping included), so a run resumed from a
@@ -368,7 +370,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         T: serde::de::DeserializeOwned,
         T::History: serde::de::DeserializeOwned,
     {
-        crate::io::files::load_json(path, "a checkpoint")
+        let sim: Self = crate::io::files::load_json(path, "a checkpoint")?;
+        sim.validate().map_err(|e| SimError::input(path, e))?;
+        Ok(sim)
     }
 }
 

@@ -1,0 +1,332 @@
+//! Every input a first user found to panic, hang or print plausible nonsense (issue 18's table),
+//! as a regression test: each is refused with a non-zero exit, a message that names the value
+//! and the limit, no panic, within seconds, and nothing written into an existing run folder.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn granular() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granular"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granular-bad-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Run `args`; assert a refusal within `seconds` whose message holds every one of `expected`.
+fn refused(args: &[&str], expected: &[&str], seconds: u64) -> String {
+    let started = Instant::now();
+    let output: Output = granular().args(args).output().unwrap();
+    let elapsed = started.elapsed();
+    let stderr = String::from_utf8_lossy(&output.stderr).to_string();
+    assert!(!output.status.success(), "{args:?} succeeded: {stderr}");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    for want in expected {
+        assert!(stderr.contains(want), "{args:?}: {want:?} not in {stderr}");
+    }
+    assert!(
+        elapsed < Duration::from_secs(seconds),
+        "{args:?} took {elapsed:?}"
+    );
+    stderr
+}
+
+/// A small shear run in `dir`, halted after its third checkpoint (one every step).
+fn halted_run(dir: &std::path::Path) {
+    let output = granular()
+        .args([
+            "shear",
+            "--particles",
+            "60",
+            "--strain",
+            "0.2",
+            "--blocks",
+            "2",
+            "--quiet",
+        ])
+        .args([
+            "--out",
+            dir.to_str().unwrap(),
+            "--checkpoint-every",
+            "0",
+            "--halt-after",
+            "3",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+#[test]
+fn particle_counts_beyond_memory_are_refused() {
+    for count in ["18446744073709551615", "1000000000000"] {
+        refused(
+            &["shear", "--particles", count, "--quiet"],
+            &[&format!("particles = {count} (--particles)"), "at most"],
+            10,
+        );
+    }
+}
+
+#[test]
+fn blocks_too_short_to_mean_anything_are_refused() {
+    refused(
+        &[
+            "shear",
+            "--particles",
+            "50",
+            "--strain",
+            "5e-324",
+            "--blocks",
+            "2",
+            "--quiet",
+        ],
+        &["strain = 5e-324 (--strain)", "0.1"],
+        10,
+    );
+    refused(
+        &["shear", "--particles", "50", "--strain", "1e-9", "--quiet"],
+        &["strain = 1e-9 (--strain)", "ask for at least strain = 0.5"],
+        10,
+    );
+}
+
+#[test]
+fn a_run_over_its_step_budget_is_refused_with_its_estimate() {
+    refused(
+        &[
+            "shear",
+            "--particles",
+            "50",
+            "--dt-fraction",
+            "1e-9",
+            "--quiet",
+        ],
+        &[
+            "could take 4.",
+            "e12 steps",
+            "max_steps = 100000000 (--max-steps)",
+        ],
+        10,
+    );
+}
+
+#[test]
+fn checkpoints_every_step_are_refused() {
+    let dir = scratch("every0");
+    refused(
+        &[
+            "shear",
+            "--particles",
+            "50",
+            "--checkpoint-every",
+            "0",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        &["--checkpoint-every 0", "at least 1 s"],
+        10,
+    );
+    assert!(!dir.join("scene.toml").exists());
+}
+
+#[test]
+fn collisions_the_step_cannot_resolve_are_refused() {
+    refused(
+        &["collide", "--vn", "1e6"],
+        &["--vn 1000000", "0.2 of the smaller radius"],
+        10,
+    );
+    refused(
+        &["collide", "--vt", "1e6"],
+        &["--vt 1000000", "cross each other within a step"],
+        10,
+    );
+    refused(
+        &["collide", "--kn", "1e300"],
+        &["f64 positions resolve only"],
+        10,
+    );
+}
+
+/// A size ratio of a million was a residual of -3e7 %: the fraction was taken of a dissipation
+/// of 1e-35, round-off. Against the impact's kinetic energy the ledger closes, as it does at a
+/// size ratio of 100: the residual is the integrator's error, about 3 (dt/t_c)^2 = 3e-4 of the
+/// kinetic energy at the default dt = t_c/100, so the bound is 1e-3.
+#[test]
+fn a_tiny_partner_integrates_with_its_ledger_closed() {
+    for d2 in ["1e-6", "0.01"] {
+        let output = granular()
+            .args(["collide", "--d2", d2, "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        for line in String::from_utf8_lossy(&output.stdout).lines() {
+            let value: serde_json::Value = serde_json::from_str(line).unwrap();
+            let residual = value["residual"].as_f64().unwrap();
+            let kinetic = value["kinetic_before"].as_f64().unwrap();
+            let e = value["e_n"].as_f64().unwrap();
+            assert!(residual.abs() <= 1e-3 * kinetic, "d2 {d2}: {line}");
+            assert!(e > 0.0 && e <= 1.0 + 1e-9, "d2 {d2}: {line}");
+        }
+    }
+}
+
+#[test]
+fn a_fit_without_a_degree_of_freedom_is_refused() {
+    let dir = scratch("fit3");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("three.csv");
+    std::fs::write(&csv, "I,mu\n0.01,0.3\n0.1,0.4\n1,0.6\n").unwrap();
+    for model in ["mu-jop", "eq11"] {
+        refused(
+            &["fit", model, csv.to_str().unwrap()],
+            &["3 data points leave no degree of freedom for 3 parameters"],
+            10,
+        );
+    }
+}
+
+#[test]
+fn a_plot_that_cannot_be_written_is_an_io_error_before_the_fit() {
+    let dir = scratch("plot");
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("line.csv");
+    std::fs::write(&csv, "I,mu\n0.01,0.3\n0.1,0.4\n0.5,0.5\n1,0.6\n").unwrap();
+    let message = refused(
+        &[
+            "fit",
+            "mu-linear",
+            csv.to_str().unwrap(),
+            "--plot",
+            "/proc/x.png",
+        ],
+        &["cannot write /proc/x.png"],
+        10,
+    );
+    assert!(
+        !message.contains("ImageError") && !message.contains("Os {"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_bench_of_no_steps_is_refused() {
+    refused(
+        &["bench", "--steps", "0"],
+        &["--steps 0", "at least 10"],
+        30,
+    );
+}
+
+#[test]
+fn a_negative_damping_is_refused() {
+    refused(
+        &["transient", "--quick", "--damping=-5"],
+        &["--damping = -5", ">= 0"],
+        10,
+    );
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_is_refused_before_the_run() {
+    refused(
+        &["transient", "--quick", "--out", "/proc/x"],
+        &["cannot write /proc/x"],
+        10,
+    );
+}
+
+#[test]
+fn an_out_folder_holding_another_run_is_refused() {
+    let dir = scratch("occupied");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("summary.json"), "{}\n").unwrap();
+    refused(
+        &[
+            "shear",
+            "--particles",
+            "50",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        &["holds another run (summary.json)", "--overwrite"],
+        10,
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("summary.json")).unwrap(),
+        "{}\n"
+    );
+}
+
+/// A checkpoint whose run the flags contradict: the run would continue the checkpoint's run
+/// under the flags' label. Refused, naming each key that differs; the folder is untouched.
+#[test]
+fn resuming_under_other_flags_or_another_scene_is_refused() {
+    let dir = scratch("resume");
+    halted_run(&dir);
+    let checkpoint = std::fs::read(dir.join("checkpoint.json")).unwrap();
+    refused(
+        &[
+            "shear",
+            "--resume",
+            dir.to_str().unwrap(),
+            "--particles",
+            "5000",
+            "--preset",
+            "ds2",
+        ],
+        &[
+            "contradict the checkpoint",
+            "particles = 5000 (the checkpoint's: 60)",
+            "preset = ds2",
+        ],
+        10,
+    );
+    // Another run's scene beside this checkpoint.
+    std::fs::write(
+        dir.join("scene.toml"),
+        "particles = 60\nstrain = 0.2\nblocks = 2\nseed = 7\n",
+    )
+    .unwrap();
+    refused(
+        &["shear", "--resume", dir.to_str().unwrap(), "--quiet"],
+        &["seed = 7 (the checkpoint's: 1)"],
+        10,
+    );
+    assert_eq!(
+        std::fs::read(dir.join("checkpoint.json")).unwrap(),
+        checkpoint
+    );
+    assert!(!dir.join("summary.json").exists());
+}
+
+/// A checkpoint with `dt` 0 ran and printed null results with exit 0.
+#[test]
+fn a_checkpoint_with_no_time_step_is_refused() {
+    let dir = scratch("dt0");
+    halted_run(&dir);
+    let path = dir.join("checkpoint.json");
+    let mut value: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    value["sim"]["dt"] = serde_json::json!(0.0);
+    std::fs::write(&path, value.to_string()).unwrap();
+    refused(
+        &["shear", "--resume", dir.to_str().unwrap(), "--quiet"],
+        &["checkpoint.json", "dt = 0 must be finite and > 0"],
+        10,
+    );
+}

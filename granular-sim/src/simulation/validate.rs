@@ -1,0 +1,164 @@
+//! Checking a simulation that did not come from [`Simulation::new`] (a checkpoint read from a
+//! file, edited by hand or cut short): every per-grain array as long as the grains, every pair
+//! inside them, every value finite and positive where the physics needs it, and a cell that a
+//! neighbour search can bin. A simulation that passes steps without a panic.
+
+use super::Simulation;
+use crate::SimError;
+use crate::state::boundary::Boundary;
+use granular_core::{DampingModel, NormalModel, TangentialModel, Vector};
+
+/// The loosest packing a checkpoint may hold, as a solid fraction: the project prepares its
+/// packings from 0.3 and shears them near 0.55-0.65; a cell a hundred times the grains' volume
+/// has no contacts left to shear (and a neighbour search over it would be mostly empty bins).
+pub const MIN_SOLID_FRACTION: f64 = 0.01;
+
+fn invalid(message: String) -> SimError {
+    SimError::Invalid(format!("checkpoint: {message}"))
+}
+
+fn finite_vectors(what: &str, values: &[Vector]) -> Result<(), SimError> {
+    match values
+        .iter()
+        .position(|v| !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()))
+    {
+        Some(i) => Err(invalid(format!(
+            "{what}[{i}] = {:?} is not finite",
+            values[i]
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn positive(what: &str, value: f64) -> Result<(), SimError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(format!("{what} = {value} must be finite and > 0")))
+    }
+}
+
+fn length(what: &str, len: usize, expected: usize, of: &str) -> Result<(), SimError> {
+    if len == expected {
+        Ok(())
+    } else {
+        Err(invalid(format!(
+            "{what} holds {len} entries but there are {expected} {of}"
+        )))
+    }
+}
+
+impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+    /// Check every field against the others and its limit; the error names the field, the
+    /// value and the limit.
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.validate_law()?;
+        let g = &self.grains;
+        let n = g.len();
+        if n < 2 {
+            return Err(invalid(format!("{n} grains: at least 2 are needed")));
+        }
+        for (what, len) in [
+            ("grains.velocity", g.velocity.len()),
+            ("grains.angular_velocity", g.angular_velocity.len()),
+            ("grains.radius", g.radius.len()),
+            ("grains.mass", g.mass.len()),
+            ("force", self.force.len()),
+            ("torque", self.torque.len()),
+            ("contact_counts", self.contact_counts.len()),
+            (
+                "neighbors.displacement",
+                self.neighbors.displacement_count(),
+            ),
+        ] {
+            length(what, len, n, "grains")?;
+        }
+        length(
+            "histories",
+            self.histories.len(),
+            self.neighbors.pairs.len(),
+            "pairs",
+        )?;
+        finite_vectors("grains.position", &g.position)?;
+        finite_vectors("grains.velocity", &g.velocity)?;
+        finite_vectors("grains.angular_velocity", &g.angular_velocity)?;
+        finite_vectors("force", &self.force)?;
+        finite_vectors("torque", &self.torque)?;
+        let free = self.free();
+        for i in 0..n {
+            positive(&format!("grains.radius[{i}]"), g.radius[i])?;
+            // Wall grains are infinitely massive (they belong to a rigid wall).
+            if i < free || g.mass[i] != f64::INFINITY {
+                positive(&format!("grains.mass[{i}]"), g.mass[i])?;
+            }
+        }
+        let mut previous = None;
+        for (k, &(i, j)) in self.neighbors.pairs.iter().enumerate() {
+            if !(i < j && (j as usize) < n) {
+                return Err(invalid(format!(
+                    "neighbors.pairs[{k}] = ({i}, {j}): a pair needs i < j < {n} (the grains)"
+                )));
+            }
+            if previous.is_some_and(|p| p >= (i, j)) {
+                return Err(invalid(format!(
+                    "neighbors.pairs[{k}] = ({i}, {j}) is out of order: pairs are sorted and \
+                     distinct"
+                )));
+            }
+            previous = Some((i, j));
+        }
+        for a in 0..3 {
+            positive(&format!("cell.length[{a}]"), self.cell.length[a])?;
+        }
+        let solid = g.solid_volume() / self.cell.volume();
+        if solid.is_nan() || solid < MIN_SOLID_FRACTION {
+            return Err(invalid(format!(
+                "the cell {:?} holds a solid fraction of {solid:.3e}, under the least a packing \
+                 may have, {MIN_SOLID_FRACTION}",
+                self.cell.length
+            )));
+        }
+        for (what, value) in [
+            ("cell.shear_offset", self.cell.shear_offset),
+            ("cell.shear_rate", self.cell.shear_rate),
+            ("time", self.time),
+            ("global_damping", self.global_damping),
+        ] {
+            if !value.is_finite() {
+                return Err(invalid(format!("{what} = {value} is not finite")));
+            }
+        }
+        if self.global_damping < 0.0 {
+            return Err(invalid(format!(
+                "global_damping = {} must be >= 0",
+                self.global_damping
+            )));
+        }
+        positive("dt", self.dt)?;
+        positive("neighbors.skin", self.neighbors.skin)?;
+        if let Some(control) = &self.pressure_control {
+            positive("pressure_control.target", control.target)?;
+            positive("pressure_control.rate", control.rate)?;
+        }
+        if let Boundary::Walls(walls) = &self.boundary
+            && !(walls.free <= walls.top_start && walls.top_start <= n && walls.free >= 1)
+        {
+            return Err(invalid(format!(
+                "walls.free = {} and walls.top_start = {} must satisfy 1 <= free <= top_start \
+                 <= {n} (the grains)",
+                walls.free, walls.top_start
+            )));
+        }
+        Ok(())
+    }
+
+    fn validate_law(&self) -> Result<(), SimError> {
+        let law = &self.law;
+        granular_core::positive("law.normal.stiffness", law.normal.stiffness())?;
+        law.damping.with_parameter(law.damping.parameter())?;
+        granular_core::non_negative("law.tangential.friction", law.tangential.friction())?;
+        let stiffness = law.tangential.tangent_stiffness(1.0, 1e-3, 1.0);
+        granular_core::non_negative("law.tangential.stiffness", stiffness)?;
+        Ok(())
+    }
+}

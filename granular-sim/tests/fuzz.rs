@@ -1,0 +1,331 @@
+//! Fuzzing what users feed in: random scenes and random mutations of a real checkpoint. Asserted
+//! for every case: no panic; a scene either is refused with an error that names a key (or the
+//! line of a parse error) or describes a run whose longest course fits its step budget and its
+//! grains the machine's memory; a mutated checkpoint either is refused with what failed or
+//! continues without a panic, within its budget.
+
+use granular_sim::io::scene::Scene;
+use granular_sim::limits;
+use granular_sim::presets::Preset;
+use granular_sim::protocol::runner::parse_checkpoint;
+use proptest::prelude::*;
+use proptest::test_runner::Config;
+
+const SEED: u64 = 0x5ce2e;
+
+/// The fuzzing's configuration: `cases` cases from a fixed seed, so that a CI run is the
+/// same run every time (set `GRANULAR_FUZZ_SEED` to explore other cases).
+fn config(cases: u32) -> Config {
+    let seed = std::env::var("GRANULAR_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(SEED);
+    Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+use std::path::Path;
+
+/// The scene's keys, as the errors must name them.
+const KEYS: [&str; 11] = [
+    "preset",
+    "particles",
+    "inertial",
+    "transient_strain",
+    "strain",
+    "blocks",
+    "seed",
+    "dt_fraction",
+    "threads",
+    "boundary",
+    "max_steps",
+];
+
+/// Numbers where parsers and limits break: zero, signs, subnormals, huge, non-finite, and
+/// ordinary values.
+fn number() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just("0".to_string()),
+        Just("-0.0".to_string()),
+        Just("5e-324".to_string()),
+        Just("1e-9".to_string()),
+        Just("1e300".to_string()),
+        Just("inf".to_string()),
+        Just("nan".to_string()),
+        Just("-1".to_string()),
+        Just("18446744073709551615".to_string()),
+        Just("9223372036854775807".to_string()),
+        Just("1000000000000".to_string()),
+        (0.0..10.0f64).prop_map(|v| format!("{v}")),
+        (0u64..5000).prop_map(|v| v.to_string()),
+        (-3i32..3).prop_map(|e| format!("1e{e}")),
+    ]
+}
+
+fn value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        4 => number(),
+        1 => prop_oneof![
+            Just("\"ds1\""),
+            Just("\"ds3\""),
+            Just("\"walls\""),
+            Just("\"lees-edwards\""),
+            Just("\"nonsense\""),
+            Just("true"),
+            Just("[1, 2]"),
+            Just("{ a = 1 }"),
+        ]
+        .prop_map(str::to_string),
+    ]
+}
+
+fn scene_text() -> impl Strategy<Value = String> {
+    let key = prop_oneof![
+        10 => proptest::sample::select(KEYS.to_vec()).prop_map(str::to_string),
+        1 => Just("unknown_key".to_string()),
+    ];
+    proptest::collection::vec((key, value()), 0..8).prop_map(|pairs| {
+        let mut seen = std::collections::BTreeSet::new();
+        pairs
+            .into_iter()
+            .filter(|(k, _)| seen.insert(k.clone()))
+            .map(|(k, v)| format!("{k} = {v}\n"))
+            .collect()
+    })
+}
+
+fn names_a_key(message: &str) -> bool {
+    KEYS.iter().any(|k| message.contains(k))
+        || message.contains("unknown field")
+        || message.contains("line")
+}
+
+proptest! {
+    #![proptest_config(config(4000))]
+
+    /// 4000 random scenes.
+    #[test]
+    fn random_scenes_are_refused_with_their_key_or_fit_their_budget(text in scene_text()) {
+        let scene = match toml::from_str::<Scene>(&text) {
+            Ok(scene) => scene,
+            Err(e) => {
+                let message = e.to_string();
+                prop_assert!(names_a_key(&message), "{text}\n=> {message}");
+                return Ok(());
+            }
+        };
+        match scene.validate() {
+            Err(e) => {
+                let message = e.to_string();
+                prop_assert!(names_a_key(&message), "{text}\n=> {message}");
+            }
+            Ok(()) => {
+                let run = scene.run();
+                let per_strain = run.steps_per_strain(&Preset::new(scene.preset).unwrap());
+                let longest =
+                    (run.transient_strain + run.settle_limit() + run.strain) * per_strain;
+                prop_assert!(longest <= run.max_steps as f64, "{text}: {longest} steps");
+                prop_assert!(
+                    run.particles as u64 * limits::BYTES_PER_GRAIN <= limits::available_memory()
+                );
+                prop_assert!(run.strain / run.blocks as f64 >= limits::MIN_BLOCK_STRAIN);
+            }
+        }
+    }
+}
+
+/// The checkpoint every mutation starts from: a shear run of 150 grains, 200 steps in.
+fn fixture() -> serde_json::Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/shear-checkpoint-0.1.0.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The JSON pointers of every node of `value` (arrays by their first, last and middle entries
+/// only: the grains' arrays would swamp the rest).
+fn pointers(value: &serde_json::Value, at: String, out: &mut Vec<String>) {
+    match value {
+        serde_json::Value::Object(map) => {
+            for (k, v) in map {
+                pointers(v, format!("{at}/{k}"), out);
+            }
+        }
+        serde_json::Value::Array(items) => {
+            let n = items.len();
+            for i in [0, n / 2, n.saturating_sub(1)] {
+                if i < n {
+                    pointers(&items[i], format!("{at}/{i}"), out);
+                }
+            }
+        }
+        _ => {}
+    }
+    out.push(at);
+}
+
+/// One mutation of the node at a pointer.
+#[derive(Debug, Clone)]
+enum Mutation {
+    Number(f64),
+    Integer(i64),
+    Null,
+    Text,
+    Truncate(usize),
+    Duplicate,
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        prop_oneof![
+            Just(0.0),
+            Just(-1.0),
+            Just(1e7),
+            Just(1e300),
+            Just(5e-324),
+            Just(-1e-300),
+            (-2.0..2.0f64),
+        ]
+        .prop_map(Mutation::Number),
+        prop_oneof![
+            Just(0i64),
+            Just(-1),
+            Just(1),
+            Just(150),
+            Just(151),
+            Just(i64::MAX)
+        ]
+        .prop_map(Mutation::Integer),
+        Just(Mutation::Null),
+        Just(Mutation::Text),
+        (0usize..4).prop_map(Mutation::Truncate),
+        Just(Mutation::Duplicate),
+    ]
+}
+
+fn apply(root: &mut serde_json::Value, pointer: &str, mutation: &Mutation) {
+    let Some(node) = root.pointer_mut(pointer) else {
+        return;
+    };
+    match mutation {
+        Mutation::Number(v) => *node = serde_json::json!(v),
+        Mutation::Integer(v) => *node = serde_json::json!(v),
+        Mutation::Null => *node = serde_json::Value::Null,
+        Mutation::Text => *node = serde_json::json!("x"),
+        Mutation::Truncate(k) => {
+            if let serde_json::Value::Array(items) = node {
+                let keep = items.len().saturating_sub(1 + k);
+                items.truncate(keep);
+            }
+        }
+        Mutation::Duplicate => {
+            if let serde_json::Value::Array(items) = node
+                && let Some(last) = items.last().cloned()
+            {
+                items.push(last);
+            }
+        }
+    }
+}
+
+#[test]
+fn mutated_checkpoints_are_refused_or_continue_without_a_panic() {
+    let original = fixture();
+    let mut all = Vec::new();
+    pointers(&original, String::new(), &mut all);
+    let all = std::sync::Arc::new(all);
+    let mut runner = proptest::test_runner::TestRunner::new(config(1500));
+    let strategy = (
+        proptest::collection::vec((0..all.len(), mutation()), 1..3),
+        any::<bool>(),
+    );
+    let (mut refused, mut continued) = (0, 0);
+    let tally = std::cell::RefCell::new((&mut refused, &mut continued));
+    runner
+        .run(&strategy, |(mutations, advance)| {
+            let mut value = original.clone();
+            for (index, m) in &mutations {
+                apply(&mut value, &all[*index], m);
+            }
+            let text = value.to_string();
+            match parse_checkpoint(&text, Path::new("mutated.json")) {
+                Err(e) => {
+                    prop_assert!(e.to_string().starts_with("mutated.json: "), "{e}");
+                    *tally.borrow_mut().0 += 1;
+                }
+                Ok(mut checkpoint) => {
+                    // Accepted: it must step without a panic (an error is an answer).
+                    let steps = if advance { 40 } else { 2 };
+                    for _ in 0..steps {
+                        if checkpoint.state.advance(&mut checkpoint.sim).is_err() {
+                            break;
+                        }
+                    }
+                    *tally.borrow_mut().1 += 1;
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    println!("mutated checkpoints: {refused} refused, {continued} continued");
+    assert!(refused > 0 && continued > 0);
+}
+
+/// The checkpoint edits the first users made, each refused with what failed.
+#[test]
+fn hand_edited_checkpoints_are_refused_with_what_failed() {
+    let cases: [(&str, serde_json::Value, &str); 8] = [
+        (
+            "/state/sample_every",
+            serde_json::json!(0),
+            "state.sample_every = 0",
+        ),
+        (
+            "/state/per_block",
+            serde_json::json!(0),
+            "state.per_block = 0",
+        ),
+        ("/state/chunk", serde_json::json!(0), "state.chunk = 0"),
+        ("/sim/dt", serde_json::json!(0.0), "dt = 0"),
+        (
+            "/sim/cell/length/1",
+            serde_json::json!(1e7),
+            "solid fraction",
+        ),
+        (
+            "/sim/neighbors/pairs/3",
+            serde_json::json!([2, 150]),
+            "neighbors.pairs[3] = (2, 150)",
+        ),
+        ("/format", serde_json::json!(99), "checkpoint format 99"),
+        (
+            "/state/run/particles",
+            serde_json::json!(5000),
+            "state.run.particles = 5000",
+        ),
+    ];
+    for (pointer, replacement, expected) in cases {
+        let mut value = fixture();
+        if pointer == "/format" {
+            value["format"] = replacement;
+        } else {
+            *value.pointer_mut(pointer).unwrap() = replacement;
+        }
+        let error = parse_checkpoint(&value.to_string(), Path::new("c.json")).unwrap_err();
+        assert!(error.to_string().contains(expected), "{pointer}: {error}");
+    }
+    // A per-grain array cut short.
+    let mut value = fixture();
+    value["sim"]["grains"]["velocity"]
+        .as_array_mut()
+        .unwrap()
+        .pop();
+    let error = parse_checkpoint(&value.to_string(), Path::new("c.json")).unwrap_err();
+    assert!(
+        error
+            .to_string()
+            .contains("grains.velocity holds 149 entries but there are 150 grains"),
+        "{error}"
+    );
+}
