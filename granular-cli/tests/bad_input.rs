@@ -307,6 +307,24 @@ fn resuming_under_other_flags_or_another_scene_is_refused() {
         &["seed = 7 (the checkpoint's: 1)"],
         10,
     );
+    // A Lees-Edwards checkpoint is not a run between walls.
+    std::fs::write(
+        dir.join("scene.toml"),
+        "particles = 60\nstrain = 0.2\nblocks = 2\n",
+    )
+    .unwrap();
+    refused(
+        &[
+            "shear",
+            "--resume",
+            dir.to_str().unwrap(),
+            "--boundary",
+            "walls",
+            "--quiet",
+        ],
+        &["checkpoint.json: not a checkpoint of this run"],
+        10,
+    );
     assert_eq!(
         std::fs::read(dir.join("checkpoint.json")).unwrap(),
         checkpoint

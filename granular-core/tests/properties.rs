@@ -212,10 +212,10 @@ fn bad_input_is_an_error_naming_the_value() {
         HistorySpring::new(1.0, 0.0, -0.1).unwrap_err().to_string(),
     ];
     let expected = [
-        "radius = -1 must be finite and greater than 0",
+        "radius = -1 must be finite and greater than 0 (and not subnormal)",
         "position is not finite (NaN)",
-        "mass = 0 must be finite and greater than 0",
-        "Kn = inf must be finite and greater than 0",
+        "mass = 0 must be finite and greater than 0 (and not subnormal)",
+        "Kn = inf must be finite and greater than 0 (and not subnormal)",
         "gamma_n = -1 must be finite and at least 0",
         "mu_p = -0.1 must be finite and at least 0",
     ];

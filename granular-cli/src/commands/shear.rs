@@ -10,9 +10,12 @@ use granular_sim::io::scene::Scene;
 use granular_sim::measure::summary::{ProfileRow, ShearSummary, flat_json};
 use granular_sim::presets::{Preset, PresetName};
 use granular_sim::protocol::prepare::prepare;
-use granular_sim::protocol::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
+use granular_sim::protocol::runner::{
+    Monitor, Outcome, ShearCheckpoint, WallShearCheckpoint, drive, drive_units, load_checkpoint,
+    load_unit_checkpoint,
+};
 use granular_sim::protocol::shear::ShearState;
-use granular_sim::protocol::transient::shear_walls;
+use granular_sim::protocol::walls_shear::WallShearState;
 use granular_sim::state::boundary::BoundaryKind;
 use std::path::Path;
 
@@ -155,14 +158,8 @@ fn shear_lees_edwards(
     out: Option<&Path>,
 ) -> Result<Option<(ShearSummary, Vec<ProfileRow>)>, Error> {
     let run = scene.run();
-    let mut monitor = Monitor::quiet();
-    monitor.progress = Box::new(crate::progress::Bar(crate::progress::bar(
-        "shear", 1000, args.quiet,
-    )));
-    monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
-    monitor.halt_after = args.halt_after;
+    let mut monitor = monitor(args, out);
     if let Some(dir) = out {
-        monitor.checkpoint = Some(dir.join("checkpoint.json"));
         if let Some(every) = args.dump {
             monitor.dump = Some(Dump::open(
                 &dir.join("dump.lammpstrj"),
@@ -176,7 +173,7 @@ fn shear_lees_edwards(
             Some(dir) => {
                 let ShearCheckpoint { sim, state, .. } =
                     load_checkpoint(&dir.join("checkpoint.json"))?;
-                scene.check_resumes(&state)?;
+                scene.check_resumes(&state.run, state.preset, BoundaryKind::LeesEdwards)?;
                 (sim, state)
             }
             None => {
@@ -191,6 +188,47 @@ fn shear_lees_edwards(
     Ok(match outcome {
         Outcome::Finished(summary) => Some((*summary, profile)),
         Outcome::Halted => None,
+    })
+}
+
+/// The shear run's monitor: the progress bar and checkpoints into `out`.
+fn monitor(args: &ShearArgs, out: Option<&Path>) -> Monitor {
+    let mut monitor = Monitor::quiet();
+    monitor.progress = Box::new(crate::progress::Bar(crate::progress::bar(
+        "shear", 1000, args.quiet,
+    )));
+    monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+    monitor.halt_after = args.halt_after;
+    monitor.checkpoint = out.map(|dir| dir.join("checkpoint.json"));
+    monitor
+}
+
+/// A run between rough walls, measured in the middle 30% of the gap (wall drag 3), driven
+/// with progress and checkpoints in `out`; `None` when it halted after the requested
+/// checkpoints.
+fn shear_between_walls(
+    args: &ShearArgs,
+    scene: &Scene,
+    preset: &Preset,
+    out: Option<&Path>,
+) -> Result<Option<(ShearSummary, Vec<ProfileRow>)>, Error> {
+    let run = scene.run();
+    let mut monitor = monitor(args, out);
+    with_threads(scene.threads, || {
+        let (mut sim, mut state) = match &args.resume {
+            Some(dir) => {
+                let WallShearCheckpoint { sim, state, .. } =
+                    load_unit_checkpoint(&dir.join("checkpoint.json"))?;
+                scene.check_resumes(&state.run, Some(state.preset), BoundaryKind::Walls)?;
+                (sim, state)
+            }
+            None => WallShearState::begin(preset, &run, 0.3, 3.0)?,
+        };
+        Ok(if drive_units(&mut sim, &mut state, &mut monitor)? {
+            Some(state.summary(&sim)?)
+        } else {
+            None
+        })
     })
 }
 
@@ -219,15 +257,18 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
     let run = scene.run();
-    let (summary, profile) = if scene.boundary == BoundaryKind::Walls {
-        if args.resume.is_some() || args.dump.is_some() {
+    let driven = if scene.boundary == BoundaryKind::Walls {
+        if args.dump.is_some() {
             return Err(invalid(
-                "--resume and --dump are implemented for the lees-edwards boundary only",
+                "--dump is implemented for the lees-edwards boundary only",
             ));
         }
-        with_threads(scene.threads, || shear_walls(&preset, &run, 0.3, 3.0))?
+        shear_between_walls(args, &scene, &preset, out.as_deref())?
     } else {
-        match shear_lees_edwards(args, &scene, &preset, out.as_deref())? {
+        shear_lees_edwards(args, &scene, &preset, out.as_deref())?
+    };
+    let (summary, profile) = {
+        match driven {
             Some(finished) => finished,
             None => {
                 eprintln!(

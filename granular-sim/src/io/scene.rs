@@ -3,7 +3,7 @@
 
 use crate::SimError;
 use crate::presets::{Preset, PresetName};
-use crate::protocol::shear::{ShearRun, ShearState};
+use crate::protocol::shear::ShearRun;
 use crate::state::boundary::BoundaryKind;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -80,25 +80,26 @@ impl Scene {
         run.check(run.steps_per_strain(&Preset::new(self.preset)?))
     }
 
-    /// Refuse to continue `state` (a checkpoint's) under this scene where they disagree: every
-    /// key but `threads` (results do not depend on it) must be the checkpoint's, so that what a
-    /// run folder says it holds is what it holds.
-    pub fn check_resumes(&self, state: &ShearState) -> Result<(), SimError> {
-        let (mine, theirs) = (self.run(), &state.run);
+    /// Refuse to continue a checkpoint's run (`theirs`, of `preset` between `boundary`) under
+    /// this scene where they disagree: every key but `threads` (results do not depend on it)
+    /// must be the checkpoint's, so that what a run folder says it holds is what it holds.
+    pub fn check_resumes(
+        &self,
+        theirs: &ShearRun,
+        preset: Option<PresetName>,
+        boundary: BoundaryKind,
+    ) -> Result<(), SimError> {
+        let mine = self.run();
         let mut differ: Vec<String> = Vec::new();
         let mut compare = |key: &str, a: String, b: String| {
             if a != b {
                 differ.push(format!("{key} = {a} (the checkpoint's: {b})"));
             }
         };
-        if let Some(preset) = state.preset {
+        if let Some(preset) = preset {
             compare("preset", self.preset.to_string(), preset.to_string());
         }
-        compare(
-            "boundary",
-            self.boundary.to_string(),
-            BoundaryKind::LeesEdwards.to_string(),
-        );
+        compare("boundary", self.boundary.to_string(), boundary.to_string());
         compare(
             "particles",
             mine.particles.to_string(),

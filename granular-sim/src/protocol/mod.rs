@@ -10,3 +10,4 @@ pub mod runner;
 pub mod shear;
 pub mod sweep;
 pub mod transient;
+pub mod walls_shear;

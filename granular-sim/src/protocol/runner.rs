@@ -7,6 +7,8 @@ use crate::io::dump::Dump;
 use crate::io::files::save_json;
 use crate::measure::summary::ShearSummary;
 use crate::protocol::shear::{ShearState, Stage};
+use crate::protocol::transient::{TransientRecord, TransientState};
+use crate::protocol::walls_shear::WallShearState;
 use crate::simulation::Simulation;
 use granular_core::{Hertz, HistorySpring, Viscoelastic};
 use std::path::{Path, PathBuf};
@@ -35,6 +37,122 @@ pub struct ShearCheckpoint {
     pub state: ShearState,
 }
 
+/// A run that advances in units (a chunk of settling, a block, a window) and can be checkpointed
+/// between them: the walls' shear and the transient.
+pub trait Unitwise: serde::Serialize + serde::de::DeserializeOwned {
+    /// One unit of the run.
+    fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError>;
+    /// Whether the run is over.
+    fn finished(&self) -> bool;
+    /// Fraction of the run done, 0 to 1.
+    fn progress(&self) -> f64;
+    /// Check a state read from a checkpoint against its simulation.
+    fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError>;
+}
+
+/// A checkpoint of a [`Unitwise`] run.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(bound(
+    serialize = "S: serde::Serialize",
+    deserialize = "S: serde::de::DeserializeOwned"
+))]
+pub struct Checkpoint<S> {
+    /// The format ([`CHECKPOINT_FORMAT`]).
+    #[serde(default = "first_format")]
+    pub format: u32,
+    /// The simulation, whole.
+    pub sim: PresetSimulation,
+    /// Where the run stands.
+    pub state: S,
+}
+
+/// A checkpoint of a transient.
+pub type TransientCheckpoint = Checkpoint<TransientState>;
+
+/// A checkpoint of a shear run between walls.
+pub type WallShearCheckpoint = Checkpoint<WallShearState>;
+
+/// Read a checkpoint of a [`Unitwise`] run and check it whole, as [`load_checkpoint`] does.
+pub fn load_unit_checkpoint<S: Unitwise>(path: &Path) -> Result<Checkpoint<S>, SimError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
+    let checkpoint: Checkpoint<S> = serde_json::from_str(&text)
+        .map_err(|e| SimError::input(path, format!("not a checkpoint of this run: {e}")))?;
+    let refuse = |e: SimError| SimError::input(path, e);
+    check_format(checkpoint.format).map_err(refuse)?;
+    checkpoint.sim.validate().map_err(refuse)?;
+    checkpoint.state.validate(&checkpoint.sim).map_err(refuse)?;
+    Ok(checkpoint)
+}
+
+/// Read a checkpoint of a transient ([`load_unit_checkpoint`]).
+pub fn load_transient_checkpoint(path: &Path) -> Result<TransientCheckpoint, SimError> {
+    load_unit_checkpoint(path)
+}
+
+fn check_format(format: u32) -> Result<(), SimError> {
+    if (1..=CHECKPOINT_FORMAT).contains(&format) {
+        Ok(())
+    } else {
+        Err(SimError::Invalid(format!(
+            "checkpoint format {format} is not one this version reads (1 to {CHECKPOINT_FORMAT})"
+        )))
+    }
+}
+
+/// Drive a [`Unitwise`] run to its end (`true`) or to the requested halt (`false`), with
+/// progress and a checkpoint after a unit once `checkpoint_every` has passed.
+pub fn drive_units<S: Unitwise>(
+    sim: &mut PresetSimulation,
+    state: &mut S,
+    monitor: &mut Monitor,
+) -> Result<bool, SimError> {
+    let mut last_checkpoint = Instant::now();
+    let mut written = 0;
+    while !state.finished() {
+        state.advance(sim)?;
+        monitor.progress.update(state.progress());
+        if let Some(path) = &monitor.checkpoint
+            && last_checkpoint.elapsed() >= monitor.checkpoint_every
+        {
+            save_json(
+                path,
+                &UnitRef {
+                    format: CHECKPOINT_FORMAT,
+                    sim,
+                    state: &*state,
+                },
+            )?;
+            last_checkpoint = Instant::now();
+            written += 1;
+            if monitor.halt_after.is_some_and(|k| written >= k) {
+                return Ok(false);
+            }
+        }
+    }
+    monitor.progress.finish();
+    Ok(true)
+}
+
+/// Drive a transient ([`drive_units`]): its record, or `None` when halted.
+pub fn drive_transient(
+    sim: &mut PresetSimulation,
+    state: &mut TransientState,
+    monitor: &mut Monitor,
+) -> Result<Option<TransientRecord>, SimError> {
+    if drive_units(sim, state, monitor)? {
+        Ok(Some(state.record(sim)?))
+    } else {
+        Ok(None)
+    }
+}
+
+#[derive(serde::Serialize)]
+struct UnitRef<'a, S> {
+    format: u32,
+    sim: &'a PresetSimulation,
+    state: &'a S,
+}
+
 /// A checkpoint borrowed from the running state (serializes as [`ShearCheckpoint`]).
 #[derive(serde::Serialize)]
 struct CheckpointRef<'a> {
@@ -55,12 +173,7 @@ pub fn parse_checkpoint(text: &str, path: &Path) -> Result<ShearCheckpoint, SimE
     let checkpoint: ShearCheckpoint = serde_json::from_str(text)
         .map_err(|e| SimError::input(path, format!("not a shear checkpoint: {e}")))?;
     let refuse = |e: SimError| SimError::input(path, e);
-    if !(1..=CHECKPOINT_FORMAT).contains(&checkpoint.format) {
-        return Err(refuse(SimError::Invalid(format!(
-            "checkpoint format {} is not one this version reads (1 to {CHECKPOINT_FORMAT})",
-            checkpoint.format
-        ))));
-    }
+    check_format(checkpoint.format).map_err(refuse)?;
     checkpoint.sim.validate().map_err(refuse)?;
     checkpoint.state.validate(&checkpoint.sim).map_err(refuse)?;
     Ok(checkpoint)

@@ -8,15 +8,15 @@
 
 use crate::SimError;
 use crate::measure::layers::{LayerSample, middle};
-use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
 use crate::protocol::prepare::{equivalent_diameter, prepare};
+use crate::protocol::runner::PresetSimulation;
 use crate::simulation::Simulation;
 use granular_core::{DampingModel, NormalModel, TangentialModel};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A transient run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TransientRun {
     /// Number of grains (flowing and wall grains together).
     pub particles: usize,
@@ -109,7 +109,7 @@ impl TransientRun {
 }
 
 /// One time window after the step, averaged over its samples: what the layer measured.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct WindowMeasurement {
     /// Time since the step (window middle).
     pub time: f64,
@@ -164,7 +164,8 @@ pub struct TransientRecord {
     pub steps: u64,
 }
 
-fn average(samples: &[LayerSample]) -> LayerSample {
+/// The mean of layer samples.
+pub(crate) fn average(samples: &[LayerSample]) -> LayerSample {
     let n = samples.len() as f64;
     let mut mean = LayerSample::default();
     for s in samples {
@@ -207,20 +208,69 @@ fn wall_friction<N: NormalModel, D: DampingModel, T: TangentialModel>(
     -fx / fy
 }
 
-/// Shear between the walls in chunks of 0.25 strain until the last four chunk means of the top
-/// wall's friction and of the gap show no significant drift, after `least` strain, or until
-/// `limit` strain. Returns the strain sheared.
-pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
+/// Shearing between the walls in chunks of 0.25 strain until the last four chunk means of the
+/// top wall's friction and of the gap show no significant drift, after `least` strain, or until
+/// `limit` strain; resumable chunk by chunk (it serializes whole).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WallSettling {
     least: f64,
     limit: f64,
-) -> Result<f64, SimError> {
-    let chunk = (0.25 / (sim.shear_rate() * sim.dt())).ceil() as u64;
-    let (mut mu, mut gap) = (Vec::new(), Vec::new());
-    let mut strain = 0.0;
-    while strain < limit {
+    /// Steps of a chunk, fixed at the start (the nominal rate changes with the gap).
+    chunk: u64,
+    mu: Vec<f64>,
+    gap: Vec<f64>,
+    /// Strain sheared so far.
+    pub strain: f64,
+}
+
+impl WallSettling {
+    /// Settling of `sim` between `least` and `limit` strain.
+    pub fn new<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        sim: &Simulation<N, D, T>,
+        least: f64,
+        limit: f64,
+    ) -> Self {
+        Self {
+            least,
+            limit,
+            chunk: (0.25 / (sim.shear_rate() * sim.dt())).ceil() as u64,
+            mu: Vec::new(),
+            gap: Vec::new(),
+            strain: 0.0,
+        }
+    }
+
+    /// Check a settling read from a checkpoint.
+    pub fn validate(&self) -> Result<(), SimError> {
+        if self.chunk == 0 || self.mu.len() != self.gap.len() {
+            return Err(SimError::Invalid(format!(
+                "checkpoint: the settling has chunk = {} (at least 1), {} friction and {} gap \
+                 means (as many of each)",
+                self.chunk,
+                self.mu.len(),
+                self.gap.len()
+            )));
+        }
+        Ok(())
+    }
+
+    /// Whether the settling is over.
+    pub fn done(&self) -> bool {
+        let last = self.mu.len().saturating_sub(4);
+        self.strain >= self.limit
+            || (self.strain >= self.least
+                && self.mu.len() >= 4
+                && crate::protocol::shear::steady(&self.mu[last..])
+                && crate::protocol::shear::steady(&self.gap[last..]))
+    }
+
+    /// Shear one chunk.
+    pub fn chunk<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         let (mut m, mut h, mut samples) = (0.0, 0.0, 0.0);
-        for s in 0..chunk {
+        for s in 0..self.chunk {
             sim.step()?;
             if s % 20 == 0 {
                 m += wall_friction(sim);
@@ -228,202 +278,277 @@ pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
                 samples += 1.0;
             }
         }
-        strain += 0.25;
-        mu.push(m / samples);
-        gap.push(h / samples);
-        let last = mu.len().saturating_sub(4);
-        if strain >= least
-            && mu.len() >= 4
-            && crate::protocol::shear::steady(&mu[last..])
-            && crate::protocol::shear::steady(&gap[last..])
-        {
-            break;
+        self.strain += 0.25;
+        self.mu.push(m / samples);
+        self.gap.push(h / samples);
+        Ok(())
+    }
+}
+
+/// [`WallSettling`] run to its end; returns the strain sheared.
+pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    sim: &mut Simulation<N, D, T>,
+    least: f64,
+    limit: f64,
+) -> Result<f64, SimError> {
+    let mut settling = WallSettling::new(sim, least, limit);
+    loop {
+        settling.chunk(sim)?;
+        if settling.done() {
+            return Ok(settling.strain);
         }
     }
-    Ok(strain)
+}
+
+/// Where a transient stands: the pre-shear's settling, or the windows recorded after the step.
+/// It serializes whole, so that a checkpoint of the simulation with this state resumes the run
+/// bit for bit (at the chunk or window it was written after).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransientState {
+    /// The run.
+    pub run: TransientRun,
+    /// Equivalent diameter of the grains.
+    diameter: f64,
+    /// Grain density.
+    density: f64,
+    /// Wall speeds before and after the step.
+    wall_speed: (f64, f64),
+    /// The gap of the prepared cell less the walls, which the speeds are set for.
+    nominal_gap: f64,
+    stage: TransientStage,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+enum TransientStage {
+    /// The pre-shear at the slow rate, until steady.
+    Preshear(WallSettling),
+    /// After the step: the windows so far.
+    Record(Recording),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Recording {
+    preshear_strain: f64,
+    per_window: u64,
+    sample_every: u64,
+    start_time: f64,
+    gap_before: f64,
+    windows: Vec<WindowMeasurement>,
+}
+
+impl TransientState {
+    /// The prepared packing of the preset's grains between walls at the slow rate, and the run
+    /// at its start.
+    pub fn begin(
+        preset: &Preset,
+        run: &TransientRun,
+    ) -> Result<(PresetSimulation, Self), SimError> {
+        run.validate()?;
+        let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
+        let thickness = preset.large_diameter;
+        let d = equivalent_diameter(&sim);
+        let rho = preset.density;
+        // Wall speed for a nominal I across the gap: V = I H sqrt(P / rho) / d, P = 1.
+        let gap = sim.cell().length.y - 2.0 * thickness;
+        let speed = |inertial: f64| inertial * gap / d / rho.sqrt();
+        sim.attach_walls(thickness, speed(run.from), 1.0)?;
+        sim.set_global_damping(run.global_damping)?;
+        sim.set_wall_drag(run.wall_drag)?;
+        let settling = WallSettling::new(
+            &sim,
+            run.preshear_strain,
+            10.0 * run.preshear_strain.max(1.0),
+        );
+        let state = Self {
+            run: *run,
+            diameter: d,
+            density: rho,
+            wall_speed: (speed(run.from), speed(run.to)),
+            nominal_gap: gap,
+            stage: TransientStage::Preshear(settling),
+        };
+        Ok((sim, state))
+    }
+
+    /// Check a state read from a checkpoint against its simulation `sim`.
+    pub fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError> {
+        let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
+        self.run.validate()?;
+        for (what, value) in [
+            ("state.diameter", self.diameter),
+            ("state.density", self.density),
+            ("state.nominal_gap", self.nominal_gap),
+            ("state.wall_speed.0", self.wall_speed.0),
+            ("state.wall_speed.1", self.wall_speed.1),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return invalid(format!("{what} = {value} must be finite and > 0"));
+            }
+        }
+        if sim.walls().is_none() {
+            return invalid("a transient's simulation has walls; this one has none".into());
+        }
+        match &self.stage {
+            TransientStage::Preshear(s) if s.chunk == 0 || s.mu.len() != s.gap.len() => {
+                invalid(format!(
+                    "state.stage.Preshear: chunk = {}, {} friction and {} gap means",
+                    s.chunk,
+                    s.mu.len(),
+                    s.gap.len()
+                ))
+            }
+            TransientStage::Record(r)
+                if r.per_window == 0
+                    || r.sample_every == 0
+                    || r.windows.len() > self.run.windows =>
+            {
+                invalid(format!(
+                    "state.stage.Record: per_window = {}, sample_every = {}, {} windows of {}",
+                    r.per_window,
+                    r.sample_every,
+                    r.windows.len(),
+                    self.run.windows
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Whether every window is recorded.
+    pub fn finished(&self) -> bool {
+        matches!(&self.stage, TransientStage::Record(r) if r.windows.len() >= self.run.windows)
+    }
+
+    /// Fraction of the run done (the pre-shear counted at its least strain).
+    pub fn progress(&self) -> f64 {
+        match &self.stage {
+            TransientStage::Preshear(s) => {
+                0.5 * (s.strain / self.run.preshear_strain.max(0.25)).min(1.0)
+            }
+            TransientStage::Record(r) => {
+                0.5 + 0.5 * r.windows.len() as f64 / self.run.windows.max(1) as f64
+            }
+        }
+    }
+
+    /// One unit of the run: a chunk of the pre-shear, or one window after the step.
+    pub fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError> {
+        let (d, rho) = (self.diameter, self.density);
+        match &mut self.stage {
+            TransientStage::Preshear(settling) => {
+                settling.chunk(sim)?;
+                if settling.done() {
+                    let preshear_strain = settling.strain;
+                    let fast = self.wall_speed.1;
+                    sim.set_wall_speed(fast)?;
+                    sim.open_ledger();
+                    sim.restart_sliding_dissipation();
+                    let gap = sim.walls().map_or(f64::NAN, |w| w.gap());
+                    let duration = self.run.strain * self.nominal_gap / fast;
+                    let steps = (duration / sim.dt()).ceil() as u64;
+                    let per_window = (steps / self.run.windows as u64).max(1);
+                    self.stage = TransientStage::Record(Recording {
+                        preshear_strain,
+                        per_window,
+                        // Dissipation is sampled, not integrated: every other step keeps its
+                        // noise low.
+                        sample_every: 2.min(per_window),
+                        start_time: sim.time(),
+                        gap_before: gap,
+                        windows: Vec::with_capacity(self.run.windows),
+                    });
+                }
+            }
+            TransientStage::Record(r) => {
+                if r.windows.len() >= self.run.windows {
+                    return Ok(());
+                }
+                let window_start = sim.time();
+                let mut samples = Vec::new();
+                for s in 0..r.per_window {
+                    // Per-contact records only for the steps that are sampled.
+                    sim.set_record_contacts(s % r.sample_every == 0);
+                    sim.step()?;
+                    if s % r.sample_every == 0 {
+                        samples.push(middle(sim, self.run.layer_fraction)?);
+                    }
+                }
+                let layer = average(&samples);
+                let gap_after = sim.walls().map_or(f64::NAN, |w| w.gap());
+                let length = sim.time() - window_start;
+                r.windows.push(WindowMeasurement {
+                    time: 0.5 * (window_start + sim.time()) - r.start_time,
+                    gap: gap_after,
+                    inertial_number: layer.inertial(d, rho),
+                    pressure: layer.pressure(),
+                    solid_fraction: layer.solid_fraction(),
+                    coordination: layer.coordination(),
+                    elastic_per_contact: layer.elastic_per_contact(),
+                    kinetic_per_grain: layer.kinetic_per_grain(),
+                    gamma_per_contact: layer.dissipation_per_contact(),
+                    gamma_tilde: layer.gamma_tilde(d, rho),
+                    mu_eq7_total: layer.mu_total(),
+                    mu_eq7_contact: layer.mu_contact(),
+                    mu_ss: layer.mu_eq5(d, rho),
+                    stored_term: layer.stored_energy_term(),
+                    beta: (gap_after / r.gap_before).ln() / length / layer.shear_rate,
+                });
+                r.gap_before = gap_after;
+            }
+        }
+        Ok(())
+    }
+
+    /// The record of a finished run.
+    pub fn record(&self, sim: &PresetSimulation) -> Result<TransientRecord, SimError> {
+        let TransientStage::Record(r) = &self.stage else {
+            return Err(SimError::Invalid(
+                "the transient is still in its pre-shear".into(),
+            ));
+        };
+        if !self.finished() {
+            return Err(SimError::Invalid(format!(
+                "the transient has recorded {} of its {} windows",
+                r.windows.len(),
+                self.run.windows
+            )));
+        }
+        let walls = sim
+            .walls()
+            .ok_or_else(|| SimError::Invalid("walls lost".into()))?;
+        Ok(TransientRecord {
+            run: self.run,
+            flowing_grains: walls.free,
+            wall_grains: sim.grains().len() - walls.free,
+            preshear_strain: r.preshear_strain,
+            wall_speed: self.wall_speed,
+            windows: r.windows.clone(),
+            energy_residual_fraction: sim.residual_fraction(),
+            steps: sim.steps(),
+        })
+    }
 }
 
 /// Run the transient with the preset's grains and record its windows.
 pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, SimError> {
-    run.validate()?;
-    let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
-    let thickness = preset.large_diameter;
-    let d = equivalent_diameter(&sim);
-    let rho = preset.density;
-    // Wall speed for a nominal I across the gap: V = I H sqrt(P / rho) / d, P = 1.
-    let gap = sim.cell().length.y - 2.0 * thickness;
-    let speed = |inertial: f64| inertial * gap / d / rho.sqrt();
-    sim.attach_walls(thickness, speed(run.from), 1.0)?;
-    sim.set_global_damping(run.global_damping)?;
-    sim.set_wall_drag(run.wall_drag)?;
-    let preshear = settle_walls(
-        &mut sim,
-        run.preshear_strain,
-        10.0 * run.preshear_strain.max(1.0),
-    )?;
-    let fast = speed(run.to);
-    sim.set_wall_speed(fast)?;
-    sim.open_ledger();
-    sim.restart_sliding_dissipation();
-    let duration = run.strain * gap / fast;
-    let steps = (duration / sim.dt()).ceil() as u64;
-    let per_window = (steps / run.windows as u64).max(1);
-    // Dissipation is sampled, not integrated: every other step keeps its noise low.
-    let sample_every = 2.min(per_window);
-    let mut windows = Vec::with_capacity(run.windows);
-    let start_time = sim.time();
-    let mut gap_before = sim.walls().map_or(f64::NAN, |w| w.gap());
-    for _ in 0..run.windows {
-        let window_start = sim.time();
-        let mut samples = Vec::new();
-        for s in 0..per_window {
-            // Per-contact records only for the steps that are sampled.
-            sim.set_record_contacts(s % sample_every == 0);
-            sim.step()?;
-            if s % sample_every == 0 {
-                samples.push(middle(&sim, run.layer_fraction)?);
-            }
-        }
-        let layer = average(&samples);
-        let gap_after = sim.walls().map_or(f64::NAN, |w| w.gap());
-        let length = sim.time() - window_start;
-        windows.push(WindowMeasurement {
-            time: 0.5 * (window_start + sim.time()) - start_time,
-            gap: gap_after,
-            inertial_number: layer.inertial(d, rho),
-            pressure: layer.pressure(),
-            solid_fraction: layer.solid_fraction(),
-            coordination: layer.coordination(),
-            elastic_per_contact: layer.elastic_per_contact(),
-            kinetic_per_grain: layer.kinetic_per_grain(),
-            gamma_per_contact: layer.dissipation_per_contact(),
-            gamma_tilde: layer.gamma_tilde(d, rho),
-            mu_eq7_total: layer.mu_total(),
-            mu_eq7_contact: layer.mu_contact(),
-            mu_ss: layer.mu_eq5(d, rho),
-            stored_term: layer.stored_energy_term(),
-            beta: (gap_after / gap_before).ln() / length / layer.shear_rate,
-        });
-        gap_before = gap_after;
+    let (mut sim, mut state) = TransientState::begin(preset, run)?;
+    while !state.finished() {
+        state.advance(&mut sim)?;
     }
-    let walls = sim
-        .walls()
-        .ok_or_else(|| SimError::Invalid("walls lost".into()))?;
-    Ok(TransientRecord {
-        run: *run,
-        flowing_grains: walls.free,
-        wall_grains: sim.grains().len() - walls.free,
-        preshear_strain: preshear,
-        wall_speed: (speed(run.from), fast),
-        windows,
-        energy_residual_fraction: sim.residual_fraction(),
-        steps: sim.steps(),
-    })
+    state.record(&sim)
 }
 
-/// Steady shear between rough walls at a nominal `run.inertial` across the gap: prepared as for
-/// the transient, sheared until [`settle_walls`] finds no drift (after `run.transient_strain`),
-/// then measured in the middle layer (`layer_fraction` of the gap) over `run.strain` in
-/// `run.blocks` blocks. `beta` is the rate of change of the gap.
-pub fn shear_walls(
-    preset: &Preset,
-    run: &crate::protocol::shear::ShearRun,
-    layer_fraction: f64,
-    wall_drag: f64,
-) -> Result<(ShearSummary, Vec<crate::measure::summary::ProfileRow>), SimError> {
-    if !(run.inertial.is_finite() && run.inertial > 0.0) {
-        return Err(SimError::Invalid(format!(
-            "inertial number I = {} must be positive",
-            run.inertial
-        )));
+impl crate::protocol::runner::Unitwise for TransientState {
+    fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError> {
+        TransientState::advance(self, sim)
     }
-    let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
-    let thickness = preset.large_diameter;
-    let d = equivalent_diameter(&sim);
-    let rho = preset.density;
-    let gap = sim.cell().length.y - 2.0 * thickness;
-    sim.attach_walls(thickness, run.inertial * gap / d / rho.sqrt(), 1.0)?;
-    sim.set_wall_drag(wall_drag)?;
-    let settling = settle_walls(
-        &mut sim,
-        run.transient_strain,
-        10.0 * run.transient_strain.max(1.0),
-    )?;
-    sim.open_ledger();
-    let started = std::time::Instant::now();
-    let steps_before = sim.steps();
-    let per_block =
-        ((run.strain / run.blocks as f64) / (sim.shear_rate() * sim.dt())).ceil() as u64;
-    let sample_every = (per_block / 100).max(1);
-    let mut rows: Vec<crate::measure::summary::BlockRow> = Vec::new();
-    let mut profile = vec![
-        crate::measure::summary::ProfileRow::default();
-        crate::measure::summary::PROFILE_LAYERS
-    ];
-    for _ in 0..run.blocks {
-        let (time, gap_before) = (sim.time(), sim.walls().map_or(f64::NAN, |w| w.gap()));
-        let mut samples = Vec::new();
-        let mut rattler_free = 0.0;
-        for s in 0..per_block {
-            sim.set_record_contacts(s % sample_every == 0);
-            sim.step()?;
-            if s % sample_every == 0 {
-                samples.push(middle(&sim, layer_fraction)?);
-                rattler_free += sim.coordination_without_rattlers();
-                for (row, layer) in profile.iter_mut().zip(crate::measure::layers::profile(
-                    &sim,
-                    crate::measure::summary::PROFILE_LAYERS,
-                )?) {
-                    row.add(&layer);
-                }
-            }
-        }
-        let layer = average(&samples);
-        let gap_after = sim.walls().map_or(f64::NAN, |w| w.gap());
-        let (inertial, gamma_tilde) = (layer.inertial(d, rho), layer.gamma_tilde(d, rho));
-        let scale = layer.coordination() * layer.solid_fraction() / inertial / gamma_tilde;
-        let viscous = (layer.dissipation - layer.sliding) / layer.contacts;
-        let sliding = layer.sliding / layer.contacts;
-        rows.push(crate::measure::summary::BlockRow {
-            inertial_number: inertial,
-            pressure: layer.pressure(),
-            solid_fraction: layer.solid_fraction(),
-            coordination: layer.coordination(),
-            mu_eq7_contact: layer.mu_contact(),
-            mu_eq7_total: layer.mu_total(),
-            mu_eq5: layer.mu_eq5(d, rho),
-            mu_n: scale * viscous,
-            mu_s: scale * sliding,
-            gamma_tilde,
-            gamma_n_per_contact: viscous,
-            gamma_s_per_contact: sliding,
-            kinetic_per_grain: layer.kinetic_per_grain(),
-            elastic_per_contact: layer.elastic_per_contact(),
-            coordination_nonrattler: rattler_free / samples.len() as f64,
-            beta: (gap_after / gap_before).ln() / ((sim.time() - time) * layer.shear_rate),
-            velocity_profile_slope: layer.shear_rate,
-            mu_stiffness: scale * layer.stiffness / layer.contacts,
-            mu_eq5_minus_eq7: layer.mu_eq5(d, rho) - layer.mu_total(),
-            mu_kinetic: layer.mu_total() - layer.mu_contact(),
-            mu_pressure_control: 0.0,
-            mu_unexplained: f64::NAN,
-        });
+    fn finished(&self) -> bool {
+        TransientState::finished(self)
     }
-    let elapsed = started.elapsed().as_secs_f64();
-    let summary = crate::measure::summary::summary_from_blocks(
-        &rows,
-        sim.shear_rate(),
-        run.strain,
-        settling,
-        sim.steps(),
-        (sim.steps() - steps_before) as f64 * sim.grains().len() as f64 / elapsed.max(1e-9),
-        sim.residual_fraction(),
-    );
-    Ok((
-        summary,
-        profile
-            .iter()
-            .map(crate::measure::summary::ProfileRow::mean)
-            .collect(),
-    ))
+    fn progress(&self) -> f64 {
+        TransientState::progress(self)
+    }
+    fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError> {
+        TransientState::validate(self, sim)
+    }
 }
