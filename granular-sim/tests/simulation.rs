@@ -324,3 +324,52 @@ fn the_dump_writes_the_sheared_box_as_a_triclinic_one() {
         assert_eq!(lines[at + 3], format!("0 {} 0", cell.length.z));
     }
 }
+
+/// A contact that opens and closes within one step: a grain grazing another at 30 d/t, so fast
+/// that the overlap (at most 1e-4 d, a chord of 0.028 d) is seen by one force evaluation only.
+/// Momentum is conserved to round-off whatever the step. The ledger should close to the energy
+/// the grains actually exchanged (the change of their kinetic energy): no convergence order holds
+/// for a contact one step long, so the bound is that energy itself, at the 5% of
+/// `collide::RESIDUAL_LIMIT`.
+///
+/// It does not (a known defect, docs/physics.md §5): measured, the kinetic energy changes by
+/// 6.0e-4 of 235.6, but the ledger books a tangential dashpot loss of 1.18, a Coulomb channel of
+/// -2.99, a stiffness change of 2.70 and a discarded spring of 5.39, and leaves 0.88 unexplained.
+/// At first touch the dashpot alone (39, against a Coulomb limit of 0.02) exceeds the limit, and
+/// LAMMPS's rescaling loads the spring backwards with 0.27 d, whose energy the contact's opening
+/// then discards: a contact resolved by fewer steps than it lasts has no meaningful ledger, and
+/// nothing refuses it yet.
+#[test]
+#[ignore = "known defect: a one-step contact's ledger residual is 0.88 against 6.0e-4 exchanged"]
+fn a_contact_open_for_one_step_conserves_momentum_and_closes_its_ledger() {
+    let law = Preset::named("ds1").unwrap().law().unwrap();
+    let cell = ShearCell::new(Vector::new(10.0, 10.0, 10.0));
+    let (dt, speed, offset) = (1e-3, 30.0, 0.9999);
+    let mut grains = Grains::default();
+    // At step 50 the centres are level in x: the overlap is 1 - offset = 1e-4.
+    grains.push(Vector::new(5.0 - 50.0 * speed * dt, 5.0, 5.0), 0.5, 1.0);
+    grains.push(Vector::new(5.0, 5.0 + offset, 5.0), 0.5, 1.0);
+    grains.velocity[0] = Vector::new(speed, 0.0, 0.0);
+    let momentum = grains.momentum();
+    let mut sim = Simulation::new(law, cell, grains, dt, 0.2).unwrap();
+    sim.open_ledger();
+    let before = sim.ledger().kinetic_translation;
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    let l = *sim.ledger();
+    let (translation, rotation) = sim.kinetic_energy();
+    let exchanged = (translation + rotation - before).abs();
+    let drift = (sim.grains().momentum() - momentum).norm();
+    println!(
+        "{l:?}\nexchanged {exchanged:.3e}, residual {:.3e}",
+        l.residual()
+    );
+    assert!(exchanged > 0.0, "the contact was not seen");
+    assert!(drift < 1e-12 * momentum.norm(), "momentum drift {drift}");
+    assert!(
+        l.residual().abs() <= 0.05 * exchanged,
+        "residual {} beyond 5% of the exchanged {exchanged}",
+        l.residual()
+    );
+}
