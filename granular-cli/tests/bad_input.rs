@@ -348,3 +348,72 @@ fn a_checkpoint_with_no_time_step_is_refused() {
         10,
     );
 }
+
+/// 300 sets of random flag values for `granular shear` (under a step budget of 20,000 so that an accepted
+/// run is short): no panic, an answer within 30 s, and every refusal naming a key or flag.
+#[test]
+fn random_shear_flags_are_refused_by_name_or_run_within_their_budget() {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    let number = || {
+        prop_oneof![
+            Just("0".to_string()),
+            Just("-1".to_string()),
+            Just("5e-324".to_string()),
+            Just("1e300".to_string()),
+            Just("nan".to_string()),
+            Just("inf".to_string()),
+            Just("x".to_string()),
+            (0.0..3.0f64).prop_map(|v| format!("{v}")),
+            (0u64..80).prop_map(|v| v.to_string()),
+        ]
+    };
+    let flags = proptest::collection::vec(
+        (
+            proptest::sample::select(vec![
+                "--particles",
+                "--strain",
+                "--blocks",
+                "--dt-fraction",
+                "--inertial",
+                "--threads",
+                "--seed",
+                "--checkpoint-every",
+            ]),
+            number(),
+        ),
+        1..5,
+    );
+    let mut runner = TestRunner::new(Config {
+        cases: 300,
+        rng_seed: RngSeed::Fixed(0x5eed),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&flags, |flags| {
+            let mut args: Vec<String> = vec!["shear".into(), "--quiet".into()];
+            args.extend([
+                "--max-steps".into(),
+                "20000".into(),
+                "--particles".into(),
+                "30".into(),
+            ]);
+            for (flag, value) in &flags {
+                args.push(format!("{flag}={value}"));
+            }
+            let started = Instant::now();
+            let output = granular().args(&args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            prop_assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+            prop_assert!(started.elapsed() < Duration::from_secs(30), "{args:?}");
+            if !output.status.success() {
+                let named = flags.iter().any(|(flag, _)| stderr.contains(&flag[2..]))
+                    || stderr.contains("max_steps")
+                    || stderr.contains("particles");
+                prop_assert!(named, "{args:?}: {stderr}");
+            }
+            Ok(())
+        })
+        .unwrap();
+}

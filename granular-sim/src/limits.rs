@@ -96,8 +96,13 @@ pub fn check_steps(steps: f64, budget: u64, what: &str) -> Result<(), SimError> 
 
 /// Refuse blocks too short for their error to mean anything: each must span
 /// [`MIN_BLOCK_STRAIN`] and [`MIN_STEPS_PER_BLOCK`] steps (`steps_per_strain` at the run's
-/// shear rate and time step).
-pub fn check_blocks(strain: f64, blocks: usize, steps_per_strain: f64) -> Result<(), SimError> {
+/// shear rate and time step, which `rate` names).
+pub fn check_blocks(
+    strain: f64,
+    blocks: usize,
+    steps_per_strain: f64,
+    rate: &str,
+) -> Result<(), SimError> {
     if blocks < 2 {
         return Err(SimError::Invalid(format!(
             "blocks = {blocks} (--blocks): at least 2 are needed for a block error"
@@ -117,9 +122,9 @@ pub fn check_blocks(strain: f64, blocks: usize, steps_per_strain: f64) -> Result
     let steps = per_block * steps_per_strain;
     if steps.is_nan() || steps < MIN_STEPS_PER_BLOCK as f64 {
         return Err(SimError::Invalid(format!(
-            "blocks of strain {per_block:.3e} take {steps:.3e} steps, under the \
-             {MIN_STEPS_PER_BLOCK} samples a block takes: a longer strain (--strain) or a \
-             smaller time step (--dt-fraction)"
+            "blocks of strain {per_block:.3e} take {steps:.3e} steps at {rate}, under the \
+             {MIN_STEPS_PER_BLOCK} samples a block takes: a longer strain (--strain), a \
+             smaller time step (--dt-fraction) or a slower shear (--inertial)"
         )));
     }
     Ok(())
@@ -155,17 +160,19 @@ mod tests {
 
     #[test]
     fn blocks_must_be_long_enough() {
-        assert!(check_blocks(2.0, 5, 1e4).is_ok());
+        assert!(check_blocks(2.0, 5, 1e4, "").is_ok());
         for (strain, blocks, key) in [
             (1e-9, 5, "strain = 1e-9 (--strain)"),
             (5e-324, 2, "strain = 5e-324 (--strain)"),
             (2.0, 1, "blocks = 1"),
             (f64::NAN, 5, "strain = NaN"),
         ] {
-            let message = check_blocks(strain, blocks, 1e4).unwrap_err().to_string();
+            let message = check_blocks(strain, blocks, 1e4, "")
+                .unwrap_err()
+                .to_string();
             assert!(message.contains(key), "{message}");
         }
-        assert!(check_blocks(2.0, 5, 10.0).is_err());
+        assert!(check_blocks(2.0, 5, 10.0, "").is_err());
     }
 
     #[test]

@@ -93,7 +93,16 @@ impl ShearRun {
                 self.dt_fraction
             ));
         }
-        limits::check_blocks(self.strain, self.blocks, steps_per_strain)?;
+        limits::check_blocks(
+            self.strain,
+            self.blocks,
+            steps_per_strain,
+            &format!(
+                "inertial = {} (--inertial) and dt_fraction = {} (--dt-fraction)",
+                limits::show(self.inertial),
+                limits::show(self.dt_fraction)
+            ),
+        )?;
         let longest = self.transient_strain + self.settle_limit() + self.strain;
         limits::check_steps(
             longest * steps_per_strain,
