@@ -240,6 +240,16 @@ fn a_negative_damping_is_refused() {
     );
 }
 
+/// A pre-shear at I = 1e-300 would never end: refused with its estimate.
+#[test]
+fn a_transient_over_its_step_budget_is_refused() {
+    refused(
+        &["transient", "--quick", "--from", "1e-300"],
+        &["--from 1e-300", "max_steps = 100000000 (--max-steps)"],
+        10,
+    );
+}
+
 #[test]
 fn an_output_folder_that_cannot_be_written_is_refused_before_the_run() {
     refused(

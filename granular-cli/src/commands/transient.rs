@@ -36,6 +36,10 @@ pub(crate) struct TransientArgs {
     /// Drag rate (1/time) on the top wall's vertical motion.
     #[arg(long, default_value_t = 1.0)]
     pub(crate) wall_drag: f64,
+    /// The most steps the run may take; a run that could take more is refused before it starts
+    /// (default 1e8).
+    #[arg(long)]
+    pub(crate) max_steps: Option<u64>,
     /// Continue the run in the run folder from its checkpoint (give the flags that started
     /// it: flags that contradict the checkpoint are refused).
     #[arg(long)]
@@ -64,6 +68,7 @@ impl TransientArgs {
         run.seed = self.common.seed;
         run.global_damping = self.damping;
         run.wall_drag = self.wall_drag;
+        run.max_steps = self.max_steps.unwrap_or(run.max_steps);
         run
     }
 }
@@ -93,6 +98,7 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     let preset = Preset::new(args.preset)?;
     let run = args.run();
     run.validate()?;
+    run.check_steps(&preset)?;
     // The hidden --halt-after, which tests resuming, may checkpoint after every window.
     if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
         granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;

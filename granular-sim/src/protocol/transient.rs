@@ -41,6 +41,13 @@ pub struct TransientRun {
     pub wall_drag: f64,
     /// Time windows the record is averaged into.
     pub windows: usize,
+    /// The most steps the run may take ([`crate::limits::DEFAULT_MAX_STEPS`] unless raised).
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+}
+
+fn default_max_steps() -> u64 {
+    crate::limits::DEFAULT_MAX_STEPS
 }
 
 impl TransientRun {
@@ -58,7 +65,30 @@ impl TransientRun {
             global_damping: 0.05,
             wall_drag: 1.0,
             windows: 80,
+            max_steps: crate::limits::DEFAULT_MAX_STEPS,
         }
+    }
+
+    /// Refuse a run that could take more than `max_steps`: the pre-shear at its longest (ten
+    /// times its least strain) at the slow rate, then the record at the fast one, at the time
+    /// step of [`prepare`] and the mixture's equivalent diameter.
+    pub fn check_steps(&self, preset: &Preset) -> Result<(), SimError> {
+        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, 1.0);
+        let d = 0.5 * (preset.small_diameter + preset.large_diameter);
+        // Steps per unit strain at inertial number I: H / (V dt), V = I H sqrt(P / rho) / d.
+        let per_strain = |inertial: f64| d * preset.density.sqrt() / (inertial * dt);
+        let preshear = 10.0 * self.preshear_strain.max(1.0);
+        let longest = preshear * per_strain(self.from) + self.strain * per_strain(self.to);
+        crate::limits::check_steps(
+            longest,
+            self.max_steps,
+            &format!(
+                "a pre-shear of up to strain {preshear} at --from {} and strain {} at --to {}",
+                crate::limits::show(self.from),
+                crate::limits::show(self.strain),
+                crate::limits::show(self.to)
+            ),
+        )
     }
 
     /// Check every value against its limit.
