@@ -427,3 +427,70 @@ fn random_shear_flags_are_refused_by_name_or_run_within_their_budget() {
         })
         .unwrap();
 }
+
+/// 200 random CSV files for `granular fit`: headers missing or repeated, ragged rows, text and
+/// non-finite cells, any length. No panic, an answer within 30 s, and every refusal naming the
+/// file or a value.
+#[test]
+fn random_csv_files_are_fitted_or_refused_by_name() {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    let cell = prop_oneof![
+        Just(String::new()),
+        Just("nan".to_string()),
+        Just("inf".to_string()),
+        Just("-1".to_string()),
+        Just("0".to_string()),
+        Just("x".to_string()),
+        Just("\"a,b\"".to_string()),
+        (1e-3..2.0f64).prop_map(|v| format!("{v}")),
+    ];
+    let row = proptest::collection::vec(cell, 0..4).prop_map(|cells| cells.join(","));
+    let header = prop_oneof![
+        Just("I,mu".to_string()),
+        Just("x,y,z".to_string()),
+        Just("x,x".to_string()),
+        Just(String::new()),
+        Just("0.1,0.4".to_string()),
+    ];
+    let file = (header, proptest::collection::vec(row, 0..12));
+    let model = proptest::sample::select(vec![
+        "eq10",
+        "eq11",
+        "mu-linear",
+        "mu-jop",
+        "power",
+        "power2",
+    ]);
+    let dir = scratch("csv");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("data.csv");
+    let mut runner = TestRunner::new(Config {
+        cases: 200,
+        rng_seed: RngSeed::Fixed(0xc5f),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&(file, model), |((header, rows), model)| {
+            std::fs::write(&path, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+            let started = Instant::now();
+            let output = granular()
+                .args(["fit", model, path.to_str().unwrap()])
+                .output()
+                .unwrap();
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            prop_assert!(!stderr.contains("panicked"), "{stderr}");
+            prop_assert!(started.elapsed() < Duration::from_secs(30));
+            if !output.status.success() {
+                prop_assert!(
+                    stderr.contains("data.csv")
+                        || stderr.contains(" = ")
+                        || stderr.contains("points"),
+                    "{header} / {rows:?}: {stderr}"
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+}

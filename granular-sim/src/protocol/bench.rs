@@ -306,6 +306,10 @@ pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<Scali
             "--steps 0: at least one step is needed to time it".into(),
         ));
     }
+    let available = crate::limits::available_memory();
+    for &particles in sizes {
+        crate::limits::check_particles(particles, available)?;
+    }
     let base = prepare(preset, BASE, 1, 0.02)?;
     sizes
         .iter()
