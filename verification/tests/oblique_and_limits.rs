@@ -97,22 +97,28 @@ fn time_step_at_the_stability_limit() {
     );
 }
 
-/// Grazing impacts on a wall with friction never gain energy. LAMMPS's `fix wall/gran
-/// hooke/history` did (its PR #5007: up to +34% at mu = 0.5 about 76 degrees from the normal,
-/// the rebound's tangential speed above the incoming one). Here, for Hooke and Hertz with
-/// history at mu_p = 0.5, from 10 to 88 degrees: the kinetic energy after is below the one
-/// before (a frictional, damped impact dissipates far more than the integrator's 3e-4 at
-/// t_c/100), and the contact point's tangential speed after is at most the incoming one.
+/// Grazing impacts on a wall, flat or a wall grain (a sphere of infinite mass), with friction
+/// never gain energy. LAMMPS's `fix wall/gran hooke/history` did (its PR #5007: up to +34% at
+/// mu = 0.5 about 76 degrees from the normal, the rebound's tangential speed above the incoming
+/// one). Here, for Hooke and Hertz with history at mu_p = 0.5, from 10 to 88 degrees: the
+/// kinetic energy after is below the one before (a frictional, damped impact dissipates far more
+/// than the integrator's 3e-4 at t_c/100), and the contact point's tangential speed after is at
+/// most the incoming one.
 #[test]
 fn grazing_impacts_on_a_wall_do_not_gain_energy() {
     let parameters =
         granular_core::LammpsParameters::new(1e5, 1e5 * 2.0 / 7.0, 50.0, 25.0, 0.5).unwrap();
     let hooke = parameters.hooke_history().unwrap();
     let hertz = parameters.hertz_history().unwrap();
-    for degrees in (10..=85).step_by(5).chain([88]) {
+    use granular_sim::protocol::collide::Partner;
+    for (degrees, partner) in (10..=85)
+        .step_by(5)
+        .chain([88])
+        .flat_map(|d| [(d, Partner::Wall), (d, Partner::WallGrain)])
+    {
         let angle = (degrees as f64).to_radians();
         let collision = granular_sim::protocol::collide::Collision {
-            partner: granular_sim::protocol::collide::Partner::Wall,
+            partner,
             ..impact(angle.cos(), angle.sin(), 0.01)
         };
         for (name, report) in [
@@ -121,11 +127,20 @@ fn grazing_impacts_on_a_wall_do_not_gain_energy() {
         ] {
             let gain = report.kinetic_after / report.kinetic_before - 1.0;
             let e_t = report.e_t.unwrap();
+            if degrees % 20 == 10 {
+                println!(
+                    "{name} {partner:?} {degrees} deg: e_n {:.4} e_t {e_t:.4} gain {gain:.4}",
+                    report.e_n
+                );
+            }
             assert!(
                 gain < 0.0,
-                "{name} at {degrees} deg: kinetic energy gained {gain}"
+                "{name} {partner:?} {degrees} deg: gained {gain}"
             );
-            assert!(e_t.abs() <= 1.0, "{name} at {degrees} deg: e_t = {e_t}");
+            assert!(
+                e_t.abs() <= 1.0,
+                "{name} {partner:?} {degrees} deg: e_t = {e_t}"
+            );
         }
     }
 }

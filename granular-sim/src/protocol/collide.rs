@@ -39,6 +39,8 @@ pub enum Partner {
     Sphere,
     /// A flat wall of infinite mass.
     Wall,
+    /// A sphere of diameter `diameter_2` and infinite mass at rest: a grain of a rough wall.
+    WallGrain,
 }
 
 /// How the time step is set.
@@ -290,6 +292,7 @@ pub fn contact_time<N: NormalModel, D: DampingModel, T: TangentialModel>(
     let (i, j) = bodies(collision)?;
     let (m, r) = match collision.partner {
         Partner::Wall => (i.mass, i.radius),
+        Partner::WallGrain => (i.mass, i.radius * j.radius / (i.radius + j.radius)),
         Partner::Sphere => (
             i.mass * j.mass / (i.mass + j.mass),
             i.radius * j.radius / (i.radius + j.radius),
@@ -358,6 +361,11 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
             j = Body::fixed(wall.point - Vector::x() * j.radius, j.radius)?;
             i.velocity = relative;
             Some(wall)
+        }
+        Partner::WallGrain => {
+            j = Body::fixed(j.position, j.radius)?;
+            i.velocity = relative;
+            None
         }
         Partner::Sphere => {
             let total = i.mass + j.mass;
