@@ -270,12 +270,12 @@ impl WallSettling {
         }
     }
 
-    /// Check a settling read from a checkpoint.
-    pub fn validate(&self) -> Result<(), SimError> {
-        if self.chunk == 0 || self.mu.len() != self.gap.len() {
+    /// Check a settling read from a checkpoint, its chunk within the run's step budget.
+    pub fn validate(&self, max_steps: u64) -> Result<(), SimError> {
+        if self.chunk == 0 || self.chunk > max_steps || self.mu.len() != self.gap.len() {
             return Err(SimError::Invalid(format!(
-                "checkpoint: the settling has chunk = {} (at least 1), {} friction and {} gap \
-                 means (as many of each)",
+                "checkpoint: the settling has chunk = {} (1 to max_steps = {max_steps}), {} \
+                 friction and {} gap means (as many of each)",
                 self.chunk,
                 self.mu.len(),
                 self.gap.len()
@@ -429,6 +429,7 @@ impl TransientState {
             }
             TransientStage::Record(r)
                 if r.per_window == 0
+                    || r.per_window > self.run.max_steps
                     || r.sample_every == 0
                     || r.windows.len() > self.run.windows =>
             {

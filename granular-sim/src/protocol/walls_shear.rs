@@ -230,9 +230,10 @@ impl Unitwise for WallShearState {
             }
         }
         match &self.stage {
-            WallStage::Settling(s) => s.validate(),
+            WallStage::Settling(s) => s.validate(self.run.max_steps),
             WallStage::Measuring(b)
                 if b.per_block == 0
+                    || b.per_block > self.run.max_steps
                     || b.sample_every == 0
                     || b.rows.len() > self.run.blocks
                     || b.profile.len() != PROFILE_LAYERS =>
