@@ -329,3 +329,49 @@ fn hand_edited_checkpoints_are_refused_with_what_failed() {
         "{error}"
     );
 }
+
+/// 200 mutations of a real checkpoint of a transient between walls (200 grains, in its
+/// pre-shear): each is refused at load with the file named, or loads into a state whose units
+/// fit its budget and whose simulation steps without a panic.
+#[test]
+fn mutated_transient_checkpoints_are_refused_or_step_without_a_panic() {
+    use granular_sim::protocol::runner::{
+        CHECKPOINT_FORMAT, Checkpoint, load_transient_checkpoint,
+    };
+    use granular_sim::protocol::transient::{TransientRun, TransientState};
+    let preset = Preset::named("ds1").unwrap();
+    let (sim, state) = TransientState::begin(&preset, &TransientRun::paper(200)).unwrap();
+    let original = serde_json::to_value(Checkpoint {
+        format: CHECKPOINT_FORMAT,
+        sim,
+        state,
+    })
+    .unwrap();
+    let mut all = Vec::new();
+    pointers(&original, String::new(), &mut all);
+    let dir = std::env::temp_dir().join(format!("granular-fuzz-transient-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("checkpoint.json");
+    let mut runner = proptest::test_runner::TestRunner::new(config(200));
+    let strategy = proptest::collection::vec((0..all.len(), mutation()), 1..3);
+    runner
+        .run(&strategy, |mutations| {
+            let mut value = original.clone();
+            for (index, m) in &mutations {
+                apply(&mut value, &all[*index], m);
+            }
+            std::fs::write(&path, value.to_string()).unwrap();
+            match load_transient_checkpoint(&path) {
+                Err(e) => prop_assert!(e.to_string().contains("checkpoint.json"), "{e}"),
+                Ok(mut checkpoint) => {
+                    for _ in 0..5 {
+                        if checkpoint.sim.step().is_err() {
+                            break;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+}
