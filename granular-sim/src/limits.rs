@@ -4,10 +4,9 @@
 
 use crate::SimError;
 
-/// Memory one grain of a shear run may need, in bytes, with the checkpoint's JSON text beside
-/// the state: the state itself is about 1.1 KB a grain (the peak resident size of `granular
-/// shear` at 2,000 and 16,000 grains), a checkpoint's text about 1 KB; four times the state
-/// leaves room for both and the allocator's slack.
+/// Memory one grain of a shear run may be given, in bytes: four times the state's peak resident
+/// size per grain, so that a checkpoint's JSON text fits beside it with the allocator's slack
+/// (the figures: benches/RESULTS.md, "The limits' figures").
 pub const BYTES_PER_GRAIN: u64 = 4096;
 
 /// Memory assumed free where the machine does not say (`/proc/meminfo` unreadable): 4 GiB.
@@ -20,11 +19,11 @@ pub const MIN_STEPS_PER_BLOCK: u64 = SAMPLES_PER_BLOCK;
 /// Samples of the stress a block of a shear run takes.
 pub const SAMPLES_PER_BLOCK: u64 = 50;
 
-/// The least strain a block may span. The block error treats block means as independent; the
-/// contact network renews over a strain of order 0.1 to 1 (a contact lasts while its grains
-/// slide past each other by a fraction of a diameter), so shorter blocks are correlated and
-/// their scatter understates the error. This is the lower end of that range: necessary, not
-/// sufficient.
+/// The least strain a block may span. The block error treats block means as independent; a
+/// contact lasts while its grains slide past each other by a fraction of a diameter, a strain
+/// of order 0.1, so blocks shorter than that are correlated and their scatter understates the
+/// error. This is an estimate, not a measured correlation strain (issue 19's replica errors
+/// will test it): a necessary bound, not a sufficient one.
 pub const MIN_BLOCK_STRAIN: f64 = 0.1;
 
 /// The default step budget of a run (`max_steps`, `--max-steps`): 1e8 steps, about ten times
@@ -33,8 +32,8 @@ pub const MIN_BLOCK_STRAIN: f64 = 0.1;
 /// estimate and the flag that allows more.
 pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
 
-/// The fewest seconds between checkpoints: writing one takes about 0.1 s at 10,000 grains, so
-/// more often than this the run spends its time writing.
+/// The fewest seconds between checkpoints: a checkpoint writes the whole state, and written
+/// every step it made a run of 50 grains 56 times longer (issue 18's measurement).
 pub const MIN_CHECKPOINT_SECONDS: f64 = 1.0;
 
 /// A number as a person reads it: plain between 1e-4 and 1e6, in exponent form outside (so
@@ -135,7 +134,7 @@ pub fn check_checkpoint_every(seconds: f64) -> Result<(), SimError> {
     if !(seconds.is_finite() && seconds >= MIN_CHECKPOINT_SECONDS) {
         return Err(SimError::Invalid(format!(
             "--checkpoint-every {seconds}: at least {MIN_CHECKPOINT_SECONDS} s between \
-             checkpoints (writing one takes about 0.1 s at 10,000 grains)"
+             checkpoints (each writes the whole state)"
         )));
     }
     Ok(())

@@ -332,13 +332,9 @@ fn the_dump_writes_the_sheared_box_as_a_triclinic_one() {
 /// for a contact one step long, so the bound is that energy itself, at the 5% of
 /// `collide::RESIDUAL_LIMIT`.
 ///
-/// It does not (a known defect, docs/physics.md §5): measured, the kinetic energy changes by
-/// 6.0e-4 of 235.6, but the ledger books a tangential dashpot loss of 1.18, a Coulomb channel of
-/// -2.99, a stiffness change of 2.70 and a discarded spring of 5.39, and leaves 0.88 unexplained.
-/// At first touch the dashpot alone (39, against a Coulomb limit of 0.02) exceeds the limit, and
-/// LAMMPS's rescaling loads the spring backwards with 0.27 d, whose energy the contact's opening
-/// then discards: a contact resolved by fewer steps than it lasts has no meaningful ledger, and
-/// nothing refuses it yet.
+/// It does not: a known defect, with its figures in docs/physics.md §5. At first touch the
+/// dashpot alone exceeds the Coulomb limit, LAMMPS's rescaling loads the spring backwards, and
+/// the contact's opening discards that energy; nothing refuses such a contact yet.
 #[test]
 #[ignore = "known defect: a one-step contact's ledger residual is 0.88 against 6.0e-4 exchanged"]
 fn a_contact_open_for_one_step_conserves_momentum_and_closes_its_ledger() {

@@ -82,7 +82,10 @@ fn check_resumes(mine: &TransientRun, theirs: &TransientRun) -> Result<(), Error
     let differ: Vec<String> = a
         .iter()
         .filter(|(k, v)| b.get(*k) != Some(v))
-        .map(|(k, v)| format!("{k} = {v} (the checkpoint's: {})", b[k]))
+        .map(|(k, v)| {
+            let theirs = b.get(k).map_or("absent".to_string(), |t| t.to_string());
+            format!("{k} = {v} (the checkpoint's: {theirs})")
+        })
         .collect();
     if differ.is_empty() {
         Ok(())

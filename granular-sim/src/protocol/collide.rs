@@ -20,10 +20,10 @@ use granular_core::{
 use serde::Serialize;
 
 /// The largest share of the impact's kinetic energy the ledger may leave unexplained, and the
-/// most a rebound may gain, before a collision counts as a failed integration. The residual is
-/// the integrator's error, second order in dt: at dt = t_c/10, the largest step `granular
-/// accuracy` sweeps, it is at most 2% of the kinetic energy for the presets' laws; beyond 5% the
-/// step is outside the range in which the integrator's numbers mean anything.
+/// most a rebound may gain, before a collision counts as a failed integration: an energy
+/// balance off by more than 5% of the impact's energy is no measurement of restitution at the
+/// percent level. The residual is the integrator's error, second order in dt; at dt = t_c/10
+/// it reaches this bound for an impact on a wall (benches/RESULTS.md, "The limits' figures").
 pub const RESIDUAL_LIMIT: f64 = 0.05;
 
 /// The most steps one collision may take.
@@ -343,8 +343,8 @@ pub fn collide<N: NormalModel, D: DampingModel, T: TangentialModel>(
     law.check_time_step(dt, m_eff, r_eff, max_overlap_estimate)?;
     let (mut i, mut j) = bodies(collision)?;
     check_resolved(collision, &i, &j, dt, max_overlap_estimate)?;
-    // Damping lengthens the contact past the elastic duration, but not tenfold before the
-    // grains stick (an overdamped contact ends with NoSeparation at the budget anyway).
+    // A tenth of the budget over the elastic duration leaves the rest for damped contacts that
+    // last longer (one that never ends stops with NoSeparation at the budget).
     if (duration / dt).is_nan() || duration / dt > MAX_COLLISION_STEPS as f64 / 10.0 {
         return Err(SimError::Invalid(format!(
             "dt = {dt:.3e} would take about {:.3e} steps through a contact of {duration:.3e}, \

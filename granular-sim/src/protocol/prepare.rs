@@ -24,6 +24,18 @@ pub fn equivalent_diameter<N, D, T: TangentialModel>(sim: &Simulation<N, D, T>) 
     (6.0 * sim.grains().solid_volume() / (core::f64::consts::PI * sim.grains().len() as f64)).cbrt()
 }
 
+/// The equivalent diameter of the packing [`prepare`] makes of `particles` grains, before it
+/// is made: `(mean d^3)^(1/3)` of the mixture (at most a thousand grains counted: the mixture's
+/// halves are fixed).
+pub fn mixture_diameter(preset: &Preset, particles: usize) -> f64 {
+    let diameters = bidisperse(
+        particles.clamp(1, 1000),
+        preset.small_diameter,
+        preset.large_diameter,
+    );
+    (diameters.iter().map(|d| d * d * d).sum::<f64>() / diameters.len() as f64).cbrt()
+}
+
 /// A random loose packing of the preset's bidisperse grains, compressed isotropically to
 /// `P = 1` with global damping until the mean stress is within 1% of it and the grains are
 /// nearly at rest (kinetic energy per grain below 1e-6 P d^3).

@@ -51,14 +51,8 @@ impl ShearRun {
     /// rate of [`ShearState::begin`] from the mixture's equivalent diameter, the time step of
     /// [`crate::protocol::prepare::prepare`].
     pub fn steps_per_strain(&self, preset: &Preset) -> f64 {
-        let diameters = crate::state::packing::bidisperse(
-            self.particles.min(1000),
-            preset.small_diameter,
-            preset.large_diameter,
-        );
-        let mean_cube =
-            diameters.iter().map(|d| d * d * d).sum::<f64>() / diameters.len().max(1) as f64;
-        let shear_rate = self.inertial / mean_cube.cbrt() * (1.0 / preset.density).sqrt();
+        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles);
+        let shear_rate = self.inertial / d * (1.0 / preset.density).sqrt();
         let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, 1.0);
         1.0 / (shear_rate * dt)
     }

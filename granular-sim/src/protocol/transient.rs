@@ -74,7 +74,7 @@ impl TransientRun {
     /// step of [`prepare`] and the mixture's equivalent diameter.
     pub fn check_steps(&self, preset: &Preset) -> Result<(), SimError> {
         let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, 1.0);
-        let d = 0.5 * (preset.small_diameter + preset.large_diameter);
+        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles);
         // Steps per unit strain at inertial number I: H / (V dt), V = I H sqrt(P / rho) / d.
         let per_strain = |inertial: f64| d * preset.density.sqrt() / (inertial * dt);
         let preshear = 10.0 * self.preshear_strain.max(1.0);
