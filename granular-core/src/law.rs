@@ -181,10 +181,21 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         }
     }
 
-    /// The spring energy lost when a contact opens and its history is dropped (book it into
+    /// The spring energy a history holds, all of it lost when a contact ends at an exact event
+    /// (force zero) and its history is dropped (book it into
     /// [`crate::EnergyLedger::history_discarded`]).
     pub fn release(&self, history: &T::History) -> f64 {
         self.tangential.stored_energy(history)
+    }
+
+    /// The spring energy lost when a contact is found open after a step of velocity Verlet:
+    /// the stored energy less the work its last force still did on the pair over that step (the
+    /// second half of the trapezoid Verlet gives each force, [`TangentialModel::opening_work`]). `increment` is the relative tangential displacement
+    /// of the contact point over the step. Negative when the held spring was loaded against the
+    /// motion (LAMMPS's rescaling at first touch): the spring then gave the pair more than it
+    /// stored.
+    pub fn release_over(&self, history: &T::History, increment: &Vector) -> f64 {
+        self.tangential.stored_energy(history) - self.tangential.opening_work(history, increment)
     }
 
     /// Stability limit of an explicit step for a contact of this law at `max_overlap`:

@@ -71,6 +71,12 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
     ) -> Vector;
     /// Elastic energy the history holds.
     fn stored_energy(&self, history: &Self::History) -> f64;
+    /// Work the held spring force still does on the pair in the step in which the contact is
+    /// found open: velocity Verlet gives each force the trapezoid over the increments before
+    /// and after it, and the one after is `F_held . increment / 2`, `increment` the relative
+    /// tangential displacement of the contact point over that step. The rest of the stored
+    /// energy is lost with the history.
+    fn opening_work(&self, history: &Self::History, increment: &Vector) -> f64;
     /// Tangential stiffness at this contact (for the stability limit).
     fn tangent_stiffness(&self, scale: f64, overlap: f64, effective_radius: f64) -> f64;
     /// The friction coefficient `mu_p` (0 when frictionless).
@@ -100,6 +106,9 @@ impl TangentialModel for Frictionless {
         Vector::zeros()
     }
     fn stored_energy(&self, _: &()) -> f64 {
+        0.0
+    }
+    fn opening_work(&self, _: &(), _: &Vector) -> f64 {
         0.0
     }
     fn tangent_stiffness(&self, _: f64, _: f64, _: f64) -> f64 {
@@ -190,23 +199,22 @@ impl TangentialModel for HistorySpring {
                 force = Vector::zeros();
             }
         }
-        // Ledger, second order in dt: with mean stiffness s_bar = (s_old + s)/2 and mean spring
-        // xi_bar = (xi_framed + xi)/2, the exact identity
-        // U(s, xi) - U(s_old, xi_framed) = stiffness_change + s_bar k_t xi_bar . increment - sliding
+        // Ledger, exact for the step's own quadrature: velocity Verlet gives the grains the
+        // trapezoid of the spring forces over the increment, `-(F_old + F) . increment / 2` with
+        // `F = s k_t xi` (the held spring at its old stiffness, the new one at the new), so the
+        // spring's work is booked as that trapezoid. With it, the exact identity
+        // U(s, xi) - U(s_old, xi_framed) = stiffness_change + k_t (s_old xi_framed + s xi) / 2 . increment - sliding
         // splits the change of spring energy into
-        // 2. stiffness s_old -> s: (s - s_old) k_t (|xi|^2 + |xi_framed|^2) / 4;
+        // 2. stiffness s_old -> s: (s - s_old) k_t (xi . xi_framed) / 2 (0 at first touch);
         ledger.book(|l| {
-            l.stiffness_change = 0.25
-                * (scale - old_scale)
-                * kt
-                * (displacement.norm_squared() + framed.norm_squared())
+            l.stiffness_change = 0.5 * (scale - old_scale) * kt * displacement.dot(&framed)
         });
         // Coulomb sliding: the mean spring force times the slip `trial - xi` (0 while stuck).
         ledger.book(|l| {
             l.coulomb_sliding = if displacement == trial {
                 0.0
             } else {
-                let mean = (framed + displacement) * (0.25 * (scale + old_scale) * kt);
+                let mean = (framed * old_scale + displacement * scale) * (0.5 * kt);
                 mean.dot(&(trial - displacement))
             }
         });
@@ -221,6 +229,10 @@ impl TangentialModel for HistorySpring {
 
     fn stored_energy(&self, history: &SpringHistory) -> f64 {
         0.5 * history.scale * self.stiffness * history.displacement.norm_squared()
+    }
+
+    fn opening_work(&self, history: &SpringHistory, increment: &Vector) -> f64 {
+        -0.5 * history.scale * self.stiffness * history.displacement.dot(increment)
     }
 
     fn tangent_stiffness(&self, scale: f64, _: f64, _: f64) -> f64 {
@@ -359,6 +371,10 @@ impl TangentialModel for Mindlin {
 
     fn stored_energy(&self, history: &MindlinHistory) -> f64 {
         self.energy(&history.force, history.contact_radius)
+    }
+
+    fn opening_work(&self, history: &MindlinHistory, increment: &Vector) -> f64 {
+        0.5 * history.force.dot(increment)
     }
 
     fn tangent_stiffness(&self, _: f64, overlap: f64, effective_radius: f64) -> f64 {

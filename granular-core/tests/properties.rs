@@ -282,6 +282,49 @@ fn rotate_frame_keeps_the_spring_length() {
 }
 
 proptest! {
+    /// The history spring's channels close its energy balance in every step, stuck or sliding:
+    /// `U - U_old = stiffness_change + W - coulomb_sliding - history_projection`, with `W` the
+    /// trapezoid of the spring forces over the increment, `-(F_old + F) . increment / 2` and
+    /// `F = s k_t xi` (what velocity Verlet gives the pair), whatever the old scale (0: first
+    /// touch). Exact identity: rounding only, relative 1e-9 of the energies involved.
+    #[test]
+    fn spring_channels_close_the_spring_balance_with_the_verlet_trapezoid((i, j) in pair(), xi in vector(1e-2), old in 0.0..0.05f64) {
+        let law = ds1();
+        let kt = 1e5 * 2.0 / 7.0;
+        let k = ContactKinematics::between(&i, &j, 1e-4).unwrap();
+        let before = history(xi, &k.normal, old);
+        let mut h = before;
+        let out = law.evaluate(&k, &mut h);
+        let l = out.ledger;
+        let framed = before.displacement - k.normal * before.displacement.dot(&k.normal);
+        let work = 0.5 * kt * (framed * before.scale + h.displacement * h.scale).dot(&k.tangential_increment);
+        let u_old = 0.5 * before.scale * kt * before.displacement.norm_squared();
+        let u = 0.5 * h.scale * kt * h.displacement.norm_squared();
+        let balance = l.stiffness_change + work - l.coulomb_sliding - l.history_projection;
+        let size = u + u_old + work.abs() + l.coulomb_sliding.abs() + 1e-300;
+        prop_assert!((u - u_old - balance).abs() <= 1e-9 * size, "dU {} booked {balance}", u - u_old);
+    }
+
+    /// A contact found open: what the ledger loses is the stored energy less the last spring
+    /// force's second half of the trapezoid, `-F_held . increment / 2` (history spring
+    /// `F = s k_t xi`, Mindlin the held force), exactly.
+    #[test]
+    fn an_opened_contact_loses_its_energy_less_the_last_half_step_of_work(xi in vector(1e-2), scale in 0.0..0.05f64, increment in vector(1e-3)) {
+        let law = ds1();
+        let kt = 1e5 * 2.0 / 7.0;
+        let h = granular_core::SpringHistory { displacement: xi, scale };
+        let expected = 0.5 * scale * kt * xi.norm_squared() + 0.5 * scale * kt * xi.dot(&increment);
+        prop_assert_eq!(law.release_over(&h, &increment), expected);
+        prop_assert_eq!(law.release_over(&h, &Vector::zeros()), law.release(&h));
+        let mindlin = ContactLaw::new(Hertz::new(1e5).unwrap(), Viscoelastic::new(2000.0).unwrap(), Mindlin::new(1e5, 1000.0, 0.4).unwrap());
+        let hm = granular_core::MindlinHistory { force: xi * 1e3, contact_radius: scale };
+        let lost = mindlin.release_over(&hm, &increment);
+        let expected = mindlin.release(&hm) - 0.5 * (xi * 1e3).dot(&increment);
+        prop_assert!((lost - expected).abs() <= 1e-12 * (mindlin.release(&hm) + expected.abs()));
+    }
+}
+
+proptest! {
     /// Mindlin's stiffness-change channel, which the law takes from the exact energy identity,
     /// equals its explicit formula: the rescaling jump `c_old (|F_r|^2 - |F_held|^2) / 2`, the
     /// compliance change `(c - c_old)(|F|^2 + |F_r|^2) / 4` and the quadrature remainder

@@ -1,8 +1,9 @@
-//! The golden digest of the step's arithmetic: every grain's position, velocity and spin and
-//! every ledger channel, bit for bit, after a fixed number of steps of three scenes, on one and
-//! on two threads. The digests were recorded before the workspace was reorganised (issue 15)
-//! and must not change unless a commit says it changes the rounding on purpose and records
-//! them anew.
+//! The golden digests of the step's arithmetic, bit for bit, after a fixed number of steps of
+//! three scenes, on one and on two threads: one of the trajectory (every grain's position,
+//! velocity and spin), one of every ledger channel. The trajectories' digests were recorded
+//! before the workspace was reorganised (issue 15); the ledgers' when the spring's work was
+//! booked anew (issue 18). Neither may change unless a commit says it changes the rounding on
+//! purpose and records them anew.
 //!
 //! The scenes start from one 150-grain DS1 packing, prepared (isotropic pressure control with
 //! global damping) on the thread count under test:
@@ -63,14 +64,17 @@ impl Digest {
     }
 }
 
-fn digest(sim: &Sim) -> u64 {
-    let mut d = Digest::new();
-    d.vectors(&sim.grains().position);
-    d.vectors(&sim.grains().velocity);
-    d.vectors(&sim.grains().angular_velocity);
-    d.ledger(sim.ledger());
-    d.word(sim.steps());
-    d.0
+/// The digests of a simulation: its trajectory (every grain's position, velocity and spin,
+/// and the step count), then its ledger (every channel).
+fn digest(sim: &Sim) -> [u64; 2] {
+    let mut state = Digest::new();
+    state.vectors(&sim.grains().position);
+    state.vectors(&sim.grains().velocity);
+    state.vectors(&sim.grains().angular_velocity);
+    state.word(sim.steps());
+    let mut ledger = Digest::new();
+    ledger.ledger(sim.ledger());
+    [state.0, ledger.0]
 }
 
 fn packing() -> Sim {
@@ -109,7 +113,7 @@ fn walls(mut sim: Sim) -> Sim {
 }
 
 /// The digests on `threads` threads: the packing, then the three scenes.
-fn digests(threads: usize) -> [u64; 4] {
+fn digests(threads: usize) -> [[u64; 2]; 4] {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -125,12 +129,24 @@ fn digests(threads: usize) -> [u64; 4] {
         })
 }
 
-/// Recorded at 6543955 + this test (before issue 15 moved anything).
-const GOLDEN: [u64; 4] = [
-    0x4260_5d72_80eb_86ac,
-    0x436d_dfee_8da5_3178,
-    0x8296_6d1e_4c9f_adfb,
-    0x152c_0bef_a3c3_5759,
+/// The trajectories' digests, by scene. First recorded at 6543955 (before issue 15 moved
+/// anything) together with the ledger; split from it at the change of the spring's booking
+/// (issue 18), which left every trajectory bit for bit as it was: these were computed on the
+/// code before that change and are met by the code after it.
+const GOLDEN_TRAJECTORY: [u64; 4] = [
+    0x4b0b_da6b_f089_fadb,
+    0x38e9_db13_5191_9242,
+    0xf145_3fda_95c5_62c6,
+    0x8180_201d_450b_090f,
+];
+
+/// The ledgers' digests, by scene: recorded anew when the spring's work was booked as the
+/// trapezoid Verlet applies (issue 18), the forces unchanged.
+const GOLDEN_LEDGER: [u64; 4] = [
+    0xc8fe_d46d_5442_f6d1,
+    0x3a34_b7ea_ce5b_3ea9,
+    0x1163_ce88_ad14_8e18,
+    0x6080_19c3_58b9_87ea,
 ];
 
 #[test]
@@ -138,7 +154,16 @@ fn step_arithmetic_is_unchanged_on_one_and_two_threads() {
     for threads in [1, 2] {
         let got = digests(threads);
         println!("{threads} thread(s): {got:#018x?}");
-        assert_eq!(got, GOLDEN, "digests on {threads} thread(s)");
+        assert_eq!(
+            got.map(|d| d[0]),
+            GOLDEN_TRAJECTORY,
+            "trajectories on {threads} thread(s)"
+        );
+        assert_eq!(
+            got.map(|d| d[1]),
+            GOLDEN_LEDGER,
+            "ledgers on {threads} thread(s)"
+        );
     }
 }
 
@@ -201,11 +226,19 @@ fn a_simulation_saved_before_the_move_loads_and_continues_bit_for_bit() {
     for _ in 0..STEPS / 2 {
         sim.step().unwrap();
     }
-    assert_eq!(digest(&sim), GOLDEN[1]);
+    let got = digest(&sim);
+    println!("{got:#018x?}");
+    assert_eq!(got, [GOLDEN_TRAJECTORY[1], FIXTURE_LEDGER]);
 }
 
-/// Recorded with the fixture: the shear run's digest 200 steps after its checkpoint.
-const SHEAR_RESUMED: u64 = 0x3214_d13c_d731_d7b5;
+/// The bare simulation's ledger 200 steps after its fixture: the first half booked by the old
+/// spring booking, the second by the trapezoid (recorded at the change, issue 18).
+const FIXTURE_LEDGER: u64 = 0x0020_1268_b711_3baa;
+
+/// The shear run's digests 200 steps after its checkpoint: the trajectory recorded with the
+/// fixture (split from the ledger as [`GOLDEN_TRAJECTORY`]), the ledger at the change of the
+/// spring's booking.
+const SHEAR_RESUMED: [u64; 2] = [0x21fe_2e9c_798f_3295, 0xcb74_9365_a872_dd6b];
 
 /// The shear run's checkpoint loads, and its run continues to the recorded digest.
 #[test]
@@ -217,6 +250,6 @@ fn a_shear_checkpoint_written_before_the_move_loads_and_continues() {
         checkpoint.state.advance(&mut checkpoint.sim).unwrap();
     }
     let got = digest(&checkpoint.sim);
-    println!("{got:#018x}");
+    println!("{got:#018x?}");
     assert_eq!(got, SHEAR_RESUMED);
 }

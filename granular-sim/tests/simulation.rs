@@ -327,16 +327,17 @@ fn the_dump_writes_the_sheared_box_as_a_triclinic_one() {
 
 /// A contact that opens and closes within one step: a grain grazing another at 30 d/t, so fast
 /// that the overlap (at most 1e-4 d, a chord of 0.028 d) is seen by one force evaluation only.
-/// Momentum is conserved to round-off whatever the step. The ledger should close to the energy
-/// the grains actually exchanged (the change of their kinetic energy): no convergence order holds
+/// Momentum is conserved to round-off whatever the step. The ledger closes to the energy the
+/// grains actually exchanged (the change of their kinetic energy): no convergence order holds
 /// for a contact one step long, so the bound is that energy itself, at the 5% of
 /// `collide::RESIDUAL_LIMIT`.
 ///
-/// It does not: a known defect, with its figures in docs/physics.md §5. At first touch the
-/// dashpot alone exceeds the Coulomb limit, LAMMPS's rescaling loads the spring backwards, and
-/// the contact's opening discards that energy; nothing refuses such a contact yet.
+/// The case is hard because at first touch the dashpot alone exceeds the Coulomb limit and
+/// LAMMPS's rescaling loads the spring against the motion: spring and dashpot channels are each
+/// about 2000 times the energy exchanged. It closes because the spring's work is booked as the
+/// trapezoid Verlet applies, its last half in the step that finds the contact open
+/// (`ContactLaw::release_over`).
 #[test]
-#[ignore = "known defect: a one-step contact's ledger residual is 0.88 against 6.0e-4 exchanged"]
 fn a_contact_open_for_one_step_conserves_momentum_and_closes_its_ledger() {
     let law = Preset::named("ds1").unwrap().law().unwrap();
     let cell = ShearCell::new(Vector::new(10.0, 10.0, 10.0));

@@ -112,7 +112,16 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         if separation.norm_squared() >= reach * reach {
                             let history = &mut histories[offset];
                             if *history != T::History::default() {
-                                let released = law.release(history);
+                                // The held force's half of the trapezoid over this step's
+                                // increment is work done, not energy lost.
+                                let released = if springs == Springs::Advance {
+                                    let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                                    let sj = gj.step_body(shift, velocity_shift);
+                                    let increment = opening_increment(&si, &sj, &separation, dt);
+                                    law.release_over(history, &increment)
+                                } else {
+                                    law.release(history)
+                                };
                                 *history = T::History::default();
                                 part.add(start + offset, own_from, PairSum::Released(released));
                             }
@@ -255,6 +264,17 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             }
         }))
     }
+}
+
+/// The relative displacement over `dt` of the points of i and j that face each other across
+/// `separation` (`x_i - x_j`, not zero: the pair is apart), for the pair found open this step.
+/// Not projected: the held spring lies in the tangent plane of its last evaluation, and its dot
+/// product with the whole displacement is the work its force does.
+fn opening_increment(i: &Body, j: &Body, separation: &Vector, dt: f64) -> Vector {
+    let n = separation * (1.0 / separation.norm());
+    let at_i = i.velocity + i.angular_velocity.cross(&(-n * i.radius));
+    let at_j = j.velocity + j.angular_velocity.cross(&(n * j.radius));
+    (at_i - at_j) * dt
 }
 
 /// What one pair in contact gave in a force evaluation: what the force scatter needs, and what
