@@ -1,9 +1,9 @@
 //! The golden digests of the step's arithmetic, bit for bit, after a fixed number of steps of
 //! three scenes, on one and on two threads: one of the trajectory (every grain's position,
 //! velocity and spin), one of every ledger channel. The trajectories' digests were recorded
-//! before the workspace was reorganised (issue 15); the ledgers' when the spring's work was
-//! booked anew (issue 18). Neither may change unless a commit says it changes the rounding on
-//! purpose and records them anew.
+//! before the workspace was reorganised (issue 15); the ledgers' when the spring's and the
+//! pressure control's work were booked anew (issues 18 and 19). Neither may change unless a
+//! commit says it changes the rounding on purpose and records them anew.
 //!
 //! The scenes start from one 150-grain DS1 packing, prepared (isotropic pressure control with
 //! global damping) on the thread count under test:
@@ -141,11 +141,12 @@ const GOLDEN_TRAJECTORY: [u64; 4] = [
 ];
 
 /// The ledgers' digests, by scene: recorded anew when the spring's work was booked as the
-/// trapezoid Verlet applies (issue 18), the forces unchanged.
+/// trapezoid Verlet applies (issue 18) and the pressure control's work as the change of elastic
+/// energy across its strain (issue 19), the forces unchanged.
 const GOLDEN_LEDGER: [u64; 4] = [
-    0xc8fe_d46d_5442_f6d1,
-    0x3a34_b7ea_ce5b_3ea9,
-    0x1163_ce88_ad14_8e18,
+    0x7dcf_ef94_c2f1_ec45,
+    0x9539_666e_d26d_3679,
+    0x90a4_a4f9_2409_8371,
     0x6080_19c3_58b9_87ea,
 ];
 
@@ -236,9 +237,9 @@ fn a_simulation_saved_before_the_move_loads_and_continues_bit_for_bit() {
 const FIXTURE_LEDGER: u64 = 0x0020_1268_b711_3baa;
 
 /// The shear run's digests 200 steps after its checkpoint: the trajectory recorded with the
-/// fixture (split from the ledger as [`GOLDEN_TRAJECTORY`]), the ledger at the change of the
-/// spring's booking.
-const SHEAR_RESUMED: [u64; 2] = [0x21fe_2e9c_798f_3295, 0xcb74_9365_a872_dd6b];
+/// fixture (split from the ledger as [`GOLDEN_TRAJECTORY`]), the ledger at the changes of the
+/// spring's and the pressure control's booking.
+const SHEAR_RESUMED: [u64; 2] = [0x21fe_2e9c_798f_3295, 0x358f_c5d3_ebfd_48e4];
 
 /// The shear run's checkpoint loads, and its run continues to the recorded digest.
 #[test]

@@ -85,7 +85,13 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// Strain the cell by the pressure error over one step (positions affinely, peculiar
-    /// velocities kept) and book the work.
+    /// velocities kept) and book its work exactly: the change of the normal elastic energy,
+    /// from its sum just before the strain to the force evaluation after it. The rest of the
+    /// stored energy does not change: the ledger's kinetic energy is that of the peculiar
+    /// velocities, which the strain keeps, and the springs' histories are not strained (the
+    /// change of their stiffness with the overlap is booked by the law as a stiffness change).
+    /// The contact virial's rectangle `-W_aa strain`, booked before issue 19, also counted the
+    /// tangential forces, which do no work on an affine jump the springs do not see.
     pub(super) fn control_pressure(
         &mut self,
         control: &PressureControl,
@@ -106,12 +112,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         // Strain increment, limited to 1e-4 per step so that overlaps change smoothly.
         let strain = (control.rate * (pressure - control.target) / control.target * self.dt)
             .clamp(-1e-4, 1e-4);
-        let mut work = 0.0;
-        for &a in axes {
-            work -= self.contacts.stress[(a, a)] * strain;
-        }
-        self.ledger.boundary_work += work;
-        self.pressure_work += work;
+        self.elastic_before_strain = Some(self.normal_elastic_energy());
         let peculiar: Vec<Vector> = (0..self.grains.len())
             .map(|i| velocity[i] - self.cell.streaming_velocity(self.grains.position[i].y))
             .collect();
@@ -128,6 +129,39 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         self.neighbors.strain(strain);
         Ok(())
+    }
+
+    /// The normal elastic energy of the pairs of the neighbour list in overlap at the current
+    /// positions, summed by fixed chunks in pair order (independent of the thread count). A
+    /// pair the list has not caught yet, in the one step in which it goes stale, is missed; it
+    /// has just come into reach, so its energy is of order its overlap^(5/2) at most.
+    fn normal_elastic_energy(&self) -> f64 {
+        let (cell, grains, normal) = (&self.cell, &self.grains, &self.law.normal);
+        let chunks: Vec<f64> = self
+            .neighbors
+            .pairs
+            .par_chunks(pair_loop::PAIR_CHUNK)
+            .map(|chunk| {
+                let mut sum = 0.0;
+                for &(i, j) in chunk {
+                    let (i, j) = (i as usize, j as usize);
+                    let (separation, _, _) =
+                        cell.minimum_image(&grains.position[i], &grains.position[j]);
+                    let (ri, rj) = (grains.radius[i], grains.radius[j]);
+                    let overlap = ri + rj - separation.norm();
+                    if overlap > 0.0 {
+                        let radius = ri * rj / (ri + rj);
+                        sum += normal.elastic_energy_at(
+                            overlap,
+                            radius,
+                            normal.scale(overlap, radius),
+                        );
+                    }
+                }
+                sum
+            })
+            .collect();
+        chunks.iter().sum()
     }
 
     /// Global damping over one step (velocities relative to the mean flow, and spins), booked

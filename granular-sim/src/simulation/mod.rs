@@ -101,6 +101,10 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// fluctuates (`-V rate <P (P - P_target)> / P_target`).
     #[serde(default)]
     pressure_work: f64,
+    /// The normal elastic energy just before this step's strain by the pressure control, until
+    /// the force evaluation after it books the strain's change of that energy.
+    #[serde(skip)]
+    elastic_before_strain: Option<f64>,
     /// Lees-Edwards images or rough walls in y ([`Simulation::attach_walls`]); `walls` in
     /// checkpoints.
     #[serde(default, rename = "walls")]
@@ -241,6 +245,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             sliding_dissipation: 0.0,
             global_damping: 0.0,
             pressure_work: 0.0,
+            elastic_before_strain: None,
             boundary: Boundary::LeesEdwards,
         };
         simulation.evaluate_forces_at_rest()?;
@@ -308,6 +313,13 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.rebuild_neighbors();
         }
         self.evaluate_pairs(Springs::Advance)?;
+        if let Some(before) = self.elastic_before_strain.take() {
+            // The control's strain changed the normal elastic energy from `before` (after the
+            // drift) to what this evaluation finds: exactly its work on the contacts.
+            let work = self.contacts.ledger.normal_elastic - before;
+            self.ledger.boundary_work += work;
+            self.pressure_work += work;
+        }
         // Second half kick with the new forces (and, without walls or damping, the sums of the
         // kinetic energy and of the boundary power in the same pass).
         let sums = self.gather_and_kick()?;

@@ -1,0 +1,81 @@
+//! The pressure control's work (docs/physics.md §5): the ledger of a packing sheared under
+//! control of sigma_yy must close at the order in dt that the same packing shows at constant
+//! volume, so that the control's booking adds no error of lower order than the integrator's.
+//!
+//! One 150-grain DS1 packing (prepared at dt = t_c/50), sheared at gammadot = 0.5 over the same
+//! time (strain 1) at dt and dt/2, with the control (target 1, rate 0.5) and without. The order
+//! is log2 of the ratio of the two residual fractions (residual over dissipation).
+//!
+//! Tolerances, decided before the measurement: the controlled run's order at least the
+//! constant-volume run's less 0.25 (the spread of the orders of the sheared gas in
+//! `simulation.rs` from one case to another), and its residual fraction at dt/2 at most twice
+//! the constant-volume run's: the control's work then costs no more than the integrator's own
+//! error.
+//!
+//! Not met yet, a known defect (docs/physics.md §5). Measured on this packing: at constant volume
+//! 1.009e-3 and 2.301e-4 of the dissipation (order 2.13); under control with the strain's work
+//! booked exactly, 3.43e-3 and 1.35e-3 (order 1.34); with the rectangle `-W_yy strain` booked
+//! before, 2.69e-2 and 2.44e-2 (order 0.14). At a tenth of the control rate, 2.47e-3 and
+//! 8.2e-4 (order 1.59). What is left is not the booking but the step: the control strains the
+//! positions between the drift and the force evaluation (an operator splitting), and its
+//! strain per step is clamped at 1e-4 whatever dt is.
+
+use granular_sim::presets::Preset;
+use granular_sim::protocol::prepare::prepare;
+use granular_sim::simulation::{Confinement, PressureControl, Velocities};
+
+fn residual_fraction(controlled: bool, halving: u32) -> f64 {
+    let preset = Preset::named("ds1").unwrap();
+    let mut sim = prepare(&preset, 150, 3, 0.02).unwrap();
+    let dt = sim.dt() / f64::from(1 << halving);
+    sim.set_dt(dt).unwrap();
+    sim.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
+    if controlled {
+        sim.set_pressure_control(Some(PressureControl {
+            target: 1.0,
+            rate: 0.5,
+            confinement: Confinement::Normal,
+        }))
+        .unwrap();
+    }
+    sim.open_ledger();
+    let steps = (2.0 / dt).round() as usize;
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let l = sim.ledger();
+    println!(
+        "control {controlled}, dt/{}: residual {:.3e} of the dissipation {:.4e}; boundary work {:.4e} (pressure {:.4e})",
+        1 << halving,
+        sim.residual_fraction(),
+        l.dissipated(),
+        l.boundary_work,
+        sim.pressure_work()
+    );
+    sim.residual_fraction().abs()
+}
+
+#[test]
+#[ignore = "known defect: under pressure control the residual falls at order 1.34 against 2.13 at constant volume"]
+fn pressure_control_books_its_work_at_the_integrators_order() {
+    let free = [residual_fraction(false, 0), residual_fraction(false, 1)];
+    let controlled = [residual_fraction(true, 0), residual_fraction(true, 1)];
+    let order = |r: [f64; 2]| (r[0] / r[1]).log2();
+    println!(
+        "order at constant volume {:.2}, under control {:.2}",
+        order(free),
+        order(controlled)
+    );
+    assert!(
+        order(controlled) >= order(free) - 0.25,
+        "order under control {:.3}, at constant volume {:.3}",
+        order(controlled),
+        order(free)
+    );
+    assert!(
+        controlled[1] <= 2.0 * free[1],
+        "residual fraction at dt/2 under control {:.3e}, at constant volume {:.3e}",
+        controlled[1],
+        free[1]
+    );
+}
