@@ -154,10 +154,10 @@ fn shear_run(
     let mut sim = base.clone();
     sim.set_dt(fraction * contact_time(preset, 1.0))?;
     sim.set_skin(skin * preset.small_diameter)?;
-    // Constant volume from the steady state on (as `granular bench`): the pressure control's
-    // work is booked with a residual that does not fall with dt (1.2e-3 of the dissipation at
-    // every dt from t_c/50 to t_c/200 at 300 grains, against 9e-4 -> 1e-4 without it), which
-    // would hide the time-step error this command measures.
+    // Constant volume from the steady state on (as `granular bench`): under the pressure
+    // control the residual falls with dt at a lower order than the integrator's (a known defect,
+    // granular-sim/tests/pressure_work.rs), which would hide the time-step error this command
+    // measures.
     sim.set_pressure_control(None)?;
     sim.set_record_contacts(false);
     sim.open_ledger();
