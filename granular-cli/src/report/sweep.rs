@@ -26,10 +26,19 @@ enum Column {
 }
 
 /// The sweep's columns, in the names of `granular shear --json`.
-const COLUMNS: [(&str, Column); 16] = [
+const COLUMNS: [(&str, Column); 20] = [
+    ("particles", Column::Value(|s| s.particles as f64)),
     ("inertial_number", Column::Estimate(|s| s.inertial_number)),
+    (
+        "inertial_number_mean_stress",
+        Column::Estimate(|s| s.inertial_number_mean_stress),
+    ),
     ("mu_eq5", Column::Estimate(|s| s.mu_eq5)),
     ("mu_eq7_total", Column::Estimate(|s| s.mu_eq7_total)),
+    (
+        "mu_eq7_mean_stress",
+        Column::Estimate(|s| s.mu_eq7_mean_stress),
+    ),
     ("mu_eq7_contact", Column::Estimate(|s| s.mu_eq7_contact)),
     ("mu_n", Column::Estimate(|s| s.mu_n)),
     ("mu_s", Column::Estimate(|s| s.mu_s)),
@@ -40,6 +49,7 @@ const COLUMNS: [(&str, Column); 16] = [
     ),
     ("solid_fraction", Column::Estimate(|s| s.solid_fraction)),
     ("pressure", Column::Estimate(|s| s.pressure)),
+    ("mean_stress", Column::Estimate(|s| s.mean_stress)),
     ("z_phi_over_i", Column::Value(z_phi_over_i)),
     ("gamma_n_over_gamma_tilde", Column::Value(gamma_n_ratio)),
     ("gamma_s_over_gamma_tilde", Column::Value(gamma_s_ratio)),

@@ -79,6 +79,16 @@ impl LayerSample {
         self.stress()[(1, 1)]
     }
 
+    /// The mean stress `tr(sigma) / 3`, total.
+    pub fn mean_stress(&self) -> f64 {
+        self.stress().trace() / 3.0
+    }
+
+    /// Eq. 7 with the total stress over the mean stress, `-sigma_yx / p`.
+    pub fn mu_mean_stress(&self) -> f64 {
+        -self.stress()[(1, 0)] / self.mean_stress()
+    }
+
     /// Eq. 7 with the contact stress alone, `-sigma_yx / sigma_yy`.
     pub fn mu_contact(&self) -> f64 {
         -self.contact_stress[(1, 0)] / self.contact_stress[(1, 1)]

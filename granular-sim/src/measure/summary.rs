@@ -12,6 +12,14 @@ pub struct Estimate {
     pub error: f64,
 }
 
+/// What a summary written before a quantity was measured holds for it.
+fn unmeasured() -> Estimate {
+    Estimate {
+        mean: f64::NAN,
+        error: f64::NAN,
+    }
+}
+
 /// Mean and standard error of block values.
 pub fn estimate(values: &[f64]) -> Estimate {
     let n = values.len() as f64;
@@ -34,6 +42,13 @@ pub struct ShearSummary {
     pub inertial_number: Estimate,
     /// `sigma_yy` (contact + kinetic).
     pub pressure: Estimate,
+    /// The mean stress `p = tr(sigma) / 3` (contact + kinetic), what LAMMPS's `compute
+    /// pressure` gives: the other convention for the confining stress.
+    #[serde(default = "unmeasured")]
+    pub mean_stress: Estimate,
+    /// Inertial number with the mean stress, `gammadot d / sqrt(p / rho)`.
+    #[serde(default = "unmeasured")]
+    pub inertial_number_mean_stress: Estimate,
     /// Imposed shear rate.
     pub shear_rate: f64,
     /// Solid fraction.
@@ -51,6 +66,9 @@ pub struct ShearSummary {
     pub mu_eq7_contact: Estimate,
     /// `-sigma_yx / sigma_yy`, total stress.
     pub mu_eq7_total: Estimate,
+    /// `-sigma_yx / p` with the mean stress `p = tr(sigma) / 3`, total stress.
+    #[serde(default = "unmeasured")]
+    pub mu_eq7_mean_stress: Estimate,
     /// Eq. 5, `(Z phi / I) <Gamma_c> / Gamma~`, with `Gamma_c` the net energy a contact takes
     /// from the flow: its dissipation less the work its stiffness change does on the tangential
     /// spring (the ledger's `stiffness_change`, an energy source of the Hertz-scaled spring).
@@ -83,6 +101,9 @@ pub struct ShearSummary {
     pub kinetic_per_grain: Estimate,
     /// Elastic energy per contact, `<U_c>`.
     pub elastic_per_contact: Estimate,
+    /// Flowing grains (the walls' not counted).
+    #[serde(default)]
+    pub particles: usize,
     /// Strain measured over.
     pub strain: f64,
     /// Strain sheared before measuring: the fixed transient plus what the steady-state test
@@ -151,9 +172,10 @@ impl ProfileRow {
 }
 
 /// One block's measurements, each the block's mean (docs/physics.md §2). A checkpoint stores
-/// a block as an array of the fields in declaration order.
+/// a block as an array of the fields in declaration order (checkpoints written before the mean
+/// stress was measured hold the first 22: their blocks report no mean-stress values).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
-#[serde(from = "[f64; 22]", into = "[f64; 22]")]
+#[serde(try_from = "Vec<f64>", into = "Vec<f64>")]
 pub struct BlockRow {
     /// Inertial number with the block's pressure (Eq. 1).
     pub inertial_number: f64,
@@ -199,9 +221,38 @@ pub struct BlockRow {
     pub mu_pressure_control: f64,
     /// Eq. 5 + pressure control - Eq. 7: what the balance leaves unexplained.
     pub mu_unexplained: f64,
+    /// The mean stress `p = tr(sigma) / 3`, contact and kinetic (LAMMPS's `compute pressure`).
+    pub mean_stress: f64,
+    /// Inertial number with the mean stress, `gammadot d / sqrt(p / rho)`.
+    pub inertial_number_mean_stress: f64,
+    /// Eq. 7 from the total stress over the mean stress, `-sigma_yx / p`.
+    pub mu_eq7_mean_stress: f64,
 }
 
-impl From<[f64; 22]> for BlockRow {
+/// Fields of [`BlockRow`] before the mean stress was measured.
+const FIELDS_BEFORE_MEAN_STRESS: usize = 22;
+
+impl TryFrom<Vec<f64>> for BlockRow {
+    type Error = String;
+    fn try_from(mut values: Vec<f64>) -> Result<Self, String> {
+        match values.len() {
+            FIELDS_BEFORE_MEAN_STRESS => values.resize(FIELDS_BEFORE_MEAN_STRESS + 3, f64::NAN),
+            25 => {}
+            n => return Err(format!("a block row holds {n} values, not 22 or 25")),
+        }
+        let mut fields = [0.0; 25];
+        fields.copy_from_slice(&values);
+        Ok(fields.into())
+    }
+}
+
+impl From<BlockRow> for Vec<f64> {
+    fn from(b: BlockRow) -> Self {
+        <[f64; 25]>::from(b).to_vec()
+    }
+}
+
+impl From<[f64; 25]> for BlockRow {
     fn from(
         [
             inertial_number,
@@ -226,7 +277,10 @@ impl From<[f64; 22]> for BlockRow {
             mu_kinetic,
             mu_pressure_control,
             mu_unexplained,
-        ]: [f64; 22],
+            mean_stress,
+            inertial_number_mean_stress,
+            mu_eq7_mean_stress,
+        ]: [f64; 25],
     ) -> Self {
         Self {
             inertial_number,
@@ -251,11 +305,14 @@ impl From<[f64; 22]> for BlockRow {
             mu_kinetic,
             mu_pressure_control,
             mu_unexplained,
+            mean_stress,
+            inertial_number_mean_stress,
+            mu_eq7_mean_stress,
         }
     }
 }
 
-impl From<BlockRow> for [f64; 22] {
+impl From<BlockRow> for [f64; 25] {
     fn from(b: BlockRow) -> Self {
         [
             b.inertial_number,
@@ -280,13 +337,18 @@ impl From<BlockRow> for [f64; 22] {
             b.mu_kinetic,
             b.mu_pressure_control,
             b.mu_unexplained,
+            b.mean_stress,
+            b.inertial_number_mean_stress,
+            b.mu_eq7_mean_stress,
         ]
     }
 }
 
 /// The summary of block rows: each column's mean and standard error.
+#[allow(clippy::too_many_arguments)]
 pub fn summary_from_blocks(
     blocks: &[BlockRow],
+    particles: usize,
     shear_rate: f64,
     strain: f64,
     transient_strain: f64,
@@ -298,6 +360,8 @@ pub fn summary_from_blocks(
     ShearSummary {
         inertial_number: column(|b| b.inertial_number),
         pressure: column(|b| b.pressure),
+        mean_stress: column(|b| b.mean_stress),
+        inertial_number_mean_stress: column(|b| b.inertial_number_mean_stress),
         shear_rate,
         solid_fraction: column(|b| b.solid_fraction),
         coordination: column(|b| b.coordination),
@@ -306,6 +370,7 @@ pub fn summary_from_blocks(
         velocity_profile_slope: column(|b| b.velocity_profile_slope),
         mu_eq7_contact: column(|b| b.mu_eq7_contact),
         mu_eq7_total: column(|b| b.mu_eq7_total),
+        mu_eq7_mean_stress: column(|b| b.mu_eq7_mean_stress),
         mu_eq5: column(|b| b.mu_eq5),
         mu_stiffness: column(|b| b.mu_stiffness),
         mu_eq5_minus_eq7: column(|b| b.mu_eq5_minus_eq7),
@@ -319,6 +384,7 @@ pub fn summary_from_blocks(
         gamma_s_per_contact: column(|b| b.gamma_s_per_contact),
         kinetic_per_grain: column(|b| b.kinetic_per_grain),
         elastic_per_contact: column(|b| b.elastic_per_contact),
+        particles,
         strain,
         transient_strain,
         steps,
@@ -344,4 +410,27 @@ pub fn flat_json(summary: &ShearSummary) -> serde_json::Value {
         }
     }
     serde_json::Value::Object(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BlockRow;
+
+    /// A block row round-trips through its array; one of the 22 values written before the mean
+    /// stress was measured loads with those fields NaN; any other length is refused, named.
+    #[test]
+    fn block_rows_load_from_both_lengths() {
+        let row = BlockRow {
+            mean_stress: 0.95,
+            mu_eq7_total: 0.4,
+            ..BlockRow::default()
+        };
+        let text = serde_json::to_string(&row).unwrap();
+        assert_eq!(serde_json::from_str::<BlockRow>(&text).unwrap(), row);
+        let old: BlockRow = serde_json::from_str(&format!("[{}]", ["0.5"; 22].join(","))).unwrap();
+        assert_eq!(old.mu_unexplained, 0.5);
+        assert!(old.mean_stress.is_nan() && old.mu_eq7_mean_stress.is_nan());
+        let error = serde_json::from_str::<BlockRow>("[1, 2]").unwrap_err();
+        assert!(error.to_string().contains("holds 2 values"), "{error}");
+    }
 }

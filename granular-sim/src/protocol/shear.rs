@@ -208,9 +208,10 @@ pub enum Stage {
 }
 
 /// A block's sums over its samples (means by [`SampleSums::mean`]); a checkpoint stores them
-/// as an array in declaration order.
+/// as an array in declaration order (checkpoints written before `mean_stress` was summed hold
+/// the first ten, and their block in progress reports no mean stress).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
-#[serde(from = "[f64; 10]", into = "[f64; 10]")]
+#[serde(try_from = "Vec<f64>", into = "Vec<f64>")]
 struct SampleSums {
     /// `sigma_yy` (total).
     pressure: f64,
@@ -232,41 +233,38 @@ struct SampleSums {
     coordination_nonrattler: f64,
     /// Slope of `v_x` against `y`.
     profile_slope: f64,
+    /// The mean stress `tr(sigma) / 3` (total).
+    mean_stress: f64,
 }
 
-impl From<[f64; 10]> for SampleSums {
-    fn from(
-        [
-            pressure,
-            shear_stress,
-            contact_shear_stress,
-            contact_pressure,
-            coordination,
-            solid_fraction,
-            kinetic_per_grain,
-            elastic_per_contact,
-            coordination_nonrattler,
-            profile_slope,
-        ]: [f64; 10],
-    ) -> Self {
-        Self {
-            pressure,
-            shear_stress,
-            contact_shear_stress,
-            contact_pressure,
-            coordination,
-            solid_fraction,
-            kinetic_per_grain,
-            elastic_per_contact,
-            coordination_nonrattler,
-            profile_slope,
-        }
+impl TryFrom<Vec<f64>> for SampleSums {
+    type Error = String;
+    fn try_from(values: Vec<f64>) -> Result<Self, String> {
+        let at = |k: usize| values[k];
+        let mean_stress = match values.len() {
+            11 => at(10),
+            10 => f64::NAN,
+            n => return Err(format!("a block's sums hold {n} values, not 10 or 11")),
+        };
+        Ok(Self {
+            pressure: at(0),
+            shear_stress: at(1),
+            contact_shear_stress: at(2),
+            contact_pressure: at(3),
+            coordination: at(4),
+            solid_fraction: at(5),
+            kinetic_per_grain: at(6),
+            elastic_per_contact: at(7),
+            coordination_nonrattler: at(8),
+            profile_slope: at(9),
+            mean_stress,
+        })
     }
 }
 
-impl From<SampleSums> for [f64; 10] {
+impl From<SampleSums> for Vec<f64> {
     fn from(s: SampleSums) -> Self {
-        [
+        vec![
             s.pressure,
             s.shear_stress,
             s.contact_shear_stress,
@@ -277,6 +275,7 @@ impl From<SampleSums> for [f64; 10] {
             s.elastic_per_contact,
             s.coordination_nonrattler,
             s.profile_slope,
+            s.mean_stress,
         ]
     }
 }
@@ -576,6 +575,7 @@ impl ShearState {
         let (translation, rotation) = sim.kinetic_energy();
         let sums = &mut self.sums;
         sums.pressure += stress[(1, 1)];
+        sums.mean_stress += stress.trace() / 3.0;
         sums.shear_stress += -stress[(1, 0)];
         sums.contact_shear_stress += -contact.stress[(1, 0)] / volume;
         sums.contact_pressure += contact.stress[(1, 1)] / volume;
@@ -660,6 +660,9 @@ impl ShearState {
                 - mean(sums.contact_shear_stress) / mean(sums.contact_pressure),
             mu_pressure_control: control,
             mu_unexplained: eq5(total) + control - mean(sums.shear_stress) / p,
+            mean_stress: mean(sums.mean_stress),
+            inertial_number_mean_stress: shear_rate * d / (mean(sums.mean_stress) / rho).sqrt(),
+            mu_eq7_mean_stress: mean(sums.shear_stress) / mean(sums.mean_stress),
         });
     }
 
@@ -676,6 +679,7 @@ impl ShearState {
         }
         Ok(summary_from_blocks(
             &self.blocks,
+            sim.free(),
             self.shear_rate,
             self.run.strain,
             self.run.transient_strain + self.settled_strain,
@@ -684,6 +688,13 @@ impl ShearState {
                 / self.measuring_seconds.max(1e-9),
             sim.residual_fraction(),
         ))
+    }
+}
+
+impl ShearState {
+    /// The blocks measured so far, in order.
+    pub fn blocks(&self) -> &[BlockRow] {
+        &self.blocks
     }
 }
 

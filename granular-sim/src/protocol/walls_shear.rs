@@ -98,6 +98,7 @@ impl WallShearState {
         }
         let summary = crate::measure::summary::summary_from_blocks(
             &b.rows,
+            sim.free(),
             sim.shear_rate(),
             self.run.strain,
             b.settling_strain,
@@ -159,6 +160,9 @@ impl WallShearState {
             mu_kinetic: layer.mu_total() - layer.mu_contact(),
             mu_pressure_control: 0.0,
             mu_unexplained: f64::NAN,
+            mean_stress: layer.mean_stress(),
+            inertial_number_mean_stress: layer.shear_rate * d / (layer.mean_stress() / rho).sqrt(),
+            mu_eq7_mean_stress: layer.mu_mean_stress(),
         });
         self.measuring_seconds += started.elapsed().as_secs_f64();
         Ok(())
