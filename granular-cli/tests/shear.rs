@@ -307,15 +307,38 @@ fn run_option_errors_name_the_problem() {
     }
 }
 
-/// `granular bench` times steady shear and reports the documented keys; `export-lammps` writes
-/// a LAMMPS data file with every grain and an input with the preset's pair style.
+/// `granular bench` times steady shear and reports the documented keys, without the ledger
+/// unless `--ledger on` (the same state then steps to the same mu, P and Z, to the bit);
+/// `export-lammps` writes a LAMMPS data file with every grain and an input with the preset's
+/// pair style.
 #[test]
 fn bench_and_export_lammps() {
-    let output = granular()
-        .args(["bench", "--particles", "120", "--steps", "100", "--json"])
-        .output()
-        .unwrap();
-    let value = json_of(&output);
+    let state = std::env::temp_dir().join(format!("granular-bench-{}.json", std::process::id()));
+    let bench = |extra: &[&str]| {
+        let output = granular()
+            .args([
+                "bench",
+                "--particles",
+                "120",
+                "--steps",
+                "100",
+                "--json",
+                "--state",
+            ])
+            .arg(&state)
+            .args(extra)
+            .output()
+            .unwrap();
+        json_of(&output)
+    };
+    let value = bench(&[]);
+    let booked = bench(&["--ledger", "on"]);
+    std::fs::remove_file(&state).ok();
+    assert_eq!(value["ledger"], false);
+    assert_eq!(booked["ledger"], true);
+    for key in ["mu", "pressure", "coordination", "neighbor_builds"] {
+        assert_eq!(value[key], booked[key], "{key}");
+    }
     for key in [
         "particle_steps_per_second",
         "contacts_per_grain",

@@ -65,6 +65,21 @@ pub struct ContactForces {
     pub tangential_force: Vector,
 }
 
+impl ContactForces {
+    /// These forces with the ledger channels booked for them (all zero when nothing was).
+    #[inline]
+    pub fn with_ledger(self, ledger: ContactLedger) -> ContactOutcome {
+        ContactOutcome {
+            force: self.force,
+            torque_i: self.torque_i,
+            torque_j: self.torque_j,
+            normal_force: self.normal_force,
+            tangential_force: self.tangential_force,
+            ledger,
+        }
+    }
+}
+
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
     /// Compose a law; attraction defaults to [`Attraction::Clamp`].
     pub fn new(normal: N, damping: D, tangential: T) -> Self {
@@ -122,15 +137,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         history: &mut T::History,
     ) -> ContactOutcome {
         let mut ledger = ContactLedger::default();
-        let f = self.evaluate_booked(kinematics, history, &mut ledger);
-        ContactOutcome {
-            force: f.force,
-            torque_i: f.torque_i,
-            torque_j: f.torque_j,
-            normal_force: f.normal_force,
-            tangential_force: f.tangential_force,
-            ledger,
-        }
+        self.evaluate_booked(kinematics, history, &mut ledger)
+            .with_ledger(ledger)
     }
 
     /// [`ContactLaw::evaluate`] without the ledger, for a code that keeps no energy budget:

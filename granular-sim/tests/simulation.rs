@@ -370,3 +370,46 @@ fn a_contact_open_for_one_step_conserves_momentum_and_closes_its_ledger() {
         l.residual()
     );
 }
+
+/// Model only what a run needs: a simulation that books no ledger (`set_ledger(false)`, what
+/// `granular bench` runs by default, as LAMMPS computes none) steps the same trajectory bit for
+/// bit, under Lees-Edwards shear and pressure control, and a shear run refuses it, naming why.
+#[test]
+fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
+    use granular_sim::simulation::{Confinement, PressureControl, Velocities};
+    let preset = Preset::named("ds1").unwrap();
+    let mut booked = granular_sim::protocol::prepare::prepare(&preset, 150, 3, 0.02).unwrap();
+    booked.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
+    booked
+        .set_pressure_control(Some(PressureControl {
+            target: 1.0,
+            rate: 0.5,
+            confinement: Confinement::Normal,
+        }))
+        .unwrap();
+    let mut bare = booked.clone();
+    bare.set_ledger(false);
+    assert!(booked.ledger_on() && !bare.ledger_on());
+    for _ in 0..300 {
+        booked.step().unwrap();
+        bare.step().unwrap();
+    }
+    let g = (booked.grains(), bare.grains());
+    assert_eq!(g.0.position, g.1.position);
+    assert_eq!(g.0.velocity, g.1.velocity);
+    assert_eq!(g.0.angular_velocity, g.1.angular_velocity);
+    assert_eq!(booked.cell().length, bare.cell().length);
+    let run = granular_sim::protocol::shear::ShearRun {
+        particles: 150,
+        inertial: 0.1,
+        transient_strain: 0.5,
+        strain: 1.0,
+        blocks: 4,
+        seed: 3,
+        dt_fraction: 0.02,
+        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+    };
+    let refused = granular_sim::protocol::shear::ShearState::begin(&mut bare, &run, &preset)
+        .expect_err("a shear run without the ledger");
+    assert!(refused.to_string().contains("ledger"), "{refused}");
+}

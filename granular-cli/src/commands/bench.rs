@@ -16,6 +16,17 @@ pub(crate) struct BenchArgs {
     /// One JSON object per thread count, one per line.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Book the energy ledger in the timed steps: off by default, as LAMMPS computes none
+    /// (the forces are the same to the bit either way).
+    #[arg(long, value_enum, default_value_t = Ledger::Off)]
+    pub(crate) ledger: Ledger,
+}
+
+/// Whether a timed run books the energy ledger.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, clap::ValueEnum)]
+pub(crate) enum Ledger {
+    On,
+    Off,
 }
 
 #[derive(clap::Args)]
@@ -36,7 +47,12 @@ pub(crate) fn run_bench(args: &BenchArgs) -> Result<(), Error> {
     for &threads in &args.threads {
         let mut sim = state.clone();
         let report = with_threads(threads, || {
-            granular_sim::protocol::bench::time_steps(&mut sim, s.steps, threads)
+            granular_sim::protocol::bench::time_steps(
+                &mut sim,
+                s.steps,
+                threads,
+                args.ledger == Ledger::On,
+            )
         })?;
         print_bench(&report, args.json)?;
     }
@@ -54,12 +70,13 @@ pub(crate) fn print_bench(
         );
     } else {
         println!(
-            "# granular bench: {} grains, {} steps, {} thread(s)\nparticle_steps_per_second {:.4e}\n\
+            "# granular bench: {} grains, {} steps, {} thread(s), ledger {}\nparticle_steps_per_second {:.4e}\n\
              contacts_per_grain {:.3}\nneighbors_per_grain {:.2}\nneighbor_builds {}\nmu {:.4}\n\
              mu_contact {:.4}\npressure {:.4}\ncoordination {:.3}",
             report.particles,
             report.steps,
             report.threads,
+            if report.ledger { "on" } else { "off" },
             report.particle_steps_per_second,
             report.contacts_per_grain,
             report.neighbors_per_grain,

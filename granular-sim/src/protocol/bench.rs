@@ -54,6 +54,8 @@ pub struct BenchReport {
     pub steps: u64,
     /// Threads of the force loop.
     pub threads: usize,
+    /// Whether the timed steps booked the energy ledger (LAMMPS books none).
+    pub ledger: bool,
     /// Wall seconds of the timed steps.
     pub seconds: f64,
     /// `particles * steps / seconds`.
@@ -90,15 +92,17 @@ pub fn check_timed_steps(steps: u64) -> Result<(), SimError> {
     Ok(())
 }
 
-/// Time `steps` steps of `sim`.
+/// Time `steps` steps of `sim`, booking the energy ledger or not (`ledger`).
 pub fn time_steps(
     sim: &mut PresetSimulation,
     steps: u64,
     threads: usize,
+    ledger: bool,
 ) -> Result<BenchReport, SimError> {
     check_timed_steps(steps)?;
     // Timed steps keep no per-contact records (neither does LAMMPS).
     sim.set_record_contacts(false);
+    sim.set_ledger(ledger);
     let builds = sim.neighbor_builds();
     let (mut mu, mut pressure, mut coordination, mut samples) = (0.0, 0.0, 0.0, 0.0);
     let (mut mu_contact, mut pressure_contact) = (0.0, 0.0);
@@ -123,6 +127,7 @@ pub fn time_steps(
         particles: n,
         steps,
         threads,
+        ledger,
         seconds: busy,
         particle_steps_per_second: (n as f64) * steps as f64 / busy.max(1e-12),
         contacts_per_grain: sim.contact_sums().contacts as f64 / n as f64,

@@ -326,6 +326,13 @@ impl ShearState {
         run: &ShearRun,
         preset: &Preset,
     ) -> Result<Self, SimError> {
+        if !sim.ledger_on() {
+            return Err(SimError::Invalid(
+                "the simulation books no energy ledger (set_ledger(false)): a shear run reports \
+                 Eq. 5 and its residual, which need it"
+                    .into(),
+            ));
+        }
         if !(run.inertial.is_finite() && run.inertial > 0.0) {
             return Err(SimError::Invalid(format!(
                 "inertial = {} (--inertial): the inertial number must be positive",

@@ -112,7 +112,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         // Strain increment, limited to 1e-4 per step so that overlaps change smoothly.
         let strain = (control.rate * (pressure - control.target) / control.target * self.dt)
             .clamp(-1e-4, 1e-4);
-        self.elastic_before_strain = Some(self.normal_elastic_energy());
+        if self.ledger_on {
+            self.elastic_before_strain = Some(self.normal_elastic_energy());
+        }
         let peculiar: Vec<Vector> = (0..self.grains.len())
             .map(|i| velocity[i] - self.cell.streaming_velocity(self.grains.position[i].y))
             .collect();

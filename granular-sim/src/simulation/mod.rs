@@ -84,6 +84,10 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
     #[serde(skip, default = "keep_records")]
     record_contacts: bool,
+    /// Whether the contacts book the energy ledger (on unless switched off: a run that reports
+    /// nothing the ledger gives, as `granular bench`, evaluates forces only).
+    #[serde(skip, default = "keep_records")]
+    ledger_on: bool,
     /// Force evaluations so far (since the simulation was made or loaded).
     #[serde(skip)]
     evaluations: u64,
@@ -185,6 +189,11 @@ impl<N, D, T: TangentialModel> Simulation<N, D, T> {
         self.record_contacts = keep;
     }
 
+    /// Whether the contacts book the energy ledger ([`Simulation::set_ledger`]).
+    pub fn ledger_on(&self) -> bool {
+        self.ledger_on
+    }
+
     /// The boundary in y.
     pub fn boundary(&self) -> &Boundary {
         &self.boundary
@@ -240,6 +249,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             scatter: Vec::new(),
             previous_velocity: Vec::new(),
             record_contacts: true,
+            ledger_on: true,
             evaluations: 0,
             recorded_at: None,
             sliding_dissipation: 0.0,
@@ -252,6 +262,19 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         simulation.boundary_power = simulation.boundary_power_now();
         simulation.open_ledger();
         Ok(simulation)
+    }
+
+    /// Book (or stop booking) the energy ledger from the next step on. Off, the contacts give
+    /// their forces only ([`ContactLaw::forces`], the same forces to the bit) and nothing is
+    /// booked for the pressure control or for contacts that open: [`Simulation::ledger`] and
+    /// [`Simulation::residual_fraction`] then mean nothing, and the shear protocols refuse such a
+    /// simulation. Switching it on again reopens the ledger from the current state.
+    pub fn set_ledger(&mut self, on: bool) {
+        let reopen = on && !self.ledger_on;
+        self.ledger_on = on;
+        if reopen {
+            self.open_ledger();
+        }
     }
 
     /// Start the ledger afresh from the current state.

@@ -64,6 +64,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         let n = self.grains.len();
         let pairs = &self.neighbors.pairs;
         let recording = self.record_contacts;
+        let booked = self.ledger_on;
         let mut records = std::mem::take(&mut self.pair_forces);
         records.clear();
         if recording {
@@ -114,7 +115,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                             if *history != T::History::default() {
                                 // The held force's half of the trapezoid over this step's
                                 // increment is work done, not energy lost.
-                                let released = if springs == Springs::Advance {
+                                let released = if !booked {
+                                    0.0
+                                } else if springs == Springs::Advance {
                                     let si = gi.step_body(Vector::zeros(), Vector::zeros());
                                     let sj = gj.step_body(shift, velocity_shift);
                                     let increment = opening_increment(&si, &sj, &separation, dt);
@@ -152,7 +155,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     for (offset, kinematics) in &touching {
                         let offset = *offset;
                         let (i, j) = pairs[offset];
-                        let out = law.evaluate(kinematics, &mut histories[offset]);
+                        let out = if booked {
+                            law.evaluate(kinematics, &mut histories[offset])
+                        } else {
+                            law.forces(kinematics, &mut histories[offset])
+                                .with_ledger(ContactLedger::default())
+                        };
                         let c = &out.ledger;
                         let sliding =
                             sliding_power(friction, &out, &kinematics.tangential_velocity);
