@@ -399,16 +399,8 @@ fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
     assert_eq!(g.0.velocity, g.1.velocity);
     assert_eq!(g.0.angular_velocity, g.1.angular_velocity);
     assert_eq!(booked.cell().length, bare.cell().length);
-    let run = granular_sim::protocol::shear::ShearRun {
-        particles: 150,
-        inertial: 0.1,
-        transient_strain: 0.5,
-        strain: 1.0,
-        blocks: 4,
-        seed: 3,
-        dt_fraction: 0.02,
-        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
-    };
+    // Refused before anything of the run is read: the scene's defaults will do.
+    let run = granular_sim::io::scene::Scene::default().run();
     let refused = granular_sim::protocol::shear::ShearState::begin(&mut bare, &run, &preset)
         .expect_err("a shear run without the ledger");
     assert!(refused.to_string().contains("ledger"), "{refused}");
