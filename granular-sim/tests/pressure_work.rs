@@ -79,3 +79,67 @@ fn pressure_control_books_its_work_at_the_integrators_order() {
         free[1]
     );
 }
+
+/// The same comparison from a steady state: the packing first sheared under control over strain
+/// 2 at dt = t_c/50, so that the control's strain per step stays below its clamp of 1e-4 in the
+/// runs compared (the transient from rest is not steady in P, and clamped). Tolerances as above.
+///
+/// Not met either, which rules out the clamp and the transient as the whole cause: measured
+/// 1.478e-3 and 3.467e-4 at constant volume (order 2.09), 2.798e-3 and 9.999e-4 under control
+/// (order 1.48).
+#[test]
+#[ignore = "known defect: from a steady state the residual under control falls at order 1.48 against 2.09"]
+fn pressure_control_from_a_steady_state_books_its_work_at_the_integrators_order() {
+    let preset = Preset::named("ds1").unwrap();
+    let mut steady = prepare(&preset, 150, 3, 0.02).unwrap();
+    steady.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
+    steady
+        .set_pressure_control(Some(PressureControl {
+            target: 1.0,
+            rate: 0.5,
+            confinement: Confinement::Normal,
+        }))
+        .unwrap();
+    for _ in 0..(4.0 / steady.dt()).round() as usize {
+        steady.step().unwrap();
+    }
+    let run = |controlled: bool, halving: u32| {
+        let mut sim = steady.clone();
+        let dt = sim.dt() / f64::from(1 << halving);
+        sim.set_dt(dt).unwrap();
+        if !controlled {
+            sim.set_pressure_control(None).unwrap();
+        }
+        sim.open_ledger();
+        for _ in 0..(2.0 / dt).round() as usize {
+            sim.step().unwrap();
+        }
+        println!(
+            "steady, control {controlled}, dt/{}: residual {:.3e} of the dissipation {:.4e}",
+            1 << halving,
+            sim.residual_fraction(),
+            sim.ledger().dissipated()
+        );
+        sim.residual_fraction().abs()
+    };
+    let free = [run(false, 0), run(false, 1)];
+    let controlled = [run(true, 0), run(true, 1)];
+    let order = |r: [f64; 2]| (r[0] / r[1]).log2();
+    println!(
+        "order at constant volume {:.2}, under control {:.2}",
+        order(free),
+        order(controlled)
+    );
+    assert!(
+        order(controlled) >= order(free) - 0.25,
+        "order under control {:.3}, at constant volume {:.3}",
+        order(controlled),
+        order(free)
+    );
+    assert!(
+        controlled[1] <= 2.0 * free[1],
+        "residual fraction at dt/2 under control {:.3e}, at constant volume {:.3e}",
+        controlled[1],
+        free[1]
+    );
+}
