@@ -46,6 +46,23 @@ fn simulator(c: &mut Criterion) {
         });
     }
     step.finish();
+    // The step under pressure control of sigma_yy (the sweeps' boundary) at N = 1e4, ledger on,
+    // what the control's booking costs beside the constant-volume step above.
+    let mut controlled = c.benchmark_group("step_under_pressure_control");
+    controlled.sample_size(10);
+    let mut sim = tiled_shear(&preset, &base, copies_for(10_000, 1000), 0.1).unwrap();
+    sim.set_pressure_control(Some(granular_sim::simulation::PressureControl {
+        target: 1.0,
+        rate: sim.cell().shear_rate.max(0.05),
+        confinement: granular_sim::simulation::Confinement::Normal,
+    }))
+    .unwrap();
+    let n = sim.grains().len();
+    controlled.throughput(Throughput::Elements(n as u64));
+    controlled.bench_function(BenchmarkId::from_parameter(n), |b| {
+        b.iter(|| sim.step().unwrap())
+    });
+    controlled.finish();
 }
 
 criterion_group!(benches, simulator);
