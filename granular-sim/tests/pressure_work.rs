@@ -55,11 +55,9 @@ fn residual_fraction(controlled: bool, halving: u32) -> f64 {
     sim.residual_fraction().abs()
 }
 
-#[test]
-#[ignore = "known defect: under pressure control the residual falls at order 1.34 against 2.13 at constant volume"]
-fn pressure_control_books_its_work_at_the_integrators_order() {
-    let free = [residual_fraction(false, 0), residual_fraction(false, 1)];
-    let controlled = [residual_fraction(true, 0), residual_fraction(true, 1)];
+/// The tolerances above, on residual fractions at dt and dt/2 at constant volume and under
+/// control.
+fn judge(free: [f64; 2], controlled: [f64; 2]) {
     let order = |r: [f64; 2]| (r[0] / r[1]).log2();
     println!(
         "order at constant volume {:.2}, under control {:.2}",
@@ -78,6 +76,14 @@ fn pressure_control_books_its_work_at_the_integrators_order() {
         controlled[1],
         free[1]
     );
+}
+
+#[test]
+#[ignore = "known defect: under pressure control the residual falls at order 1.34 against 2.13 at constant volume"]
+fn pressure_control_books_its_work_at_the_integrators_order() {
+    let free = [residual_fraction(false, 0), residual_fraction(false, 1)];
+    let controlled = [residual_fraction(true, 0), residual_fraction(true, 1)];
+    judge(free, controlled);
 }
 
 /// The same comparison from a steady state: the packing first sheared under control over strain
@@ -124,22 +130,5 @@ fn pressure_control_from_a_steady_state_books_its_work_at_the_integrators_order(
     };
     let free = [run(false, 0), run(false, 1)];
     let controlled = [run(true, 0), run(true, 1)];
-    let order = |r: [f64; 2]| (r[0] / r[1]).log2();
-    println!(
-        "order at constant volume {:.2}, under control {:.2}",
-        order(free),
-        order(controlled)
-    );
-    assert!(
-        order(controlled) >= order(free) - 0.25,
-        "order under control {:.3}, at constant volume {:.3}",
-        order(controlled),
-        order(free)
-    );
-    assert!(
-        controlled[1] <= 2.0 * free[1],
-        "residual fraction at dt/2 under control {:.3e}, at constant volume {:.3e}",
-        controlled[1],
-        free[1]
-    );
+    judge(free, controlled);
 }
