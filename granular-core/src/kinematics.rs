@@ -68,7 +68,7 @@ impl Body {
     }
 
     /// Velocity of the material point at `lever` from the centre: `v + omega x lever`.
-    fn point_velocity(&self, lever: &Vector) -> Vector {
+    pub fn point_velocity(&self, lever: &Vector) -> Vector {
         self.velocity + self.angular_velocity.cross(lever)
     }
 }

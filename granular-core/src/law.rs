@@ -198,10 +198,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
 
     /// The spring energy lost when a contact is found open after a step of velocity Verlet:
     /// the stored energy less the work its last force still did on the pair over that step (the
-    /// second half of the trapezoid Verlet gives each force, [`TangentialModel::opening_work`]). `increment` is the relative tangential displacement
-    /// of the contact point over the step. Negative when the held spring was loaded against the
-    /// motion (LAMMPS's rescaling at first touch): the spring then gave the pair more than it
-    /// stored.
+    /// second half of the trapezoid Verlet gives each force, [`TangentialModel::opening_work`]).
+    /// `increment` is the relative displacement of the contact points over the step. Negative
+    /// when the held spring was loaded against the motion (LAMMPS's rescaling at first touch):
+    /// the spring then gave the pair more than it stored.
     pub fn release_over(&self, history: &T::History, increment: &Vector) -> f64 {
         self.tangential.stored_energy(history) - self.tangential.opening_work(history, increment)
     }

@@ -229,18 +229,23 @@ pub struct BlockRow {
     pub mu_eq7_mean_stress: f64,
 }
 
-/// Fields of [`BlockRow`] before the mean stress was measured.
+/// Fields of [`BlockRow`], and those it had before the mean stress was measured.
+const FIELDS: usize = 25;
 const FIELDS_BEFORE_MEAN_STRESS: usize = 22;
 
 impl TryFrom<Vec<f64>> for BlockRow {
     type Error = String;
     fn try_from(mut values: Vec<f64>) -> Result<Self, String> {
         match values.len() {
-            FIELDS_BEFORE_MEAN_STRESS => values.resize(FIELDS_BEFORE_MEAN_STRESS + 3, f64::NAN),
-            25 => {}
-            n => return Err(format!("a block row holds {n} values, not 22 or 25")),
+            FIELDS_BEFORE_MEAN_STRESS => values.resize(FIELDS, f64::NAN),
+            FIELDS => {}
+            n => {
+                return Err(format!(
+                    "a block row holds {n} values, not {FIELDS_BEFORE_MEAN_STRESS} or {FIELDS}"
+                ));
+            }
         }
-        let mut fields = [0.0; 25];
+        let mut fields = [0.0; FIELDS];
         fields.copy_from_slice(&values);
         Ok(fields.into())
     }
@@ -248,11 +253,11 @@ impl TryFrom<Vec<f64>> for BlockRow {
 
 impl From<BlockRow> for Vec<f64> {
     fn from(b: BlockRow) -> Self {
-        <[f64; 25]>::from(b).to_vec()
+        <[f64; FIELDS]>::from(b).to_vec()
     }
 }
 
-impl From<[f64; 25]> for BlockRow {
+impl From<[f64; FIELDS]> for BlockRow {
     fn from(
         [
             inertial_number,
@@ -280,7 +285,7 @@ impl From<[f64; 25]> for BlockRow {
             mean_stress,
             inertial_number_mean_stress,
             mu_eq7_mean_stress,
-        ]: [f64; 25],
+        ]: [f64; FIELDS],
     ) -> Self {
         Self {
             inertial_number,
@@ -312,7 +317,7 @@ impl From<[f64; 25]> for BlockRow {
     }
 }
 
-impl From<BlockRow> for [f64; 25] {
+impl From<BlockRow> for [f64; FIELDS] {
     fn from(b: BlockRow) -> Self {
         [
             b.inertial_number,

@@ -82,11 +82,11 @@ pub struct Simulation<N, D, T: TangentialModel> {
     previous_velocity: Vec<Vector>,
     /// Whether force evaluations keep the per-contact records of
     /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
-    #[serde(skip, default = "keep_records")]
+    #[serde(skip, default = "on")]
     record_contacts: bool,
     /// Whether the contacts book the energy ledger (on unless switched off: a run that reports
     /// nothing the ledger gives, as `granular bench`, evaluates forces only).
-    #[serde(skip, default = "keep_records")]
+    #[serde(skip, default = "on")]
     ledger_on: bool,
     /// Force evaluations so far (since the simulation was made or loaded).
     #[serde(skip)]
@@ -266,9 +266,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// Book (or stop booking) the energy ledger from the next step on. Off, the contacts give
     /// their forces only ([`ContactLaw::forces`], the same forces to the bit) and nothing is
-    /// booked for the pressure control or for contacts that open: [`Simulation::ledger`] and
-    /// [`Simulation::residual_fraction`] then mean nothing, and the shear protocols refuse such a
-    /// simulation. Switching it on again reopens the ledger from the current state.
+    /// booked for the pressure control or for contacts that open: [`Simulation::ledger`],
+    /// [`Simulation::residual_fraction`] and the energies of [`Simulation::contact_records`]
+    /// then mean nothing, and the shear protocols refuse such a simulation. Switching it on again reopens the ledger from the current state.
     pub fn set_ledger(&mut self, on: bool) {
         let reopen = on && !self.ledger_on;
         self.ledger_on = on;
@@ -411,7 +411,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 }
 
-/// Serde's default of [`Simulation::record_contacts`].
-fn keep_records() -> bool {
+/// Serde's default of the switches that are on unless turned off (contact records, the ledger).
+fn on() -> bool {
     true
 }

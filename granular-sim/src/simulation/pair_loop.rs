@@ -280,9 +280,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 /// product with the whole displacement is the work its force does.
 fn opening_increment(i: &Body, j: &Body, separation: &Vector, dt: f64) -> Vector {
     let n = separation * (1.0 / separation.norm());
-    let at_i = i.velocity + i.angular_velocity.cross(&(-n * i.radius));
-    let at_j = j.velocity + j.angular_velocity.cross(&(n * j.radius));
-    (at_i - at_j) * dt
+    (i.point_velocity(&(-n * i.radius)) - j.point_velocity(&(n * j.radius))) * dt
 }
 
 /// What one pair in contact gave in a force evaluation: what the force scatter needs, and what
