@@ -44,6 +44,9 @@ pub struct ContactOutcome {
     pub torque_j: Vector,
     /// Normal force along n, damping included (positive repulsive).
     pub normal_force: f64,
+    /// The normal force's elastic part `s k_n overlap` (before the dashpot and the clamp): the
+    /// force whose work changes the normal elastic energy.
+    pub elastic_normal_force: f64,
     /// Tangential force on i.
     pub tangential_force: Vector,
     /// Ledger channels of this evaluation.
@@ -61,6 +64,9 @@ pub struct ContactForces {
     pub torque_j: Vector,
     /// Normal force along n, damping included (positive repulsive).
     pub normal_force: f64,
+    /// The normal force's elastic part `s k_n overlap` (before the dashpot and the clamp): the
+    /// force whose work changes the normal elastic energy.
+    pub elastic_normal_force: f64,
     /// Tangential force on i.
     pub tangential_force: Vector,
 }
@@ -74,6 +80,7 @@ impl ContactForces {
             torque_i: self.torque_i,
             torque_j: self.torque_j,
             normal_force: self.normal_force,
+            elastic_normal_force: self.elastic_normal_force,
             tangential_force: self.tangential_force,
             ledger,
         }
@@ -185,6 +192,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
             torque_i: -moment * kinematics.lever_i,
             torque_j: -moment * kinematics.lever_j,
             normal_force,
+            elastic_normal_force: elastic,
             tangential_force,
         }
     }

@@ -130,24 +130,25 @@ fn digests(threads: usize) -> [[u64; 2]; 4] {
 }
 
 /// The trajectories' digests, by scene. First recorded at 6543955 (before issue 15 moved
-/// anything) together with the ledger; split from it at the change of the spring's booking
-/// (issue 18), which left every trajectory bit for bit as it was: these were computed on the
-/// code before that change and are met by the code after it.
+/// anything) together with the ledger, and met bit for bit through the change of the spring's
+/// booking (issue 18); recorded anew when the pressure control's strain was split in halves
+/// about the drift (issue 19), which changes every scene: each starts from a packing prepared
+/// under the control.
 const GOLDEN_TRAJECTORY: [u64; 4] = [
-    0x4b0b_da6b_f089_fadb,
-    0x38e9_db13_5191_9242,
-    0xf145_3fda_95c5_62c6,
-    0x8180_201d_450b_090f,
+    0x32f7_539f_6b5d_4fac,
+    0x0f5a_3d65_9a8d_6ca3,
+    0xf7f0_31c1_1ec3_4328,
+    0xb534_e25e_aa37_a364,
 ];
 
 /// The ledgers' digests, by scene: recorded anew when the spring's work was booked as the
-/// trapezoid Verlet applies (issue 18) and the pressure control's work as the change of elastic
-/// energy across its strain (issue 19), the forces unchanged.
+/// trapezoid Verlet applies (issue 18), and again when the pressure control's work was booked as
+/// the trapezoid of the elastic normal virials over its split strain (issue 19).
 const GOLDEN_LEDGER: [u64; 4] = [
-    0x7dcf_ef94_c2f1_ec45,
-    0x9539_666e_d26d_3679,
-    0x90a4_a4f9_2409_8371,
-    0x6080_19c3_58b9_87ea,
+    0xdb7f_5539_6c2e_08b6,
+    0x1511_137e_839b_1bc3,
+    0xf56c_a61a_c250_daba,
+    0x8e1e_f34e_aa64_f4a2,
 ];
 
 #[test]
@@ -229,17 +230,21 @@ fn a_simulation_saved_before_the_move_loads_and_continues_bit_for_bit() {
     }
     let got = digest(&sim);
     println!("{got:#018x?}");
-    assert_eq!(got, [GOLDEN_TRAJECTORY[1], FIXTURE_LEDGER]);
+    assert_eq!(got, [FIXTURE_TRAJECTORY, FIXTURE_LEDGER]);
 }
+
+/// The bare simulation's trajectory 200 steps after its fixture (constant volume: no step of
+/// it is under the control): the Lees-Edwards scene's digest as first recorded, at 6543955.
+const FIXTURE_TRAJECTORY: u64 = 0x38e9_db13_5191_9242;
 
 /// The bare simulation's ledger 200 steps after its fixture: the first half booked by the old
 /// spring booking, the second by the trapezoid (recorded at the change, issue 18).
 const FIXTURE_LEDGER: u64 = 0x0020_1268_b711_3baa;
 
-/// The shear run's digests 200 steps after its checkpoint: the trajectory recorded with the
-/// fixture (split from the ledger as [`GOLDEN_TRAJECTORY`]), the ledger at the changes of the
-/// spring's and the pressure control's booking.
-const SHEAR_RESUMED: [u64; 2] = [0x21fe_2e9c_798f_3295, 0x358f_c5d3_ebfd_48e4];
+/// The shear run's digests 200 steps after its checkpoint (a run under pressure control):
+/// recorded with the fixture, and anew, trajectory and ledger, when the control's strain was
+/// split about the drift and its work booked by the virials (issue 19).
+const SHEAR_RESUMED: [u64; 2] = [0xcb9a_4d93_3d1a_a0b8, 0xd228_f468_9173_e155];
 
 /// The shear run's checkpoint loads, and its run continues to the recorded digest.
 #[test]

@@ -12,13 +12,15 @@
 //! the constant-volume run's: the control's work then costs no more than the integrator's own
 //! error.
 //!
-//! Not met yet, a known defect (docs/physics.md §5). Measured on this packing: at constant volume
-//! 1.009e-3 and 2.301e-4 of the dissipation (order 2.13); under control with the strain's work
-//! booked exactly, 3.43e-3 and 1.35e-3 (order 1.34); with the rectangle `-W_yy strain` booked
-//! before, 2.69e-2 and 2.44e-2 (order 0.14). At a tenth of the control rate, 2.47e-3 and
-//! 8.2e-4 (order 1.59). What is left is not the booking but the step: the control strains the
-//! positions between the drift and the force evaluation (an operator splitting), and its
-//! strain per step is clamped at 1e-4 whatever dt is.
+//! The control's strain is split in halves, one before the drift and one after it, and its work
+//! booked as the trapezoid of the elastic normal virials at the step's ends
+//! (`simulation/controls.rs`, `control_work`). Measured figures, and those of the bookings
+//! before, are in benches/RESULTS.md ("The ledger under pressure control"). From a steady state
+//! the tolerances are met. From rest the order is (1.99 against 2.03) but the residual
+//! fraction at dt/2 is 2.01 times the constant-volume run's, against the bound of 2: that test
+//! stays ignored with its figure. From rest the control's strain per step sits at its clamp of
+//! 1e-4 whatever dt is, and the controlled run dissipates an eighth of what the run at constant
+//! volume does (its residual is a quarter of that run's in energy).
 
 use granular_sim::presets::Preset;
 use granular_sim::protocol::prepare::prepare;
@@ -79,7 +81,7 @@ fn judge(free: [f64; 2], controlled: [f64; 2]) {
 }
 
 #[test]
-#[ignore = "known defect: under pressure control the residual falls at order 1.34 against 2.13 at constant volume"]
+#[ignore = "not met: from rest the residual fraction at dt/2 is 2.01x the constant-volume run's (bound 2x); the order is met (1.99 against 2.03)"]
 fn pressure_control_books_its_work_at_the_integrators_order() {
     let free = [residual_fraction(false, 0), residual_fraction(false, 1)];
     let controlled = [residual_fraction(true, 0), residual_fraction(true, 1)];
@@ -89,12 +91,7 @@ fn pressure_control_books_its_work_at_the_integrators_order() {
 /// The same comparison from a steady state: the packing first sheared under control over strain
 /// 2 at dt = t_c/50, so that the control's strain per step stays below its clamp of 1e-4 in the
 /// runs compared (the transient from rest is not steady in P, and clamped). Tolerances as above.
-///
-/// Not met either, which rules out the clamp and the transient as the whole cause: measured
-/// 1.478e-3 and 3.467e-4 at constant volume (order 2.09), 2.798e-3 and 9.999e-4 under control
-/// (order 1.48).
 #[test]
-#[ignore = "known defect: from a steady state the residual under control falls at order 1.48 against 2.09"]
 fn pressure_control_from_a_steady_state_books_its_work_at_the_integrators_order() {
     let preset = Preset::named("ds1").unwrap();
     let mut steady = prepare(&preset, 150, 3, 0.02).unwrap();

@@ -84,23 +84,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         Ok(())
     }
 
-    /// Strain the cell by the pressure error over one step (positions affinely, peculiar
-    /// velocities kept) and book its work exactly: the change of the normal elastic energy,
-    /// from its sum just before the strain to the force evaluation after it. The rest of the
-    /// stored energy does not change: the ledger's kinetic energy is that of the peculiar
-    /// velocities, which the strain keeps, and the springs' histories are not strained (the
-    /// change of their stiffness with the overlap is booked by the law as a stiffness change).
-    /// The contact virial's rectangle `-W_aa strain`, booked before issue 19, also counted the
-    /// tangential forces, which do no work on an affine jump the springs do not see.
-    pub(super) fn control_pressure(
-        &mut self,
-        control: &PressureControl,
-        velocity: &mut [Vector],
-    ) -> Result<(), SimError> {
+    /// The strain the control applies over this step: the pressure error read at the step's
+    /// start (contact stress of the last evaluation, the velocities of the step's start) times
+    /// `rate dt`, limited to 1e-4 per step so that overlaps change smoothly.
+    pub(super) fn control_strain(&self, control: &PressureControl) -> Result<f64, SimError> {
         let stress = self.stress();
-        let (pressure, axes): (f64, &[usize]) = match control.confinement {
-            Confinement::Isotropic => (stress.trace() / 3.0, &[0, 1, 2]),
-            Confinement::Normal => (stress[(1, 1)], &[1]),
+        let pressure = match control.confinement {
+            Confinement::Isotropic => stress.trace() / 3.0,
+            Confinement::Normal => stress[(1, 1)],
         };
         if !pressure.is_finite() {
             return Err(SimError::NonFinite {
@@ -109,61 +100,31 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 step: self.steps as usize,
             });
         }
-        // Strain increment, limited to 1e-4 per step so that overlaps change smoothly.
-        let strain = (control.rate * (pressure - control.target) / control.target * self.dt)
-            .clamp(-1e-4, 1e-4);
-        if self.ledger_on {
-            self.elastic_before_strain = Some(self.normal_elastic_energy());
-        }
-        let peculiar: Vec<Vector> = (0..self.grains.len())
-            .map(|i| velocity[i] - self.cell.streaming_velocity(self.grains.position[i].y))
-            .collect();
-        for position in &mut self.grains.position {
-            for &a in axes {
-                position[a] *= 1.0 + strain;
-            }
-        }
+        Ok(
+            (control.rate * (pressure - control.target) / control.target * self.dt)
+                .clamp(-1e-4, 1e-4),
+        )
+    }
+
+    /// Strain the cell affinely by `strain` along the axes of `confinement`: positions with it,
+    /// velocities relative to the mean flow kept. The step applies half its strain before the
+    /// drift and half after it (a symmetric splitting), so that the trapezoid of the elastic
+    /// normal virials at the step's ends is its work to second order ([`control_work`]).
+    pub(super) fn strain_cell(&mut self, strain: f64, confinement: Confinement) {
+        let axes = confinement.axes();
+        let before = self.cell;
         for &a in axes {
             self.cell.length[a] *= 1.0 + strain;
         }
-        for (i, v) in velocity.iter_mut().enumerate() {
-            *v = peculiar[i] + self.cell.streaming_velocity(self.grains.position[i].y);
+        let g = &mut self.grains;
+        for (p, v) in g.position.iter_mut().zip(&mut g.velocity) {
+            let peculiar = *v - before.streaming_velocity(p.y);
+            for &a in axes {
+                p[a] *= 1.0 + strain;
+            }
+            *v = peculiar + self.cell.streaming_velocity(p.y);
         }
         self.neighbors.strain(strain);
-        Ok(())
-    }
-
-    /// The normal elastic energy of the pairs of the neighbour list in overlap at the current
-    /// positions, summed by fixed chunks in pair order (independent of the thread count). A
-    /// pair the list has not caught yet, in the one step in which it goes stale, is missed; it
-    /// has just come into reach, so its energy is of order its overlap^(5/2) at most.
-    fn normal_elastic_energy(&self) -> f64 {
-        let (cell, grains, normal) = (&self.cell, &self.grains, &self.law.normal);
-        let chunks: Vec<f64> = self
-            .neighbors
-            .pairs
-            .par_chunks(pair_loop::PAIR_CHUNK)
-            .map(|chunk| {
-                let mut sum = 0.0;
-                for &(i, j) in chunk {
-                    let (i, j) = (i as usize, j as usize);
-                    let (separation, _, _) =
-                        cell.minimum_image(&grains.position[i], &grains.position[j]);
-                    let (ri, rj) = (grains.radius[i], grains.radius[j]);
-                    let overlap = ri + rj - separation.norm();
-                    if overlap > 0.0 {
-                        let radius = ri * rj / (ri + rj);
-                        sum += normal.elastic_energy_at(
-                            overlap,
-                            radius,
-                            normal.scale(overlap, radius),
-                        );
-                    }
-                }
-                sum
-            })
-            .collect();
-        chunks.iter().sum()
     }
 
     /// Global damping over one step (velocities relative to the mean flow, and spins), booked
@@ -337,10 +298,35 @@ pub enum Confinement {
     Normal,
 }
 
+impl Confinement {
+    /// The axes the control strains.
+    pub fn axes(self) -> &'static [usize] {
+        match self {
+            Confinement::Isotropic => &[0, 1, 2],
+            Confinement::Normal => &[1],
+        }
+    }
+}
+
+/// The work of the control's strain `s` over one step on the elastic normal forces, booked as
+/// boundary work: `-(F_el(X_n) + F_el(X_c)) . delta / 2` summed over the contacts, with
+/// `delta` the strain's displacement of each branch: `s/2` of the branch at the step's start
+/// `X_n` before the drift and `s/2` of the branch before the second half after it, both written
+/// through the branches at the ends, `virial_start` and `virial_end` (the sums of
+/// `l_a n_a f_el` over the strained axes). With velocity Verlet's kinetic increment, the
+/// trapezoid of the forces at the ends over the drift, this closes the change of the normal
+/// elastic energy to `O(dt^3)` a step: the terms left out are `s (F_el(X_n) - F_el(X_c))` and
+/// `s^2 F_el` times the drift. Tangential and viscous forces do no work on the strain: the
+/// springs and the dashpots see the grains' velocities, which the strain does not change.
+pub(super) fn control_work(strain: f64, virial_start: f64, virial_end: f64) -> f64 {
+    let half = 1.0 + 0.5 * strain;
+    -0.25 * strain * ((1.0 + half) * virial_start + virial_end * (1.0 + 1.0 / half) / half)
+}
+
 /// Pressure control: the cell is strained at the rate `rate (P - P_target) / P_target`
 /// (first-order relaxation, time scale 1/rate), positions affinely with it; peculiar velocities
-/// are kept. Its work, `-(sum_contacts l_a f_a) d epsilon` over the strained axes, is booked as
-/// boundary work.
+/// are kept. Its work on the elastic normal forces ([`control_work`]) is booked as boundary
+/// work.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PressureControl {
     /// Target pressure (compression positive).

@@ -28,8 +28,8 @@ mod observables;
 mod pair_loop;
 mod validate;
 
-use controls::set_wall_velocities;
 pub use controls::{Confinement, PressureControl, Velocities};
+use controls::{control_work, set_wall_velocities};
 use integrate::*;
 use pair_loop::*;
 pub use pair_loop::{ContactRecord, ContactSums};
@@ -77,9 +77,6 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// Per-part buffers of the parallel force scatter.
     #[serde(skip)]
     scatter: Vec<ScatterPart>,
-    /// The velocities at the start of the step, kept for the pressure control.
-    #[serde(skip)]
-    previous_velocity: Vec<Vector>,
     /// Whether force evaluations keep the per-contact records of
     /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
     #[serde(skip, default = "on")]
@@ -105,10 +102,6 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// fluctuates (`-V rate <P (P - P_target)> / P_target`).
     #[serde(default)]
     pressure_work: f64,
-    /// The normal elastic energy just before this step's strain by the pressure control, until
-    /// the force evaluation after it books the strain's change of that energy.
-    #[serde(skip)]
-    elastic_before_strain: Option<f64>,
     /// Lees-Edwards images or rough walls in y ([`Simulation::attach_walls`]); `walls` in
     /// checkpoints.
     #[serde(default, rename = "walls")]
@@ -247,7 +240,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
             scatter: Vec::new(),
-            previous_velocity: Vec::new(),
             record_contacts: true,
             ledger_on: true,
             evaluations: 0,
@@ -255,7 +247,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             sliding_dissipation: 0.0,
             global_damping: 0.0,
             pressure_work: 0.0,
-            elastic_before_strain: None,
             boundary: Boundary::LeesEdwards,
         };
         simulation.evaluate_forces_at_rest()?;
@@ -303,28 +294,27 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
             walls.top_surface += walls.top_velocity * dt;
         }
-        if self.pressure_control.is_some() {
-            self.previous_velocity.clone_from(&self.grains.velocity);
+        // The pressure control's strain, from the pressure at the step's start: half of it
+        // now, half after the drift (controls.rs, `control_work`).
+        let control = match self.pressure_control {
+            Some(c) => Some((c, self.control_strain(&c)?)),
+            None => None,
+        };
+        let virial_start = control.map(|(c, _)| self.elastic_virial(c.confinement));
+        if let Some((c, strain)) = control {
+            self.strain_cell(0.5 * strain, c.confinement);
         }
         // The images shear over the step; grains drift and wrap (crossing y shifts x and v_x).
         self.cell.advance(dt);
         // Without pressure control nothing moves the grains between the drift and the
         // packing: one pass does both.
-        let packing = match self.pressure_control {
+        let packing = match control {
             None => Packing::InTheDrift,
             Some(_) => Packing::AfterTheControl,
         };
         let fused = self.kick_drift_wrap(packing)?;
-        if let Some(control) = self.pressure_control {
-            // The control reads the stress with the velocities of the step's start (kept in
-            // `previous_velocity` before the kick) and strains the half-step ones.
-            let mut half = std::mem::replace(
-                &mut self.grains.velocity,
-                std::mem::take(&mut self.previous_velocity),
-            );
-            let controlled = self.control_pressure(&control, &mut half);
-            self.previous_velocity = std::mem::replace(&mut self.grains.velocity, half);
-            controlled?;
+        if let Some((c, strain)) = control {
+            self.strain_cell(0.5 * strain, c.confinement);
         }
         // Neighbour bookkeeping, the dashpots' predicted full-step velocities, the packing.
         let largest = match fused {
@@ -336,10 +326,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.rebuild_neighbors();
         }
         self.evaluate_pairs(Springs::Advance)?;
-        if let Some(before) = self.elastic_before_strain.take() {
-            // The control's strain changed the normal elastic energy from `before` (after the
-            // drift) to what this evaluation finds: exactly its work on the contacts.
-            let work = self.contacts.ledger.normal_elastic - before;
+        if let (Some((c, strain)), Some(start), true) = (control, virial_start, self.ledger_on) {
+            let work = control_work(strain, start, self.elastic_virial(c.confinement));
             self.ledger.boundary_work += work;
             self.pressure_work += work;
         }
@@ -384,6 +372,16 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.time += dt;
         self.steps += 1;
         Ok(())
+    }
+
+    /// The elastic normal virial of the last force evaluation over the axes `confinement`
+    /// strains (see [`ContactSums::elastic_virial`]).
+    fn elastic_virial(&self, confinement: Confinement) -> f64 {
+        confinement
+            .axes()
+            .iter()
+            .map(|&a| self.contacts.elastic_virial[a])
+            .sum()
     }
 
     /// Write a checkpoint (JSON: f64 values round-trip exactly).

@@ -192,6 +192,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         }
                         let term = PairSum::Contact {
                             stress: stress_contribution(&kinematics.branch, &out.force),
+                            elastic_virial: if booked {
+                                kinematics.branch.component_mul(&kinematics.normal)
+                                    * out.elastic_normal_force
+                            } else {
+                                Vector::zeros()
+                            },
                             ledger: *c,
                             sliding,
                         };
@@ -220,6 +226,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         let mut close = |chunk: ChunkSums, ledger: &mut EnergyLedger| {
             ledger.history_discarded += chunk.released;
             sums.stress += chunk.contacts.stress;
+            sums.elastic_virial += chunk.contacts.elastic_virial;
             sums.contacts += chunk.contacts.contacts;
             sums.sliding_power += chunk.contacts.sliding_power;
             add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
@@ -328,11 +335,13 @@ impl ChunkSums {
             PairSum::Released(energy) => self.released += energy,
             PairSum::Contact {
                 stress,
+                elastic_virial,
                 ledger,
                 sliding,
             } => {
                 let totals = &mut self.contacts;
                 totals.stress += stress;
+                totals.elastic_virial += elastic_virial;
                 totals.contacts += 1;
                 totals.sliding_power += sliding;
                 add_ledger(&mut totals.ledger, ledger);
@@ -356,6 +365,11 @@ pub(super) fn add_ledger(sum: &mut ContactLedger, c: &ContactLedger) {
 pub struct ContactSums {
     /// `sum l (x) f` over contacts (V times the contact stress of Eq. 7).
     pub stress: Tensor,
+    /// The diagonal of `sum l (x) n f_el` over contacts: the virial of the elastic normal
+    /// forces alone, whose trapezoid over the pressure control's strain is that strain's work
+    /// (zero when the ledger is off; zero in checkpoints written before it was kept).
+    #[serde(default)]
+    pub elastic_virial: Vector,
     /// Number of contacts in overlap.
     pub contacts: usize,
     /// The contacts' ledger channels summed.
@@ -494,6 +508,7 @@ pub(super) enum PairSum {
     /// A contact in overlap.
     Contact {
         stress: Tensor,
+        elastic_virial: Vector,
         ledger: ContactLedger,
         sliding: f64,
     },
