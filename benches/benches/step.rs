@@ -55,6 +55,7 @@ fn simulator(c: &mut Criterion) {
         target: 1.0,
         rate: sim.cell().shear_rate.max(0.05),
         confinement: granular_sim::simulation::Confinement::Normal,
+        max_strain: 1e-4,
     }))
     .unwrap();
     let n = sim.grains().len();

@@ -63,7 +63,7 @@ pub(crate) struct RunArgs {
 }
 
 impl RunArgs {
-    pub(crate) fn folder(&self, command: &str, preset: PresetName) -> std::path::PathBuf {
+    pub(crate) fn folder(&self, command: &str, preset: &str) -> std::path::PathBuf {
         self.out
             .clone()
             .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/{command}-{preset}")))

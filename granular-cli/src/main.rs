@@ -16,7 +16,7 @@ use commands::bench::{
 use commands::collide::{CollideArgs, run_collide};
 use commands::fit::{FitArgs, run_fit};
 use commands::reproduce::{ReproduceArgs, run_reproduce};
-use commands::shear::{ShearArgs, run_shear};
+use commands::shear::{SceneRunArgs, ShearArgs, run_scene, run_shear};
 use commands::sweep::{SweepArgs, run_sweep};
 use commands::transient::{TransientArgs, run_transient};
 use granular_sim::SimError;
@@ -39,7 +39,10 @@ enum Command {
     Collide(CollideArgs),
     /// Fit a model (eq10, eq11, mu-linear, mu-jop, power, power2) to two columns of a CSV file.
     Fit(FitArgs),
-    /// Prepare a packing at P = 1, shear it at constant normal stress (Lees-Edwards), measure.
+    /// Run a scene file: its grains and material (a preset's or its own), sheared as it says.
+    Run(SceneRunArgs),
+    /// Prepare a packing at the confining pressure, shear it at constant normal stress
+    /// (Lees-Edwards or rough walls), measure.
     Shear(ShearArgs),
     /// A sweep in I, each point started from the previous state: table, CSV, JSON and plots.
     Sweep(SweepArgs),
@@ -81,6 +84,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Collide(args) => run_collide(args),
+        Command::Run(args) => run_scene(args),
         Command::Shear(args) => run_shear(args),
         Command::Sweep(args) => run_sweep(args),
         Command::Transient(args) => run_transient(args),

@@ -317,6 +317,21 @@ fn resuming_under_other_flags_or_another_scene_is_refused() {
         &["seed = 7 (the checkpoint's: 1)"],
         10,
     );
+    // The same run's keys, another material or pressure (a scene's own tables).
+    std::fs::write(
+        dir.join("scene.toml"),
+        "particles = 60\nstrain = 0.2\nblocks = 2\n[cell]\npressure = 2.0\n",
+    )
+    .unwrap();
+    refused(
+        &["shear", "--resume", dir.to_str().unwrap(), "--quiet"],
+        &[
+            "[material] or [cell]",
+            "pressure 2",
+            "is not the checkpoint's",
+        ],
+        10,
+    );
     // A Lees-Edwards checkpoint is not a run between walls.
     std::fs::write(
         dir.join("scene.toml"),

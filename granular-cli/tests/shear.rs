@@ -380,3 +380,98 @@ fn bench_and_export_lammps() {
     );
     assert!(input.contains("fix shear all deform 1 xy erate") && input.contains("run 100"));
 }
+
+/// The measured pressure and inertial number of a summary against the scene's, with the
+/// tolerances decided before any example ran: the pressure within 50% of the scene's (a
+/// 150-grain run over strain 0.3 fluctuates by tens of percent; a pressure in the wrong units
+/// is off by orders of magnitude), I within a factor of 2 of its target.
+fn check_against_scene(summary: &serde_json::Value, scene: &granular_sim::io::scene::Scene) {
+    let target = scene.setup().unwrap().pressure;
+    let p = summary["pressure"].as_f64().unwrap();
+    let i = summary["inertial_number"].as_f64().unwrap();
+    assert!(
+        (p / target - 1.0).abs() < 0.5,
+        "pressure {p} against {target}"
+    );
+    assert!(
+        (0.5..2.0).contains(&(i / scene.inertial)),
+        "I = {i} against {}",
+        scene.inertial
+    );
+    assert!(summary["mu_eq5"].as_f64().unwrap().is_finite());
+}
+
+/// Every scene in scenes/examples runs, at 150 grains over strain 0.3 (flags over the scene),
+/// and gives the pressure and I it asks for.
+#[test]
+fn every_example_scene_runs() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/examples");
+    let mut examples: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    examples.sort();
+    assert!(examples.len() >= 4, "{examples:?}");
+    for example in examples {
+        let started = std::time::Instant::now();
+        let output = granular()
+            .args(["shear", "--scene"])
+            .arg(&example)
+            .args([
+                "--particles",
+                "150",
+                "--strain",
+                "0.3",
+                "--blocks",
+                "2",
+                "--json",
+                "--quiet",
+            ])
+            .output()
+            .unwrap();
+        let summary = json_of(&output);
+        println!(
+            "{}: {:.1} s, I = {}, P = {}, mu = {}",
+            example.display(),
+            started.elapsed().as_secs_f64(),
+            summary["inertial_number"],
+            summary["pressure"],
+            summary["mu_eq7_total"]
+        );
+        check_against_scene(
+            &summary,
+            &granular_sim::io::scene::Scene::read(&example).unwrap(),
+        );
+    }
+}
+
+/// `granular run SCENE` runs a scene with its own material, grains and pressure, writes the
+/// resolved scene with those tables into its folder, and prints the summary.
+#[test]
+fn granular_run_runs_a_scene_of_its_own() {
+    let scene = scratch(
+        "own.toml",
+        "particles = 120\nstrain = 0.4\nblocks = 2\ninertial = 0.1\n\
+         [material]\nkn = 2e5\ngamma_n = 2828.0\nmu_p = 0.3\ndensity = 1.0\n\
+         [grains]\ndistribution = \"uniform\"\nmin = 0.9\nmax = 1.1\n\
+         [cell]\npressure = 2.0\n",
+    );
+    let out = scene.with_file_name("own-run");
+    let output = granular()
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .args(["--json", "--quiet"])
+        .output()
+        .unwrap();
+    let summary = json_of(&output);
+    let written = granular_sim::io::scene::Scene::read(&out.join("scene.toml")).unwrap();
+    assert_eq!(
+        written,
+        granular_sim::io::scene::Scene::read(&scene).unwrap()
+    );
+    assert_eq!(written.cell.unwrap().pressure, 2.0);
+    check_against_scene(&summary, &written);
+}

@@ -13,6 +13,7 @@ pub mod error;
 pub mod io;
 pub mod law_choice;
 pub mod limits;
+pub mod material;
 pub mod measure;
 pub mod names;
 pub mod neighbors;

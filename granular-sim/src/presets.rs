@@ -1,11 +1,16 @@
-//! The presets DS1, DS2, DS3 of docs/physics.md §6, in reduced units: small diameter 1,
-//! grain density 1, confining pressure 1.
+//! The grains and material a run is made of ([`Preset`]): the presets DS1, DS2, DS3 of
+//! docs/physics.md §6, read from the scene files in `scenes/` (built into the library), or a
+//! scene's own `[material]`, `[grains]` and `[cell]` tables.
 //!
-//! These are our choices (the paper's Fig. 1c is not in the text we have): they keep what
+//! The presets are our choices (the paper's Fig. 1c is not in the text we have): they keep what
 //! the text says (DS2 = DS1 with a higher restitution, DS3 = DS1 with a higher grain friction,
-//! restitution falling with impact speed) and fix the rest.
+//! restitution falling with impact speed) and fix the rest, in reduced units: small diameter 1,
+//! grain density 1, confining pressure 1.
 
 use crate::SimError;
+use crate::io::scene::Scene;
+use crate::material::{CellSpec, Material};
+use crate::state::sizes::Sizes;
 use granular_core::{Attraction, ContactLaw, Hertz, HistorySpring, LammpsParameters, Viscoelastic};
 
 /// The presets' names.
@@ -22,22 +27,35 @@ pub enum PresetName {
 
 crate::named!(PresetName, "preset", Ds1 => "ds1", Ds2 => "ds2", Ds3 => "ds3");
 
-/// A named data set: the contact law and the grains.
-#[derive(Debug, Clone, Copy, PartialEq)]
+impl PresetName {
+    /// The preset's scene file, as shipped in `scenes/`.
+    pub fn scene_file(self) -> &'static str {
+        match self {
+            PresetName::Ds1 => include_str!("../../scenes/ds1.toml"),
+            PresetName::Ds2 => include_str!("../../scenes/ds2.toml"),
+            PresetName::Ds3 => include_str!("../../scenes/ds3.toml"),
+        }
+    }
+}
+
+/// The grains and material of a run: a preset's, or a scene's own.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Preset {
-    /// Its name.
-    pub name: PresetName,
+    /// The preset's name; `None` for a scene's own material or grains.
+    pub name: Option<PresetName>,
     /// LAMMPS `gran/hertz/history` parameters.
     pub parameters: LammpsParameters,
-    /// Small diameter.
+    /// The size distribution.
+    pub sizes: Sizes,
+    /// Smallest diameter (the length the time step and the skin are scaled by).
     pub small_diameter: f64,
-    /// Large diameter (20% bidispersity).
+    /// Largest diameter (the walls' thickness, the neighbour bins).
     pub large_diameter: f64,
     /// Grain density.
     pub density: f64,
+    /// Confining pressure.
+    pub pressure: f64,
 }
-
-const KN: f64 = 1e5;
 
 impl Preset {
     /// The preset called `name`, or an error listing the names.
@@ -45,26 +63,87 @@ impl Preset {
         Self::new(name.parse().map_err(SimError::Invalid)?)
     }
 
-    /// The preset `name`.
+    /// The preset `name`, read from its scene file.
     pub fn new(name: PresetName) -> Result<Self, SimError> {
-        let (gamma_n, gamma_t, friction) = match name {
-            PresetName::Ds1 => (2000.0, 1000.0, 0.4),
-            PresetName::Ds2 => (250.0, 125.0, 0.4),
-            PresetName::Ds3 => (2000.0, 1000.0, 0.8),
+        let scene = Scene::parse(name.scene_file(), &format!("scenes/{name}.toml"))?;
+        let (Some(material), Some(sizes), Some(cell)) = (scene.material, scene.grains, scene.cell)
+        else {
+            return Err(SimError::Invalid(format!(
+                "scenes/{name}.toml lacks one of [material], [grains], [cell]"
+            )));
         };
+        let mut preset = Self::from_tables(&material, &sizes, &cell)?;
+        preset.name = Some(name);
+        Ok(preset)
+    }
+
+    /// A scene's own grains and material, checked.
+    pub fn from_tables(
+        material: &Material,
+        sizes: &Sizes,
+        cell: &CellSpec,
+    ) -> Result<Self, SimError> {
+        sizes.validate()?;
+        cell.validate()?;
         Ok(Self {
-            name,
-            parameters: LammpsParameters::new(
-                KN,
-                LammpsParameters::default_kt(KN),
-                gamma_n,
-                gamma_t,
-                friction,
-            )?,
-            small_diameter: 1.0,
-            large_diameter: 1.2,
-            density: 1.0,
+            name: None,
+            parameters: material.parameters()?,
+            sizes: sizes.clone(),
+            small_diameter: sizes.smallest(),
+            large_diameter: sizes.largest(),
+            density: material.density,
+            pressure: cell.pressure,
         })
+    }
+
+    /// The name reports and default folders use: the preset's, or `scene`.
+    pub fn label(&self) -> &'static str {
+        use crate::names::Named;
+        self.name.map_or("scene", |n| n.name())
+    }
+
+    /// The time scale `d sqrt(rho / P)` (`d` the smallest diameter): rates the protocols fix in
+    /// reduced units (the control's least rate, the walls' drag, the transient's damping) are
+    /// in units of its inverse, so that a scene in any consistent units runs the same flow.
+    pub fn time_scale(&self) -> f64 {
+        self.small_diameter * (self.density / self.pressure).sqrt()
+    }
+
+    /// The most strain the pressure control may apply in a step: a fifth of the overlap of two
+    /// small grains under the pressure, relative to their diameter (so that the control moves
+    /// stiff grains as gently as soft ones), and at most 1e-4 (the limit the presets' runs were
+    /// made with, which the fifth exceeds for them: 1.5e-4).
+    pub fn control_strain_limit(&self) -> f64 {
+        (0.2 * self.relative_overlap()).min(1e-4)
+    }
+
+    /// The pressure control's rate while a packing is compressed: `1 / (20 t_c)`, the relaxation
+    /// over about 20 contact times, and at most `375 (delta / d) / t_c` with `delta / d` as in
+    /// [`Preset::control_strain_limit`] (five times that limit): the pressure's response to a
+    /// strain grows as `d / delta`, so stiffer grains need a gentler control to settle rather
+    /// than overshoot. The presets' rate is the first (`375 delta / d` is 0.276 for them).
+    pub fn compression_rate(&self) -> f64 {
+        let t_c = crate::protocol::prepare::contact_time(self, self.pressure);
+        (1.0 / (20.0 * t_c)).min(375.0 * self.relative_overlap() / t_c)
+    }
+
+    /// The overlap of two small grains under the pressure relative to their diameter,
+    /// `(P d^2 / (k_n sqrt(d/4)))^(2/3) / d`.
+    fn relative_overlap(&self) -> f64 {
+        let d = self.small_diameter;
+        (self.pressure * d * d / (self.parameters.kn * (0.25 * d).sqrt())).powf(2.0 / 3.0) / d
+    }
+
+    /// The `[material]` table of this preset (`kt` and `gamma_t` spelled out).
+    pub fn material(&self) -> Material {
+        Material {
+            kn: self.parameters.kn,
+            kt: Some(self.parameters.kt),
+            gamma_n: self.parameters.gamma_n,
+            gamma_t: Some(self.parameters.gamma_t),
+            mu_p: self.parameters.xmu,
+            density: self.density,
+        }
     }
 
     /// The contact law: Hertz + viscoelastic + history spring (LAMMPS `gran/hertz/history`),
@@ -75,5 +154,32 @@ impl Preset {
             .parameters
             .hertz_history()?
             .with_attraction(Attraction::Clamp))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scene files give the numbers the presets had in code before they became files.
+    #[test]
+    fn the_preset_files_hold_the_presets_numbers() {
+        for (name, gamma_n, gamma_t, mu_p) in [
+            (PresetName::Ds1, 2000.0, 1000.0, 0.4),
+            (PresetName::Ds2, 250.0, 125.0, 0.4),
+            (PresetName::Ds3, 2000.0, 1000.0, 0.8),
+        ] {
+            let p = Preset::new(name).unwrap();
+            let kn = 1e5;
+            assert_eq!(
+                p.parameters,
+                LammpsParameters::new(kn, LammpsParameters::default_kt(kn), gamma_n, gamma_t, mu_p)
+                    .unwrap()
+            );
+            assert_eq!((p.small_diameter, p.large_diameter), (1.0, 1.2));
+            assert_eq!((p.density, p.pressure), (1.0, 1.0));
+            assert_eq!(p.sizes, Sizes::bidisperse(1.0, 1.2));
+            assert_eq!(p.name, Some(name));
+        }
     }
 }

@@ -82,23 +82,94 @@ fn value() -> impl Strategy<Value = String> {
     ]
 }
 
+/// The tables' keys, as the errors name them (`material.kn` ...).
+const TABLES: [(&str, &[&str]); 3] = [
+    (
+        "material",
+        &["kn", "kt", "gamma_n", "gamma_t", "mu_p", "density"],
+    ),
+    (
+        "grains",
+        &[
+            "distribution",
+            "diameter",
+            "diameters",
+            "fractions",
+            "min",
+            "max",
+            "median",
+            "sigma",
+            "by",
+        ],
+    ),
+    ("cell", &["pressure"]),
+];
+
+/// Values a table's key may be given: numbers, lists of them, and the names of distributions and
+/// bases (right and wrong).
+fn table_value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        4 => number(),
+        1 => proptest::collection::vec((0.5..2.5f64).prop_map(|v| format!("{v}")), 0..4)
+            .prop_map(|v| format!("[{}]", v.join(", "))),
+        1 => proptest::sample::select(vec![
+            "\"one\"", "\"mixture\"", "\"uniform\"", "\"log-normal\"", "\"gaussian\"",
+            "\"number\"", "\"volume\"", "[0.5, 0.5]", "[1.0, 1.2]",
+        ])
+        .prop_map(str::to_string),
+    ]
+}
+
+/// `key = value` lines, each key once (its first value).
+fn assignments(pairs: Vec<(String, String)>) -> String {
+    let mut seen = std::collections::BTreeSet::new();
+    pairs
+        .into_iter()
+        .filter(|(k, _)| seen.insert(k.clone()))
+        .map(|(k, v)| format!("{k} = {v}\n"))
+        .collect()
+}
+
+/// One table: its name and up to 6 of its keys (or an unknown one), each once.
+fn table() -> impl Strategy<Value = String> {
+    (0..TABLES.len()).prop_flat_map(|t| {
+        let (name, keys) = TABLES[t];
+        let key = prop_oneof![
+            10 => proptest::sample::select(keys.to_vec()).prop_map(str::to_string),
+            1 => Just("unknown_key".to_string()),
+        ];
+        proptest::collection::vec((key, table_value()), 0..7)
+            .prop_map(move |pairs| format!("[{name}]\n{}", assignments(pairs)))
+    })
+}
+
 fn scene_text() -> impl Strategy<Value = String> {
     let key = prop_oneof![
         10 => proptest::sample::select(KEYS.to_vec()).prop_map(str::to_string),
         1 => Just("unknown_key".to_string()),
     ];
-    proptest::collection::vec((key, value()), 0..8).prop_map(|pairs| {
-        let mut seen = std::collections::BTreeSet::new();
-        pairs
-            .into_iter()
-            .filter(|(k, _)| seen.insert(k.clone()))
-            .map(|(k, v)| format!("{k} = {v}\n"))
-            .collect()
-    })
+    (
+        proptest::collection::vec((key, value()), 0..8),
+        proptest::collection::vec(table(), 0..3),
+    )
+        .prop_map(|(pairs, tables)| {
+            let top = assignments(pairs);
+            // Each table once (TOML refuses a table defined twice, with the line).
+            let mut named = std::collections::BTreeSet::new();
+            let tables: String = tables
+                .into_iter()
+                .filter(|t| named.insert(t.lines().next().unwrap_or("").to_string()))
+                .collect();
+            top + &tables
+        })
 }
 
 fn names_a_key(message: &str) -> bool {
     KEYS.iter().any(|k| message.contains(k))
+        || TABLES.iter().any(|(t, keys)| {
+            message.contains(&format!("{t}.")) || keys.iter().any(|k| message.contains(k))
+        })
+        || message.contains("grains:")
         || message.contains("unknown field")
         || message.contains("line")
 }
@@ -124,7 +195,11 @@ proptest! {
             }
             Ok(()) => {
                 let run = scene.run();
-                let per_strain = run.steps_per_strain(&Preset::new(scene.preset).unwrap());
+                let setup = scene.setup().unwrap();
+                let per_strain = run.steps_per_strain(&setup);
+                // The sizes of a valid scene are drawn in bounded time, within their limits.
+                let sizes = setup.sizes.diameters(run.particles.min(2000), run.seed);
+                prop_assert!(sizes.iter().all(|d| *d >= setup.small_diameter && *d <= setup.large_diameter));
                 let longest =
                     (run.transient_strain + run.settle_limit() + run.strain) * per_strain;
                 prop_assert!(longest <= run.max_steps as f64, "{text}: {longest} steps");

@@ -100,6 +100,7 @@ fn pressure_controlled(mut sim: Sim) -> Sim {
         target: 1.0,
         rate: 0.5,
         confinement: Confinement::Normal,
+        max_strain: 1e-4,
     }))
     .unwrap();
     run(sim)

@@ -37,6 +37,7 @@ fn residual_fraction(controlled: bool, halving: u32) -> f64 {
             target: 1.0,
             rate: 0.5,
             confinement: Confinement::Normal,
+            max_strain: 1e-4,
         }))
         .unwrap();
     }
@@ -101,6 +102,7 @@ fn pressure_control_from_a_steady_state_books_its_work_at_the_integrators_order(
             target: 1.0,
             rate: 0.5,
             confinement: Confinement::Normal,
+            max_strain: 1e-4,
         }))
         .unwrap();
     for _ in 0..(4.0 / steady.dt()).round() as usize {

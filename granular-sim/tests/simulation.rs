@@ -385,6 +385,7 @@ fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
             target: 1.0,
             rate: 0.5,
             confinement: Confinement::Normal,
+            max_strain: 1e-4,
         }))
         .unwrap();
     let mut bare = booked.clone();

@@ -8,7 +8,6 @@ use granular_sim::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
-use granular_sim::names::Named;
 use granular_sim::presets::{Preset, PresetName};
 use granular_sim::protocol::collide::{Collision, CollisionReport, Partner, TimeStep, collide};
 
@@ -255,7 +254,7 @@ pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error
             let mut value =
                 serde_json::to_value(report).map_err(|e| SimError::Invalid(e.to_string()))?;
             if let Some(object) = value.as_object_mut() {
-                object.insert("preset".into(), preset.name.name().into());
+                object.insert("preset".into(), preset.label().into());
                 if let Some((e_n, duration)) = extrapolated {
                     object.insert("e_n_extrapolated".into(), (*e_n).into());
                     object.insert("contact_duration_extrapolated".into(), (*duration).into());
@@ -266,7 +265,7 @@ pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error
     } else {
         println!(
             "# preset {} | {:?} + {:?} + {:?} | attraction {:?} | d1 {d1} d2 {d2} density {density}{}",
-            preset.name,
+            preset.label(),
             spec.normal,
             spec.damping,
             spec.tangential,

@@ -149,6 +149,29 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     Ok(scene)
 }
 
+/// Refuse to continue a checkpoint made of another material than the scene's: its contact law
+/// (the five LAMMPS numbers) and its confining pressure (the control's target, or the top
+/// wall's load) must be the scene's.
+fn check_material(
+    sim: &granular_sim::protocol::runner::PresetSimulation,
+    preset: &Preset,
+) -> Result<(), SimError> {
+    let theirs = sim
+        .pressure_control()
+        .map(|c| c.target)
+        .or(sim.walls().map(|w| w.pressure));
+    if *sim.law() != preset.law()? || theirs.is_some_and(|p| p != preset.pressure) {
+        return Err(SimError::Invalid(format!(
+            "the scene's [material] or [cell] ({:?}, pressure {}) is not the checkpoint's \
+             (law {:?}, pressure {theirs:?})",
+            preset.parameters,
+            preset.pressure,
+            sim.law()
+        )));
+    }
+    Ok(())
+}
+
 /// A Lees-Edwards run driven with progress, checkpoints in `out` and the dump; `None` when it
 /// halted after the requested checkpoints.
 fn shear_lees_edwards(
@@ -174,6 +197,7 @@ fn shear_lees_edwards(
                 let ShearCheckpoint { sim, state, .. } =
                     load_checkpoint(&dir.join("checkpoint.json"))?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::LeesEdwards)?;
+                check_material(&sim, preset)?;
                 (sim, state)
             }
             None => {
@@ -219,7 +243,8 @@ fn shear_between_walls(
             Some(dir) => {
                 let WallShearCheckpoint { sim, state, .. } =
                     load_unit_checkpoint(&dir.join("checkpoint.json"))?;
-                scene.check_resumes(&state.run, Some(state.preset), BoundaryKind::Walls)?;
+                scene.check_resumes(&state.run, state.preset, BoundaryKind::Walls)?;
+                check_material(&sim, preset)?;
                 (sim, state)
             }
             None => WallShearState::begin(preset, &run, 0.3, 3.0)?,
@@ -234,7 +259,7 @@ fn shear_between_walls(
 
 pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     let scene = resolve_scene(args)?;
-    let preset = Preset::new(scene.preset)?;
+    let preset = scene.setup()?;
     let out = args.resume.clone().or_else(|| args.out.clone());
     if args.dump == Some(0) {
         return Err(invalid(
@@ -290,7 +315,11 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     } else if let Some(object) = value.as_object() {
         println!(
             "# granular shear: preset {}, {} grains, I = {}, strain {}, boundary {}",
-            preset.name, run.particles, run.inertial, run.strain, scene.boundary
+            preset.label(),
+            run.particles,
+            run.inertial,
+            run.strain,
+            scene.boundary
         );
         for (key, v) in object.iter().filter(|(k, _)| !k.ends_with("_err")) {
             match object.get(&format!("{key}_err")) {
@@ -300,4 +329,55 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+#[derive(clap::Args)]
+pub(crate) struct SceneRunArgs {
+    /// The scene: a TOML file with the run's keys and, where it does not take a preset's, its
+    /// own [material], [grains] and [cell] tables (docs/usage.md lists every key).
+    scene: std::path::PathBuf,
+    /// Run folder: the resolved scene, checkpoints, the summary and the layer profiles.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Write into an --out folder that already holds a run.
+    #[arg(long)]
+    overwrite: bool,
+    /// Seconds of wall time between checkpoints (with --out).
+    #[arg(long, default_value_t = 60.0)]
+    checkpoint_every: f64,
+    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps.
+    #[arg(long, value_name = "EVERY")]
+    dump: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// One JSON summary object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `granular run SCENE`: the scene's shear run (the only protocol a scene describes so far),
+/// as `granular shear --scene SCENE` runs it.
+pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
+    run_shear(&ShearArgs {
+        scene: Some(args.scene.clone()),
+        preset: None,
+        inertial: None,
+        particles: None,
+        strain: None,
+        blocks: None,
+        seed: None,
+        dt_fraction: None,
+        threads: None,
+        max_steps: None,
+        overwrite: args.overwrite,
+        boundary: None,
+        out: args.out.clone(),
+        resume: None,
+        checkpoint_every: args.checkpoint_every,
+        halt_after: None,
+        dump: args.dump,
+        quiet: args.quiet,
+        json: args.json,
+    })
 }

@@ -50,7 +50,7 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
     };
-    let out = args.common.folder("sweep", preset.name);
+    let out = args.common.folder("sweep", preset.label());
     granular_sim::io::files::check_writable_folder(&out)?;
     let table = with_threads(args.common.threads, || {
         crate::report::sweep::sweep(&preset, &inertial, &template, &out)

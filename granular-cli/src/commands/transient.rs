@@ -106,7 +106,7 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
         granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
     }
-    let out = args.common.folder("transient", preset.name);
+    let out = args.common.folder("transient", preset.label());
     granular_sim::io::files::check_writable_folder(&out)?;
     let checkpoint = out.join("checkpoint.json");
     let mut monitor = Monitor::quiet();

@@ -7,7 +7,6 @@ use crate::error::invalid;
 use crate::report::plot::{Axes, Mark, Series, plot};
 use granular_sim::SimError;
 use granular_sim::measure::summary::{Estimate, ShearSummary, flat_json};
-use granular_sim::names::Named;
 use granular_sim::presets::Preset;
 use granular_sim::protocol::shear::ShearRun;
 use granular_sim::protocol::sweep::points;
@@ -135,7 +134,7 @@ pub fn sweep(
         "preset": preset.name,
         "kn": preset.parameters.kn, "kt": preset.parameters.kt, "gamma_n": preset.parameters.gamma_n,
         "gamma_t": preset.parameters.gamma_t, "mu_p": preset.parameters.xmu,
-        "diameters": [preset.small_diameter, preset.large_diameter], "density": preset.density, "pressure": 1.0,
+        "diameters": [preset.small_diameter, preset.large_diameter], "density": preset.density, "pressure": preset.pressure,
         "particles": template.particles, "inertial": inertial, "transient_strain": template.transient_strain,
         "strain": template.strain, "blocks": template.blocks, "seed": template.seed, "dt_fraction": template.dt_fraction,
         "boundary": "lees-edwards",
@@ -146,7 +145,7 @@ pub fn sweep(
     let _ = writeln!(
         table,
         "# granular sweep: preset {}, {} grains, strain {} per point (results in {})",
-        preset.name,
+        preset.label(),
         template.particles,
         template.strain,
         out.display()
@@ -174,7 +173,7 @@ pub fn sweep(
         );
         summaries.push(s.clone());
         // Write as we go: what was written before an error stays consistent.
-        let text = csv(summaries.iter().map(|s| (preset.name.name(), s)))
+        let text = csv(summaries.iter().map(|s| (preset.label(), s)))
             .map_err(|e| SimError::output(&out.join("sweep.csv"), e))?;
         write("sweep.csv", &text)?;
         let rows: Vec<serde_json::Value> = summaries.iter().map(row).collect();

@@ -1,10 +1,14 @@
-//! Scenes as TOML: every option of a shear run with documented defaults. `granular shear
-//! --scene FILE` reads one; every run writes the resolved scene next to its results.
+//! Scenes as TOML: every option of a shear run with documented defaults, and the grains and
+//! material it is made of, a preset's or the scene's own tables (`[material]`, `[grains]`,
+//! `[cell]`). `granular shear --scene FILE` reads one; every run writes the resolved scene next
+//! to its results; the presets themselves are scene files (`scenes/ds1.toml` ...).
 
 use crate::SimError;
+use crate::material::{CellSpec, Material};
 use crate::presets::{Preset, PresetName};
 use crate::protocol::shear::ShearRun;
 use crate::state::boundary::BoundaryKind;
+use crate::state::sizes::Sizes;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -12,8 +16,18 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scene {
-    /// Preset (`ds1`, `ds2`, `ds3`). Default `ds1`.
+    /// Preset (`ds1`, `ds2`, `ds3`): the grains and material, where the scene's own tables do
+    /// not replace them. Default `ds1`.
     pub preset: PresetName,
+    /// The contact law's parameters and the grain density (replaces the preset's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub material: Option<Material>,
+    /// The size distribution (replaces the preset's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grains: Option<Sizes>,
+    /// The confining pressure (replaces the preset's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cell: Option<CellSpec>,
     /// Number of grains. Default 1000.
     pub particles: usize,
     /// Target inertial number. Default 0.1.
@@ -43,6 +57,9 @@ impl Default for Scene {
     fn default() -> Self {
         Self {
             preset: PresetName::Ds1,
+            material: None,
+            grains: None,
+            cell: None,
             particles: 1000,
             inertial: 0.1,
             transient_strain: 1.0,
@@ -62,13 +79,39 @@ impl Scene {
     pub fn read(path: &Path) -> Result<Self, SimError> {
         let text =
             std::fs::read_to_string(path).map_err(|e| SimError::input(path, e.to_string()))?;
-        let scene: Self = toml::from_str(&text)
-            .map_err(|e| SimError::input(path, e.to_string().trim_end().to_string()))?;
+        let scene = Self::parse(&text, &path.display().to_string())?;
         scene.validate()?;
         Ok(scene)
     }
 
-    /// Check every value against its limit (the run's, [`ShearRun::check`], at the preset's
+    /// Parse a TOML scene from `text` (`origin` names it in errors), without checking its
+    /// values' limits ([`Scene::validate`]).
+    pub fn parse(text: &str, origin: &str) -> Result<Self, SimError> {
+        toml::from_str(text).map_err(|e| {
+            SimError::input(
+                std::path::Path::new(origin),
+                e.to_string().trim_end().to_string(),
+            )
+        })
+    }
+
+    /// The grains and material of this scene: the preset's, with each of the scene's own
+    /// tables in place of the preset's part (the name is then the scene's, not the preset's).
+    pub fn setup(&self) -> Result<Preset, SimError> {
+        let preset = Preset::new(self.preset)?;
+        if self.material.is_none() && self.grains.is_none() && self.cell.is_none() {
+            return Ok(preset);
+        }
+        Preset::from_tables(
+            &self.material.unwrap_or_else(|| preset.material()),
+            self.grains.as_ref().unwrap_or(&preset.sizes),
+            &self.cell.unwrap_or(CellSpec {
+                pressure: preset.pressure,
+            }),
+        )
+    }
+
+    /// Check every value against its limit (the run's, [`ShearRun::check`], at the scene's
     /// time step and shear rate).
     pub fn validate(&self) -> Result<(), SimError> {
         if self.threads == 0 {
@@ -77,7 +120,7 @@ impl Scene {
             ));
         }
         let run = self.run();
-        run.check(run.steps_per_strain(&Preset::new(self.preset)?))
+        run.check(run.steps_per_strain(&self.setup()?))
     }
 
     /// Refuse to continue a checkpoint's run (`theirs`, of `preset` between `boundary`) under

@@ -165,7 +165,7 @@ pub fn export_lammps(
         data,
         "granular export: preset {}, {} grains, steady shear at gammadot {}\n\n{} atoms\n1 atom types\n\n\
          0 {} xlo xhi\n0 {} ylo yhi\n0 {} zlo zhi\n{} 0 0 xy xz yz\n\nAtoms # sphere\n",
-        preset.name,
+        preset.label(),
         g.len(),
         sim.cell().shear_rate,
         g.len(),
@@ -252,7 +252,7 @@ pub fn tiled_shear(
 ) -> Result<PresetSimulation, SimError> {
     let (mut cell, mut grains) = crate::state::packing::tile(base.cell(), base.grains(), copies)?;
     let d = crate::protocol::prepare::equivalent_diameter(base);
-    cell.shear_rate = inertial / d * (1.0 / preset.density).sqrt(); // P = 1
+    cell.shear_rate = inertial / d * (preset.pressure / preset.density).sqrt();
     for (v, p) in grains.velocity.iter_mut().zip(&grains.position) {
         *v += cell.streaming_velocity(p.y);
     }

@@ -51,9 +51,9 @@ impl ShearRun {
     /// rate of [`ShearState::begin`] from the mixture's equivalent diameter, the time step of
     /// [`crate::protocol::prepare::prepare`].
     pub fn steps_per_strain(&self, preset: &Preset) -> f64 {
-        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles);
-        let shear_rate = self.inertial / d * (1.0 / preset.density).sqrt();
-        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, 1.0);
+        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles, self.seed);
+        let shear_rate = self.inertial / d * (preset.pressure / preset.density).sqrt();
+        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, preset.pressure);
         1.0 / (shear_rate * dt)
     }
 
@@ -320,7 +320,7 @@ struct BlockStart {
 }
 
 impl ShearState {
-    /// Switch `sim` to shear at `run.inertial` under constant normal stress 1.
+    /// Switch `sim` to shear at `run.inertial` under the constant normal stress of `preset`.
     pub fn begin<N: NormalModel, D: DampingModel, T: TangentialModel>(
         sim: &mut Simulation<N, D, T>,
         run: &ShearRun,
@@ -347,20 +347,21 @@ impl ShearState {
             )));
         }
         let d = equivalent_diameter(sim);
-        let shear_rate = run.inertial / d * (1.0 / preset.density).sqrt(); // P = 1
+        let shear_rate = run.inertial / d * (preset.pressure / preset.density).sqrt();
         run.check(1.0 / (shear_rate * sim.dt()))?;
         // Keep the velocities relative to the flow, and switch the flow to the new rate.
         sim.set_shear_rate(shear_rate, Velocities::RelativeToFlow)?;
         // The cell height relaxes to the pressure over a strain of about one.
         sim.set_pressure_control(Some(PressureControl {
-            target: 1.0,
-            rate: shear_rate.max(0.05),
+            target: preset.pressure,
+            rate: shear_rate.max(0.05 / preset.time_scale()),
             confinement: Confinement::Normal,
+            max_strain: preset.control_strain_limit(),
         }))?;
         let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt())).ceil() as u64;
         Ok(Self {
             run: *run,
-            preset: Some(preset.name),
+            preset: preset.name,
             shear_rate,
             diameter: d,
             density: preset.density,

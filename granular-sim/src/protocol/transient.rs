@@ -34,10 +34,11 @@ pub struct TransientRun {
     pub dt_fraction: f64,
     /// Thickness of the middle layer, as a fraction of the gap.
     pub layer_fraction: f64,
-    /// Global damping rate (1/time), on the grains' velocities relative to the wall profile and
-    /// on the top wall's vertical motion.
+    /// Global damping rate, on the grains' velocities relative to the wall profile and on the
+    /// top wall's vertical motion, in units of the inverse time scale
+    /// ([`crate::presets::Preset::time_scale`]).
     pub global_damping: f64,
-    /// Drag rate on the top wall's vertical motion (1/time).
+    /// Drag rate on the top wall's vertical motion, in units of the inverse time scale.
     pub wall_drag: f64,
     /// Time windows the record is averaged into.
     pub windows: usize,
@@ -73,10 +74,11 @@ impl TransientRun {
     /// times its least strain) at the slow rate, then the record at the fast one, at the time
     /// step of [`prepare`] and the mixture's equivalent diameter.
     pub fn check_steps(&self, preset: &Preset) -> Result<(), SimError> {
-        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, 1.0);
-        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles);
+        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, preset.pressure);
+        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles, self.seed);
         // Steps per unit strain at inertial number I: H / (V dt), V = I H sqrt(P / rho) / d.
-        let per_strain = |inertial: f64| d * preset.density.sqrt() / (inertial * dt);
+        let per_strain =
+            |inertial: f64| d * (preset.density / preset.pressure).sqrt() / (inertial * dt);
         let preshear = 10.0 * self.preshear_strain.max(1.0);
         let longest = preshear * per_strain(self.from) + self.strain * per_strain(self.to);
         crate::limits::check_steps(
@@ -378,12 +380,12 @@ impl TransientState {
         let thickness = preset.large_diameter;
         let d = equivalent_diameter(&sim);
         let rho = preset.density;
-        // Wall speed for a nominal I across the gap: V = I H sqrt(P / rho) / d, P = 1.
+        // Wall speed for a nominal I across the gap: V = I H sqrt(P / rho) / d.
         let gap = sim.cell().length.y - 2.0 * thickness;
-        let speed = |inertial: f64| inertial * gap / d / rho.sqrt();
-        sim.attach_walls(thickness, speed(run.from), 1.0)?;
-        sim.set_global_damping(run.global_damping)?;
-        sim.set_wall_drag(run.wall_drag)?;
+        let speed = |inertial: f64| inertial * gap / d / (rho / preset.pressure).sqrt();
+        sim.attach_walls(thickness, speed(run.from), preset.pressure)?;
+        sim.set_global_damping(run.global_damping / preset.time_scale())?;
+        sim.set_wall_drag(run.wall_drag / preset.time_scale())?;
         let settling = WallSettling::new(
             &sim,
             run.preshear_strain,

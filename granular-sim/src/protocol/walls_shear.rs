@@ -20,8 +20,8 @@ use serde::{Deserialize, Serialize};
 pub struct WallShearState {
     /// The run.
     pub run: ShearRun,
-    /// The preset it was made of.
-    pub preset: PresetName,
+    /// The preset it was made of (`None`: a scene's own grains and material).
+    pub preset: Option<PresetName>,
     /// Thickness of the measured middle layer, as a fraction of the gap.
     layer_fraction: f64,
     diameter: f64,
@@ -49,7 +49,8 @@ struct Blocks {
 
 impl WallShearState {
     /// The prepared packing between walls moving at the run's nominal rate, and the run at its
-    /// start.
+    /// start; `layer_fraction` of the gap measured, the top wall's drag `wall_drag` in units of
+    /// the inverse time scale ([`Preset::time_scale`]).
     pub fn begin(
         preset: &Preset,
         run: &ShearRun,
@@ -62,8 +63,12 @@ impl WallShearState {
         let d = equivalent_diameter(&sim);
         let rho = preset.density;
         let gap = sim.cell().length.y - 2.0 * thickness;
-        sim.attach_walls(thickness, run.inertial * gap / d / rho.sqrt(), 1.0)?;
-        sim.set_wall_drag(wall_drag)?;
+        sim.attach_walls(
+            thickness,
+            run.inertial * gap / d / (rho / preset.pressure).sqrt(),
+            preset.pressure,
+        )?;
+        sim.set_wall_drag(wall_drag / preset.time_scale())?;
         let settling = WallSettling::new(
             &sim,
             run.transient_strain,
@@ -257,7 +262,8 @@ impl Unitwise for WallShearState {
     }
 }
 
-/// Steady shear between rough walls, run to its end: the summary and the layer profiles.
+/// Steady shear between rough walls, run to its end: the summary and the layer profiles
+/// (arguments as [`WallShearState::begin`]'s).
 pub fn shear_walls(
     preset: &Preset,
     run: &ShearRun,

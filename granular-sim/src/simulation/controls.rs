@@ -23,6 +23,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             }
             granular_core::positive("pressure target", c.target)?;
             granular_core::non_negative("pressure control rate", c.rate)?;
+            granular_core::positive("pressure control max_strain", c.max_strain)?;
         }
         self.pressure_control = control;
         Ok(())
@@ -86,7 +87,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// The strain the control applies over this step: the pressure error read at the step's
     /// start (contact stress of the last evaluation, the velocities of the step's start) times
-    /// `rate dt`, limited to 1e-4 per step so that overlaps change smoothly.
+    /// `rate dt`, limited to the control's `max_strain` per step.
     pub(super) fn control_strain(&self, control: &PressureControl) -> Result<f64, SimError> {
         let stress = self.stress();
         let pressure = match control.confinement {
@@ -102,7 +103,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         Ok(
             (control.rate * (pressure - control.target) / control.target * self.dt)
-                .clamp(-1e-4, 1e-4),
+                .clamp(-control.max_strain, control.max_strain),
         )
     }
 
@@ -335,6 +336,15 @@ pub struct PressureControl {
     pub rate: f64,
     /// Which stress and axes.
     pub confinement: Confinement,
+    /// The most strain a step may apply, so that overlaps change smoothly: a fraction of the
+    /// grains' overlap relative to their size ([`crate::presets::Preset::control_strain_limit`]
+    /// for the protocols). 1e-4 in checkpoints written before it was kept.
+    #[serde(default = "default_max_strain")]
+    pub max_strain: f64,
+}
+
+fn default_max_strain() -> f64 {
+    1e-4
 }
 
 /// Wall grains move with their wall and do not spin.

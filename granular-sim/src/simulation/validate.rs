@@ -139,6 +139,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         if let Some(control) = &self.pressure_control {
             positive("pressure_control.target", control.target)?;
             positive("pressure_control.rate", control.rate)?;
+            positive("pressure_control.max_strain", control.max_strain)?;
         }
         if let Boundary::Walls(walls) = &self.boundary
             && !(walls.free <= walls.top_start && walls.top_start <= n && walls.free >= 1)

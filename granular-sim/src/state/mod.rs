@@ -5,4 +5,5 @@ pub mod boundary;
 pub mod cell;
 pub mod grains;
 pub mod packing;
+pub mod sizes;
 pub mod walls;
