@@ -475,3 +475,61 @@ fn granular_run_runs_a_scene_of_its_own() {
     assert_eq!(written.cell.unwrap().pressure, 2.0);
     check_against_scene(&summary, &written);
 }
+
+/// `--replicas 2` is the runs of seeds 1 and 2: its means are theirs averaged, its block error
+/// `sqrt(e1^2 + e2^2) / 2`, its error across replicas `|x1 - x2| / 2` (to round-off: 1e-12 of
+/// the value); on 2 threads the same, bit for bit, as on 1.
+#[test]
+fn replicas_combine_the_runs_of_consecutive_seeds() {
+    let small = [
+        "--particles",
+        "60",
+        "--strain",
+        "0.2",
+        "--blocks",
+        "2",
+        "--json",
+    ];
+    let run = |extra: &[&str]| {
+        json_of(
+            &granular()
+                .arg("shear")
+                .args(small)
+                .args(extra)
+                .output()
+                .unwrap(),
+        )
+    };
+    let combined = run(&["--replicas", "2"]);
+    let (one, two) = (run(&["--seed", "1"]), run(&["--seed", "2"]));
+    for key in ["mu_eq7_total", "mu_eq5", "solid_fraction", "pressure"] {
+        let value = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+        let (a, b) = (value(&one, key), value(&two, key));
+        let (ea, eb) = (
+            value(&one, &format!("{key}_err")),
+            value(&two, &format!("{key}_err")),
+        );
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs().max(1e-300);
+        assert_eq!(value(&combined, key), (a + b) / 2.0, "{key}");
+        assert!(close(
+            value(&combined, &format!("{key}_err")),
+            (ea * ea + eb * eb).sqrt() / 2.0
+        ));
+        assert!(close(
+            value(&combined, &format!("{key}_replica_err")),
+            (a - b).abs() / 2.0
+        ));
+    }
+    assert_eq!(combined["replicas"], 2);
+    // All but the throughput.
+    let without_speed = |mut v: serde_json::Value| {
+        v.as_object_mut()
+            .unwrap()
+            .remove("particle_steps_per_second");
+        v
+    };
+    assert_eq!(
+        without_speed(run(&["--replicas", "2", "--threads", "2"])),
+        without_speed(combined)
+    );
+}

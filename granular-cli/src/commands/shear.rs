@@ -14,8 +14,8 @@ use granular_sim::protocol::runner::{
     Monitor, Outcome, ShearCheckpoint, WallShearCheckpoint, drive, drive_units, load_checkpoint,
     load_unit_checkpoint,
 };
-use granular_sim::protocol::shear::ShearState;
-use granular_sim::protocol::walls_shear::WallShearState;
+use granular_sim::protocol::shear::{ShearRun, ShearState, shear};
+use granular_sim::protocol::walls_shear::{WallShearState, shear_walls};
 use granular_sim::state::boundary::BoundaryKind;
 use std::path::Path;
 
@@ -81,6 +81,10 @@ pub(crate) struct ShearArgs {
     /// One JSON summary object.
     #[arg(long)]
     pub(crate) json: bool,
+    /// Independent replicas: packings from seeds SEED, SEED+1, ..., run in parallel on the
+    /// threads, combined into the mean, the error across replicas and the block error.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) replicas: u64,
 }
 
 pub(crate) fn output_error(path: &std::path::Path, e: impl ToString) -> SimError {
@@ -257,9 +261,48 @@ fn shear_between_walls(
     })
 }
 
+/// `replicas` runs of the scene from consecutive seeds, in parallel on its threads (each
+/// replica's force loop on the same pool): their summaries, in seed order.
+fn shear_replicas(
+    scene: &Scene,
+    preset: &Preset,
+    replicas: u64,
+) -> Result<Vec<ShearSummary>, Error> {
+    use rayon::prelude::*;
+    let run = scene.run();
+    let last = run.seed.checked_add(replicas - 1).ok_or_else(|| {
+        invalid(format!(
+            "--seed {} with --replicas {replicas}: the replicas' seeds pass 2^64",
+            run.seed
+        ))
+    })?;
+    let summaries = with_threads(scene.threads, || {
+        (run.seed..=last)
+            .into_par_iter()
+            .map(|seed| {
+                let run = ShearRun { seed, ..run };
+                match scene.boundary {
+                    BoundaryKind::LeesEdwards => {
+                        let mut sim = prepare(preset, run.particles, seed, run.dt_fraction)?;
+                        shear(&mut sim, &run, preset)
+                    }
+                    BoundaryKind::Walls => shear_walls(preset, &run, 0.3, 3.0).map(|(s, _)| s),
+                }
+            })
+            .collect::<Result<Vec<_>, SimError>>()
+    })?;
+    Ok(summaries)
+}
+
 pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     let scene = resolve_scene(args)?;
     let preset = scene.setup()?;
+    if args.replicas == 0 {
+        return Err(invalid("--replicas 0: at least one replica is needed"));
+    }
+    if args.replicas > 1 {
+        return run_replicas(args, &scene, &preset);
+    }
     let out = args.resume.clone().or_else(|| args.out.clone());
     if args.dump == Some(0) {
         return Err(invalid(
@@ -281,7 +324,6 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
         refuse_a_run_folder(dir, args.overwrite)?;
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
-    let run = scene.run();
     let driven = if scene.boundary == BoundaryKind::Walls {
         if args.dump.is_some() {
             return Err(invalid(
@@ -313,20 +355,8 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     if args.json {
         println!("{value}");
     } else if let Some(object) = value.as_object() {
-        println!(
-            "# granular shear: preset {}, {} grains, I = {}, strain {}, boundary {}",
-            preset.label(),
-            run.particles,
-            run.inertial,
-            run.strain,
-            scene.boundary
-        );
-        for (key, v) in object.iter().filter(|(k, _)| !k.ends_with("_err")) {
-            match object.get(&format!("{key}_err")) {
-                Some(e) => println!("{key:<28} {v:<24} +- {e}"),
-                None => println!("{key:<28} {v}"),
-            }
-        }
+        println!("# granular shear: {}", describe(&scene, &preset));
+        print_table(object);
     }
     Ok(())
 }
@@ -379,5 +409,74 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
         dump: args.dump,
         quiet: args.quiet,
         json: args.json,
+        replicas: 1,
     })
+}
+
+/// `granular shear --replicas R`: the replicas' combined summary (and each replica's in
+/// `replicas.json` with `--out`). Replicas run to their end: no checkpoints, dumps or resume yet.
+fn run_replicas(args: &ShearArgs, scene: &Scene, preset: &Preset) -> Result<(), Error> {
+    if args.resume.is_some() || args.dump.is_some() || args.halt_after.is_some() {
+        return Err(invalid(
+            "--replicas with --resume, --dump or --halt-after: replicas run to their end, \
+             without checkpoints or dumps (not yet implemented)",
+        ));
+    }
+    if let Some(dir) = &args.out {
+        refuse_a_run_folder(dir, args.overwrite)?;
+        write_file(dir, "scene.toml", &scene.to_toml()?)?;
+    }
+    let summaries = shear_replicas(scene, preset, args.replicas)?;
+    let combined = granular_sim::measure::replicas::combine(&summaries)?;
+    if let Some(dir) = &args.out {
+        let each: Vec<serde_json::Value> = summaries.iter().map(flat_json).collect();
+        write_file(
+            dir,
+            "replicas.json",
+            &format!("{:#}\n", serde_json::Value::from(each)),
+        )?;
+        write_file(dir, "summary.json", &format!("{combined:#}\n"))?;
+    }
+    if args.json {
+        println!("{combined}");
+    } else if let Some(object) = combined.as_object() {
+        let seed = scene.run().seed;
+        println!(
+            "# granular shear: {} replicas (seeds {seed} to {}), {}; +- the block error, then \
+             the error across replicas",
+            args.replicas,
+            seed + (args.replicas - 1),
+            describe(scene, preset)
+        );
+        print_table(object);
+    }
+    Ok(())
+}
+
+/// A flat summary as a table: each value, `+-` its block error, and `+-` its error across
+/// replicas where there is one.
+fn print_table(object: &serde_json::Map<String, serde_json::Value>) {
+    for (key, v) in object.iter().filter(|(k, _)| !k.ends_with("_err")) {
+        match (
+            object.get(&format!("{key}_err")),
+            object.get(&format!("{key}_replica_err")),
+        ) {
+            (Some(e), Some(r)) => println!("{key:<28} {v:<24} +- {e:<24} +- {r}"),
+            (Some(e), None) => println!("{key:<28} {v:<24} +- {e}"),
+            _ => println!("{key:<28} {v}"),
+        }
+    }
+}
+
+/// The run a summary is of, in words.
+fn describe(scene: &Scene, preset: &Preset) -> String {
+    let run = scene.run();
+    format!(
+        "preset {}, {} grains, I = {}, strain {}, boundary {}",
+        preset.label(),
+        run.particles,
+        run.inertial,
+        run.strain,
+        scene.boundary
+    )
 }

@@ -2,4 +2,5 @@
 //! from them, and the exact coarse graining of grains and contacts into layers.
 
 pub mod layers;
+pub mod replicas;
 pub mod summary;

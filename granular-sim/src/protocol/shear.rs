@@ -706,7 +706,7 @@ impl ShearState {
     }
 }
 
-/// Shear at `run.inertial` under constant normal stress 1 and measure.
+/// Shear at `run.inertial` under the constant normal stress of `preset` and measure.
 pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &mut Simulation<N, D, T>,
     run: &ShearRun,
