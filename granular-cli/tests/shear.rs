@@ -474,6 +474,12 @@ fn granular_run_runs_a_scene_of_its_own() {
     );
     assert_eq!(written.cell.unwrap().pressure, 2.0);
     check_against_scene(&summary, &written);
+    // The summary says which scene it is of.
+    assert_eq!(summary["scene"], written.identity().unwrap());
+    assert_eq!(summary["preset"], "scene");
+    let mut other = written.clone();
+    other.seed += 1;
+    assert_ne!(other.identity().unwrap(), written.identity().unwrap());
 }
 
 /// `--replicas 2` is the runs of seeds 1 and 2: its means are theirs averaged, its block error

@@ -347,7 +347,8 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
             }
         }
     };
-    let value = flat_json(&summary);
+    let mut value = flat_json(&summary);
+    label_with_scene(&mut value, &scene)?;
     if let Some(dir) = &out {
         write_file(dir, "summary.json", &format!("{value:#}\n"))?;
         write_profile(dir, &profile)?;
@@ -427,7 +428,8 @@ fn run_replicas(args: &ShearArgs, scene: &Scene, preset: &Preset) -> Result<(), 
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
     let summaries = shear_replicas(scene, preset, args.replicas)?;
-    let combined = granular_sim::measure::replicas::combine(&summaries)?;
+    let mut combined = granular_sim::measure::replicas::combine(&summaries)?;
+    label_with_scene(&mut combined, scene)?;
     if let Some(dir) = &args.out {
         let each: Vec<serde_json::Value> = summaries.iter().map(flat_json).collect();
         write_file(
@@ -479,4 +481,14 @@ fn describe(scene: &Scene, preset: &Preset) -> String {
         run.strain,
         scene.boundary
     )
+}
+
+/// The summary labelled with the scene it is of: `scene` (its identity, [`Scene::identity`])
+/// and `preset` (the preset's name, or `scene` for a scene's own grains and material).
+fn label_with_scene(summary: &mut serde_json::Value, scene: &Scene) -> Result<(), Error> {
+    if let Some(object) = summary.as_object_mut() {
+        object.insert("scene".into(), scene.identity()?.into());
+        object.insert("preset".into(), scene.setup()?.label().into());
+    }
+    Ok(())
 }

@@ -195,6 +195,19 @@ impl Scene {
         }
     }
 
+    /// The scene's identity: FNV-1a (64 bits) of its resolved TOML ([`Scene::to_toml`]), as
+    /// 16 hexadecimal digits. Two runs with one identity ran the same scene (threads aside).
+    pub fn identity(&self) -> Result<String, SimError> {
+        let mut scene = self.clone();
+        scene.threads = 1;
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        for byte in scene.to_toml()?.bytes() {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        Ok(format!("{hash:016x}"))
+    }
+
     /// The scene as TOML.
     pub fn to_toml(&self) -> Result<String, SimError> {
         toml::to_string(self).map_err(|e| SimError::Invalid(e.to_string()))
