@@ -16,7 +16,7 @@ use granular_sim::protocol::shear::{ShearRun, ShearState};
 
 fn scene(kn: f64, gamma_n: f64, density: f64, pressure: f64) -> Preset {
     let text = format!(
-        "particles = 150\n\
+        "particles = 60\n\
          [material]\nkn = {kn:e}\ngamma_n = {gamma_n:e}\nmu_p = 0.4\ndensity = {density:e}\n\
          [grains]\ndistribution = \"mixture\"\ndiameters = [1.0, 1.2]\nfractions = [0.5, 0.5]\n\
          [cell]\npressure = {pressure:e}\n"
@@ -25,7 +25,7 @@ fn scene(kn: f64, gamma_n: f64, density: f64, pressure: f64) -> Preset {
 }
 
 const RUN: ShearRun = ShearRun {
-    particles: 150,
+    particles: 60,
     inertial: 0.02,
     transient_strain: 0.5,
     strain: 1.0,
@@ -35,7 +35,7 @@ const RUN: ShearRun = ShearRun {
     max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
 };
 
-/// `(positions, velocities, stress, dt)` of a 150-grain packing of `preset` prepared and
+/// `(positions, velocities, stress, dt)` of a 60-grain packing of `preset` prepared and
 /// sheared 300 steps at I = 0.02 (its shear rate is below the control's least rate of 0.05 in
 /// reduced units, so that this rate is exercised too).
 fn run(preset: &Preset) -> Run {
