@@ -117,14 +117,19 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         for &a in axes {
             self.cell.length[a] *= 1.0 + strain;
         }
-        let g = &mut self.grains;
-        for (p, v) in g.position.iter_mut().zip(&mut g.velocity) {
-            let peculiar = *v - before.streaming_velocity(p.y);
-            for &a in axes {
-                p[a] *= 1.0 + strain;
-            }
-            *v = peculiar + self.cell.streaming_velocity(p.y);
-        }
+        let (g, after) = (&mut self.grains, self.cell);
+        g.position
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(g.velocity.par_chunks_mut(GRAIN_CHUNK))
+            .for_each(|(position, velocity)| {
+                for (p, v) in position.iter_mut().zip(velocity) {
+                    let peculiar = *v - before.streaming_velocity(p.y);
+                    for &a in axes {
+                        p[a] *= 1.0 + strain;
+                    }
+                    *v = peculiar + after.streaming_velocity(p.y);
+                }
+            });
         self.neighbors.strain(strain);
     }
 
