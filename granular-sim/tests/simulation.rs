@@ -388,6 +388,17 @@ fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
             max_strain: 1e-4,
         }))
         .unwrap();
+    // A control that could strain the cell by more than 1% a step is refused, named.
+    let mut control = booked.pressure_control().unwrap();
+    control.max_strain = 0.5;
+    let refused = booked
+        .clone()
+        .set_pressure_control(Some(control))
+        .unwrap_err();
+    assert!(
+        refused.to_string().contains("max_strain = 0.5"),
+        "{refused}"
+    );
     let mut bare = booked.clone();
     bare.set_ledger(false);
     assert!(booked.ledger_on() && !bare.ledger_on());

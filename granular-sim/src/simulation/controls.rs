@@ -23,7 +23,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             }
             granular_core::positive("pressure target", c.target)?;
             granular_core::non_negative("pressure control rate", c.rate)?;
-            granular_core::positive("pressure control max_strain", c.max_strain)?;
+            check_max_strain("pressure control max_strain", c.max_strain)?;
         }
         self.pressure_control = control;
         Ok(())
@@ -350,6 +350,22 @@ pub struct PressureControl {
 
 fn default_max_strain() -> f64 {
     1e-4
+}
+
+/// The largest strain per step a pressure control may be given: beyond a few percent a step the
+/// affine jump is no longer small against the overlaps, and at 1 a compression would invert the
+/// cell.
+pub const MAX_STRAIN_PER_STEP: f64 = 0.01;
+
+/// Check a control's `max_strain`: positive and at most [`MAX_STRAIN_PER_STEP`].
+pub(super) fn check_max_strain(name: &'static str, value: f64) -> Result<(), SimError> {
+    granular_core::positive(name, value)?;
+    if value > MAX_STRAIN_PER_STEP {
+        return Err(SimError::Invalid(format!(
+            "{name} = {value}: at most {MAX_STRAIN_PER_STEP} a step"
+        )));
+    }
+    Ok(())
 }
 
 /// Wall grains move with their wall and do not spin.

@@ -84,6 +84,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         finite_vectors("grains.angular_velocity", &g.angular_velocity)?;
         finite_vectors("force", &self.force)?;
         finite_vectors("torque", &self.torque)?;
+        finite_vectors("contacts.elastic_virial", &[self.contacts.elastic_virial])?;
         let free = self.free();
         for i in 0..n {
             positive(&format!("grains.radius[{i}]"), g.radius[i])?;
@@ -139,7 +140,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         if let Some(control) = &self.pressure_control {
             positive("pressure_control.target", control.target)?;
             positive("pressure_control.rate", control.rate)?;
-            positive("pressure_control.max_strain", control.max_strain)?;
+            super::controls::check_max_strain("pressure_control.max_strain", control.max_strain)?;
         }
         if let Boundary::Walls(walls) = &self.boundary
             && !(walls.free <= walls.top_start && walls.top_start <= n && walls.free >= 1)
