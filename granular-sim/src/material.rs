@@ -18,8 +18,8 @@ pub struct Material {
     /// LAMMPS `Kt`; left out, LAMMPS's `NULL`, `2/7 Kn`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kt: Option<f64>,
-    /// LAMMPS `gamma_n` (1 / (time length) for Hertz: the dashpot is `m_eff gamma_n v_n sqrt(delta R)`).
-    /// Required, >= 0.
+    /// LAMMPS `gamma_n`, 1 / (time length) for Hertz (the dashpot is
+    /// `m_eff gamma_n v_n sqrt(delta R)`). Required, >= 0.
     pub gamma_n: f64,
     /// LAMMPS `gamma_t`; left out, LAMMPS's `NULL`, `gamma_n / 2`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
