@@ -332,6 +332,21 @@ fn resuming_under_other_flags_or_another_scene_is_refused() {
         ],
         10,
     );
+    // Other grains: the same run's keys, another size distribution.
+    std::fs::write(
+        dir.join("scene.toml"),
+        "particles = 60\nstrain = 0.2\nblocks = 2\n[grains]\ndistribution = \"one\"\ndiameter = 1.0\n",
+    )
+    .unwrap();
+    refused(
+        &["shear", "--resume", dir.to_str().unwrap(), "--quiet"],
+        &[
+            "[grains]",
+            "do not give the checkpoint's grains",
+            "radii 0.5 to 0.6",
+        ],
+        10,
+    );
     // A Lees-Edwards checkpoint is not a run between walls.
     std::fs::write(
         dir.join("scene.toml"),

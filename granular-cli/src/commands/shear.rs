@@ -153,13 +153,35 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     Ok(scene)
 }
 
-/// Refuse to continue a checkpoint made of another material than the scene's: its contact law
-/// (the five LAMMPS numbers) and its confining pressure (the control's target, or the top
-/// wall's load) must be the scene's.
+/// Refuse to continue a checkpoint made of other grains or another material than the scene's:
+/// its contact law (the five LAMMPS numbers), its confining pressure (the control's target, or
+/// the top wall's load), and its grains' radii and masses (those the scene's size distribution
+/// and density give with `seed`) must be the scene's.
 fn check_material(
     sim: &granular_sim::protocol::runner::PresetSimulation,
     preset: &Preset,
+    seed: u64,
 ) -> Result<(), SimError> {
+    let g = sim.grains();
+    let mut expected = granular_sim::state::grains::Grains::default();
+    for d in preset.sizes.diameters(g.len(), seed) {
+        expected.push(granular_core::Vector::zeros(), 0.5 * d, preset.density);
+    }
+    let sorted = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    if sorted(&g.radius) != sorted(&expected.radius) || sorted(&g.mass) != sorted(&expected.mass) {
+        return Err(SimError::Invalid(format!(
+            "the scene's [grains] or [material] density ({:?}, density {}) do not give the \
+             checkpoint's grains (radii {} to {})",
+            preset.sizes,
+            preset.density,
+            g.radius.iter().copied().fold(f64::MAX, f64::min),
+            g.radius.iter().copied().fold(0.0, f64::max)
+        )));
+    }
     let theirs = sim
         .pressure_control()
         .map(|c| c.target)
@@ -201,7 +223,7 @@ fn shear_lees_edwards(
                 let ShearCheckpoint { sim, state, .. } =
                     load_checkpoint(&dir.join("checkpoint.json"))?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::LeesEdwards)?;
-                check_material(&sim, preset)?;
+                check_material(&sim, preset, state.run.seed)?;
                 (sim, state)
             }
             None => {
@@ -248,7 +270,7 @@ fn shear_between_walls(
                 let WallShearCheckpoint { sim, state, .. } =
                     load_unit_checkpoint(&dir.join("checkpoint.json"))?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::Walls)?;
-                check_material(&sim, preset)?;
+                check_material(&sim, preset, state.run.seed)?;
                 (sim, state)
             }
             None => WallShearState::begin(preset, &run, 0.3, 3.0)?,
