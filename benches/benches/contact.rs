@@ -5,13 +5,16 @@
 //! contact over and over (each evaluation waits for the last one's history: latency), and
 //! `batch/<law>` evaluates 1024 different contacts, each with its own history, one after the
 //! other as the pair loop does (independent evaluations overlap in the core: throughput);
-//! `batch/<law>_unbooked` the same through `ContactLaw::forces`, which books no ledger.
+//! `batch/<law>_unbooked` the same through `ContactLaw::forces`, which books no ledger;
+//! `batch/<law>_lanes` the same four contacts at a time through `ContactLaw::forces_lanes`
+//! (the transposition into lanes from the contacts as the pair loop holds them included).
 #![allow(missing_docs)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use granular_core::{
     Body, ContactKinematics, ContactLaw, DampingModel, Frictionless, Hertz, HistorySpring, Hooke,
-    LinearDashpot, Mindlin, NormalModel, TangentialModel, Tsuji, Undamped, Vector, Viscoelastic,
+    KinematicsLanes, LANES, LinearDashpot, Mindlin, NormalModel, TangentialModel, Tsuji, Undamped,
+    Vector, Viscoelastic,
 };
 use std::hint::black_box;
 
@@ -125,21 +128,44 @@ fn batch_kinematics(count: usize) -> Vec<ContactKinematics> {
         .collect()
 }
 
-/// The force of one evaluation, with the ledger booked or (`ContactLaw::forces`) not.
+/// How a batch is evaluated.
+const BOOKED: u8 = 0;
+const UNBOOKED: u8 = 1;
+const IN_LANES: u8 = 2;
+
+/// The summed force of one pass over the contacts: with the ledger booked, without it
+/// (`ContactLaw::forces`), or without it in lanes (`ContactLaw::forces_lanes`).
 #[inline(always)]
-fn force_of<const BOOKED: bool, N: NormalModel, D: DampingModel, T: TangentialModel>(
+fn pass<const MODE: u8, N: NormalModel, D: DampingModel, T: TangentialModel>(
     law: &ContactLaw<N, D, T>,
-    k: &ContactKinematics,
-    h: &mut T::History,
+    contacts: &[ContactKinematics],
+    histories: &mut [T::History],
 ) -> Vector {
-    if BOOKED {
-        law.evaluate(k, h).force
-    } else {
-        law.forces(k, h).force
+    let mut total = Vector::zeros();
+    if MODE == IN_LANES {
+        for (k, h) in contacts
+            .chunks_exact(LANES)
+            .zip(histories.chunks_exact_mut(LANES))
+        {
+            let h: &mut [T::History; LANES] = h.try_into().unwrap();
+            let out = law.forces_lanes(&KinematicsLanes::from_fn(|l| &k[l]), h);
+            for l in 0..LANES {
+                total += out.force.lane(l);
+            }
+        }
+        return total;
     }
+    for (k, h) in contacts.iter().zip(histories.iter_mut()) {
+        total += if MODE == BOOKED {
+            law.evaluate(k, h).force
+        } else {
+            law.forces(k, h).force
+        };
+    }
+    total
 }
 
-fn bench_batch<const BOOKED: bool, N: NormalModel, D: DampingModel, T: TangentialModel>(
+fn bench_batch<const MODE: u8, N: NormalModel, D: DampingModel, T: TangentialModel>(
     c: &mut Criterion,
     name: &str,
     law: ContactLaw<N, D, T>,
@@ -151,11 +177,11 @@ fn bench_batch<const BOOKED: bool, N: NormalModel, D: DampingModel, T: Tangentia
     group.throughput(Throughput::Elements(COUNT as u64));
     group.bench_function(name, |b| {
         b.iter(|| {
-            let mut total = Vector::zeros();
-            for (k, h) in black_box(&contacts).iter().zip(histories.iter_mut()) {
-                total += force_of::<BOOKED, _, _, _>(&law, k, h);
-            }
-            black_box(total)
+            black_box(pass::<MODE, _, _, _>(
+                &law,
+                black_box(&contacts),
+                &mut histories,
+            ))
         })
     });
     group.finish();
@@ -165,7 +191,7 @@ fn bench_batch<const BOOKED: bool, N: NormalModel, D: DampingModel, T: Tangentia
 /// step's tangential displacement reversed every other pass, so that every spring stays below
 /// the Coulomb limit: the branch a stuck contact takes (no square root, no division), against
 /// the sliding branch that `batch/<law>` settles into as its springs grow.
-fn bench_batch_stuck<const BOOKED: bool, N: NormalModel, D: DampingModel, T: TangentialModel>(
+fn bench_batch_stuck<const MODE: u8, N: NormalModel, D: DampingModel, T: TangentialModel>(
     c: &mut Criterion,
     name: &str,
     law: ContactLaw<N, D, T>,
@@ -202,13 +228,13 @@ fn bench_batch_stuck<const BOOKED: bool, N: NormalModel, D: DampingModel, T: Tan
     let mut reversed = false;
     group.bench_function(name, |b| {
         b.iter(|| {
-            let pass = if reversed { &backward } else { &forward };
+            let contacts = if reversed { &backward } else { &forward };
             reversed = !reversed;
-            let mut total = Vector::zeros();
-            for (k, h) in black_box(pass).iter().zip(histories.iter_mut()) {
-                total += force_of::<BOOKED, _, _, _>(&law, k, h);
-            }
-            black_box(total)
+            black_box(pass::<MODE, _, _, _>(
+                &law,
+                black_box(contacts),
+                &mut histories,
+            ))
         })
     });
     group.finish();
@@ -220,22 +246,22 @@ fn contact(c: &mut Criterion) {
     let hooke = Hooke::new(2000.0).unwrap();
     let hertz = Hertz::new(1e5).unwrap();
     let damping = Viscoelastic::new(2000.0).unwrap();
-    bench_batch::<true, _, _, _>(
+    bench_batch::<BOOKED, _, _, _>(
         c,
         "hooke_undamped_frictionless",
         ContactLaw::new(hooke, Undamped, Frictionless),
     );
-    bench_batch::<true, _, _, _>(
+    bench_batch::<BOOKED, _, _, _>(
         c,
         "hooke_linear_frictionless",
         ContactLaw::new(hooke, LinearDashpot::new(300.0).unwrap(), Frictionless),
     );
-    bench_batch::<true, _, _, _>(
+    bench_batch::<BOOKED, _, _, _>(
         c,
         "hertz_viscoelastic_frictionless",
         ContactLaw::new(hertz, damping, Frictionless),
     );
-    bench_batch::<true, _, _, _>(
+    bench_batch::<BOOKED, _, _, _>(
         c,
         "hertz_viscoelastic_history",
         ContactLaw::new(
@@ -244,7 +270,7 @@ fn contact(c: &mut Criterion) {
             HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
         ),
     );
-    bench_batch_stuck::<true, _, _, _>(
+    bench_batch_stuck::<BOOKED, _, _, _>(
         c,
         "hertz_viscoelastic_history_stuck",
         ContactLaw::new(
@@ -254,7 +280,7 @@ fn contact(c: &mut Criterion) {
         ),
     );
     // The same two without the ledger (`ContactLaw::forces`): what booking energy costs.
-    bench_batch::<false, _, _, _>(
+    bench_batch::<UNBOOKED, _, _, _>(
         c,
         "hertz_viscoelastic_history_unbooked",
         ContactLaw::new(
@@ -263,7 +289,7 @@ fn contact(c: &mut Criterion) {
             HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
         ),
     );
-    bench_batch_stuck::<false, _, _, _>(
+    bench_batch_stuck::<UNBOOKED, _, _, _>(
         c,
         "hertz_viscoelastic_history_stuck_unbooked",
         ContactLaw::new(
@@ -271,6 +297,30 @@ fn contact(c: &mut Criterion) {
             damping,
             HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
         ),
+    );
+    // The same two in lanes (`ContactLaw::forces_lanes`), and a frictionless law in lanes.
+    bench_batch::<IN_LANES, _, _, _>(
+        c,
+        "hertz_viscoelastic_history_lanes",
+        ContactLaw::new(
+            hertz,
+            damping,
+            HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
+        ),
+    );
+    bench_batch_stuck::<IN_LANES, _, _, _>(
+        c,
+        "hertz_viscoelastic_history_stuck_lanes",
+        ContactLaw::new(
+            hertz,
+            damping,
+            HistorySpring::new(2.857e4, 1000.0, 0.4).unwrap(),
+        ),
+    );
+    bench_batch::<IN_LANES, _, _, _>(
+        c,
+        "hertz_viscoelastic_frictionless_lanes",
+        ContactLaw::new(hertz, damping, Frictionless),
     );
 }
 

@@ -1,5 +1,6 @@
 //! Normal damping models: the dashpot coefficient `eta` of `F_damp = -eta v_n` along n.
 
+use crate::lanes::{KinematicsLanes, Lane, lane, per_lane};
 use crate::{ContactKinematics, NormalModel, ParameterError, non_negative};
 
 /// A normal damping model.
@@ -14,6 +15,19 @@ pub trait DampingModel: Copy + core::fmt::Debug + Send + Sync {
         kinematics: &ContactKinematics,
         scale: f64,
     ) -> f64;
+    /// Whether [`DampingModel::coefficient_lanes`] computes in lanes (crate::lanes).
+    const LANE_KERNEL: bool = false;
+    /// [`DampingModel::coefficient`] of each lane, to the bit; by default the scalar code once
+    /// a lane.
+    #[inline]
+    fn coefficient_lanes<N: NormalModel>(
+        &self,
+        normal: &N,
+        kinematics: &KinematicsLanes,
+        scale: Lane,
+    ) -> Lane {
+        per_lane(|l| self.coefficient(normal, &kinematics.lane(l), lane(scale, l)))
+    }
     /// The raw parameter (`gamma_n` or `alpha`) that restitution calibration adjusts.
     fn parameter(&self) -> f64;
     /// The same model with another raw parameter.
@@ -29,6 +43,11 @@ impl DampingModel for Undamped {
     const NAME: &'static str = "none";
     fn coefficient<N: NormalModel>(&self, _: &N, _: &ContactKinematics, _: f64) -> f64 {
         0.0
+    }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn coefficient_lanes<N: NormalModel>(&self, _: &N, _: &KinematicsLanes, _: Lane) -> Lane {
+        Lane::ZERO
     }
     fn parameter(&self) -> f64 {
         0.0
@@ -66,6 +85,11 @@ impl DampingModel for Viscoelastic {
     fn coefficient<N: NormalModel>(&self, _: &N, k: &ContactKinematics, scale: f64) -> f64 {
         scale * k.effective_mass * self.gamma_n
     }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn coefficient_lanes<N: NormalModel>(&self, _: &N, k: &KinematicsLanes, scale: Lane) -> Lane {
+        scale * k.effective_mass * Lane::splat(self.gamma_n)
+    }
     fn parameter(&self) -> f64 {
         self.gamma_n
     }
@@ -100,6 +124,17 @@ impl DampingModel for Tsuji {
     fn coefficient<N: NormalModel>(&self, normal: &N, k: &ContactKinematics, scale: f64) -> f64 {
         self.alpha * libm::sqrt(k.effective_mass * normal.stiffness() * scale)
     }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn coefficient_lanes<N: NormalModel>(
+        &self,
+        normal: &N,
+        k: &KinematicsLanes,
+        scale: Lane,
+    ) -> Lane {
+        Lane::splat(self.alpha)
+            * (k.effective_mass * Lane::splat(normal.stiffness()) * scale).sqrt()
+    }
     fn parameter(&self) -> f64 {
         self.alpha
     }
@@ -131,6 +166,11 @@ impl DampingModel for LinearDashpot {
     #[inline]
     fn coefficient<N: NormalModel>(&self, _: &N, k: &ContactKinematics, _scale: f64) -> f64 {
         k.effective_mass * self.gamma_n
+    }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn coefficient_lanes<N: NormalModel>(&self, _: &N, k: &KinematicsLanes, _: Lane) -> Lane {
+        k.effective_mass * Lane::splat(self.gamma_n)
     }
     fn parameter(&self) -> f64 {
         self.gamma_n

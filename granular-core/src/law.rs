@@ -111,7 +111,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         let (total, elastic) = self.damped_normal_force(kinematics, scale);
         match self.attraction {
             Attraction::Allow => (total, elastic),
-            Attraction::Clamp => (total.max(0.0), elastic),
+            Attraction::Clamp => (crate::positive_part(total), elastic),
         }
     }
 

@@ -44,6 +44,7 @@ extern crate std;
 mod damping;
 mod error;
 mod kinematics;
+pub mod lanes;
 mod law;
 mod ledger;
 mod normal;
@@ -55,6 +56,7 @@ mod tangential;
 pub use damping::{DampingModel, LinearDashpot, Tsuji, Undamped, Viscoelastic};
 pub use error::ParameterError;
 pub use kinematics::{Body, ContactKinematics, MAX_OVERLAP_FRACTION, Wall};
+pub use lanes::{ForcesLanes, KinematicsLanes, LANES, Lane, LaneVector};
 pub use law::{Attraction, ContactForces, ContactLaw, ContactOutcome};
 pub use ledger::{Bookkeeping, ContactLedger, EnergyLedger, Unbooked};
 pub use normal::{Hertz, Hooke, NormalModel};
@@ -87,6 +89,13 @@ pub fn non_negative(name: &'static str, value: f64) -> Result<f64, ParameterErro
     } else {
         Err(ParameterError::Negative { name, value })
     }
+}
+
+/// `x` where it is positive, else `+0.0` (NaN and `-0.0` included): `max(x, 0)` with its
+/// signed zero and NaN defined, so that the lanes' select gives the same bits (crate::lanes).
+#[inline(always)]
+pub(crate) fn positive_part(x: f64) -> f64 {
+    if x > 0.0 { x } else { 0.0 }
 }
 
 /// `Ok` only when every component is finite.

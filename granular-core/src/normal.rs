@@ -5,7 +5,8 @@
 //! `gran/hertz/history`. The same `s` multiplies the damping and tangential forces of the
 //! LAMMPS styles.
 
-use crate::{ParameterError, positive};
+use crate::lanes::{Lane, lane, per_lane, select};
+use crate::{ParameterError, positive, positive_part};
 
 /// A normal elastic model.
 pub trait NormalModel: Copy + core::fmt::Debug + Send + Sync {
@@ -15,6 +16,13 @@ pub trait NormalModel: Copy + core::fmt::Debug + Send + Sync {
     fn stiffness(&self) -> f64;
     /// Force scale `s(overlap, R_eff)`.
     fn scale(&self, overlap: f64, effective_radius: f64) -> f64;
+    /// Whether [`NormalModel::scale_lanes`] computes in lanes (crate::lanes).
+    const LANE_KERNEL: bool = false;
+    /// [`NormalModel::scale`] of each lane, to the bit; by default the scalar code once a lane.
+    #[inline]
+    fn scale_lanes(&self, overlap: Lane, effective_radius: Lane) -> Lane {
+        per_lane(|l| self.scale(lane(overlap, l), lane(effective_radius, l)))
+    }
     /// Stored elastic energy `U_n = integral of s k_n overlap d(overlap)`.
     fn elastic_energy(&self, overlap: f64, effective_radius: f64) -> f64;
     /// [`NormalModel::elastic_energy`] given the scale `s` this contact was evaluated with
@@ -54,6 +62,11 @@ impl NormalModel for Hooke {
     fn scale(&self, _overlap: f64, _effective_radius: f64) -> f64 {
         1.0
     }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn scale_lanes(&self, _overlap: Lane, _effective_radius: Lane) -> Lane {
+        Lane::ONE
+    }
     fn elastic_energy(&self, overlap: f64, _effective_radius: f64) -> f64 {
         0.5 * self.stiffness * overlap * overlap
     }
@@ -92,7 +105,13 @@ impl NormalModel for Hertz {
     }
     #[inline]
     fn scale(&self, overlap: f64, effective_radius: f64) -> f64 {
-        libm::sqrt(overlap.max(0.0) * effective_radius)
+        libm::sqrt(positive_part(overlap) * effective_radius)
+    }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn scale_lanes(&self, overlap: Lane, effective_radius: Lane) -> Lane {
+        let overlap = select(overlap.simd_gt(Lane::ZERO), overlap, Lane::ZERO);
+        (overlap * effective_radius).sqrt()
     }
     fn elastic_energy(&self, overlap: f64, effective_radius: f64) -> f64 {
         let overlap = overlap.max(0.0);

@@ -10,7 +10,10 @@
 //!
 //! Each step that changes the spring energy writes its own ledger channel.
 
-use crate::{Bookkeeping, ContactKinematics, ParameterError, Vector, non_negative, positive};
+use crate::lanes::{KinematicsLanes, Lane, LaneVector, lane};
+use crate::{
+    Bookkeeping, ContactKinematics, ParameterError, Unbooked, Vector, non_negative, positive,
+};
 
 /// How the history is carried into the tangent plane of the current normal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -48,6 +51,22 @@ impl HistoryFrame {
             }
         }
     }
+
+    /// [`HistoryFrame::carry`]'s carried history in each lane, to the bit.
+    #[inline(always)]
+    fn carry_lanes(self, history: &LaneVector, normal: &LaneVector) -> LaneVector {
+        let along = history.dot(normal);
+        let projected = history.minus(&normal.scaled(along));
+        match self {
+            Self::Project => projected,
+            Self::Rotate => {
+                let kept = history.norm_squared().sqrt();
+                let now = projected.norm_squared().sqrt();
+                let rotated = projected.scaled(kept / now);
+                LaneVector::select(now.simd_gt(Lane::ZERO), &rotated, &projected)
+            }
+        }
+    }
 }
 
 /// A tangential model. The history it stores is an associated type: `()` when frictionless.
@@ -69,6 +88,30 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
         normal_force: f64,
         ledger: &mut B,
     ) -> Vector;
+    /// Whether [`TangentialModel::force_lanes`] computes in lanes (crate::lanes).
+    const LANE_KERNEL: bool = false;
+    /// [`TangentialModel::force`] without the ledger in each lane, to the bit, each lane's
+    /// history updated as `force` updates it; by default the scalar code once a lane.
+    #[inline]
+    fn force_lanes(
+        &self,
+        histories: &mut [Self::History; crate::LANES],
+        kinematics: &KinematicsLanes,
+        scale: Lane,
+        normal_force: Lane,
+    ) -> LaneVector {
+        let mut forces = [Vector::zeros(); crate::LANES];
+        for (l, (force, history)) in forces.iter_mut().zip(histories.iter_mut()).enumerate() {
+            *force = self.force(
+                history,
+                &kinematics.lane(l),
+                lane(scale, l),
+                lane(normal_force, l),
+                &mut Unbooked,
+            );
+        }
+        LaneVector::from_array(forces)
+    }
     /// Elastic energy the history holds.
     fn stored_energy(&self, history: &Self::History) -> f64;
     /// Work the held spring force still does on the pair in the step in which the contact is
@@ -104,6 +147,17 @@ impl TangentialModel for Frictionless {
         _: &mut B,
     ) -> Vector {
         Vector::zeros()
+    }
+    const LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        _: &mut [(); crate::LANES],
+        _: &KinematicsLanes,
+        _: Lane,
+        _: Lane,
+    ) -> LaneVector {
+        LaneVector::ZERO
     }
     fn stored_energy(&self, _: &()) -> f64 {
         0.0
@@ -225,6 +279,41 @@ impl TangentialModel for HistorySpring {
         history.scale = scale;
         ledger.book(|l| l.tangential_elastic = self.stored_energy(history));
         force
+    }
+
+    const LANE_KERNEL: bool = true;
+    /// Steps 1, 3, 4 and 5 of [`HistorySpring::force`] in lanes, the truncation's two branches
+    /// (history stretched or not) as selects.
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        histories: &mut [SpringHistory; crate::LANES],
+        k: &KinematicsLanes,
+        scale: Lane,
+        normal_force: Lane,
+    ) -> LaneVector {
+        let held = LaneVector::from_array(histories.map(|h| h.displacement));
+        let kt = Lane::splat(self.stiffness);
+        let framed = self.frame.carry_lanes(&held, &k.normal);
+        let trial = framed.plus(&k.tangential_increment);
+        let damping_rate = k.effective_mass * Lane::splat(self.gamma_t);
+        let viscous = k.tangential_velocity.scaled(scale * damping_rate);
+        let force = trial.scaled(scale * kt).plus(&viscous).negated();
+        let limit = Lane::splat(self.friction) * normal_force.abs();
+        let sliding = force.norm_squared().simd_gt(limit * limit);
+        let stretched = trial.norm_squared().simd_gt(Lane::ZERO);
+        let ratio = limit / force.norm_squared().sqrt();
+        let lag = k
+            .tangential_velocity
+            .scaled(k.effective_mass * Lane::splat(self.gamma_t / self.stiffness));
+        let rescaled = trial.plus(&lag).scaled(ratio).minus(&lag);
+        let displacement = LaneVector::select(sliding & stretched, &rescaled, &trial);
+        let truncated = LaneVector::select(stretched, &force.scaled(ratio), &LaneVector::ZERO);
+        for (l, history) in histories.iter_mut().enumerate() {
+            history.displacement = displacement.lane(l);
+            history.scale = lane(scale, l);
+        }
+        LaneVector::select(sliding, &truncated, &force)
     }
 
     fn stored_energy(&self, history: &SpringHistory) -> f64 {
