@@ -19,8 +19,8 @@
 //! register in a build for a CPU that has it (`-C target-cpu=...`).
 
 use crate::{
-    ContactForces, ContactKinematics, ContactLaw, DampingModel, NormalModel, TangentialModel,
-    Vector,
+    Body, ContactForces, ContactKinematics, ContactLaw, DampingModel, MAX_OVERLAP_FRACTION,
+    NormalModel, TangentialModel, Vector,
 };
 
 /// One value per contact of a group of [`LANES`]: four in a build for a CPU with AVX, two
@@ -168,6 +168,41 @@ impl LaneVector {
     }
 }
 
+/// [`Body`]s of [`LANES`] pairs' grains, field by field.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyLanes {
+    /// Centres.
+    pub position: LaneVector,
+    /// Velocities.
+    pub velocity: LaneVector,
+    /// Angular velocities.
+    pub angular_velocity: LaneVector,
+    /// Radii.
+    pub radius: Lane,
+    /// Masses (infinite for wall grains).
+    pub mass: Lane,
+}
+
+impl BodyLanes {
+    /// The bodies of the lanes in order.
+    #[inline(always)]
+    pub fn from_array(b: [Body; LANES]) -> Self {
+        Self {
+            position: LaneVector::from_array(b.map(|b| b.position)),
+            velocity: LaneVector::from_array(b.map(|b| b.velocity)),
+            angular_velocity: LaneVector::from_array(b.map(|b| b.angular_velocity)),
+            radius: Lane::from_array(b.map(|b| b.radius)),
+            mass: Lane::from_array(b.map(|b| b.mass)),
+        }
+    }
+
+    /// `v + omega x lever` in each lane ([`Body::point_velocity`]).
+    #[inline(always)]
+    fn point_velocity(&self, lever: &LaneVector) -> LaneVector {
+        self.velocity.plus(&self.angular_velocity.cross(lever))
+    }
+}
+
 /// [`ContactKinematics`] of [`LANES`] contacts, field by field.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct KinematicsLanes {
@@ -214,6 +249,81 @@ impl KinematicsLanes {
             tangential_increment: LaneVector::from_array(k.map(|k| k.tangential_increment)),
             dt: Lane::from_array(k.map(|k| k.dt)),
         }
+    }
+
+    /// [`ContactKinematics::between_finite`] of the pairs `(i, j)` lane by lane, to the bit;
+    /// `None` when any lane's pair would be refused there (coincident centres, a non-finite or
+    /// too deep overlap): the caller then asks the scalar function which, and why.
+    #[inline(always)]
+    pub fn between_finite(i: &BodyLanes, j: &BodyLanes, dt: f64) -> Option<Self> {
+        let branch = i.position.minus(&j.position);
+        let distance = branch.norm_squared().sqrt();
+        let normal = branch.scaled(Lane::ONE / distance);
+        let overlap = i.radius + j.radius - distance;
+        let smaller = select(j.radius.simd_lt(i.radius), j.radius, i.radius);
+        let limit = Lane::splat(MAX_OVERLAP_FRACTION) * smaller;
+        // Refused as the scalar function refuses: !(distance > 0), !finite, overlap > limit.
+        let accepted = distance.simd_gt(Lane::ZERO) & overlap.is_finite() & !overlap.simd_gt(limit);
+        if accepted.to_bitmask() != (1 << LANES) - 1 {
+            return None;
+        }
+        // (m_i m_j / (m_i + m_j), R_i R_j / (R_i + R_j)) with one division where both masses
+        // are finite; otherwise m_i where m_j is infinite, m_j where m_i is, and R_i R_j / sum.
+        let radius_sum = i.radius + j.radius;
+        let mass_sum = i.mass + j.mass;
+        let inverse = Lane::ONE / (mass_sum * radius_sum);
+        let finite = i.mass.is_finite() & j.mass.is_finite();
+        let either = select(
+            j.mass.is_infinite(),
+            i.mass,
+            select(i.mass.is_infinite(), j.mass, i.mass * j.mass / mass_sum),
+        );
+        let effective_mass = select(finite, i.mass * j.mass * radius_sum * inverse, either);
+        let effective_radius = select(
+            finite,
+            i.radius * j.radius * mass_sum * inverse,
+            i.radius * j.radius / radius_sum,
+        );
+        let mut kinematics = Self {
+            normal,
+            branch,
+            overlap,
+            effective_radius,
+            effective_mass,
+            lever_i: i.radius,
+            lever_j: j.radius,
+            normal_velocity: Lane::ZERO,
+            tangential_velocity: LaneVector::ZERO,
+            tangential_increment: LaneVector::ZERO,
+            dt: Lane::splat(dt),
+        };
+        let (normal_velocity, tangential) = kinematics.relative_velocity(i, j);
+        kinematics.normal_velocity = normal_velocity;
+        kinematics.tangential_velocity = tangential;
+        kinematics.tangential_increment = tangential.scaled(kinematics.dt);
+        Some(kinematics)
+    }
+
+    /// [`ContactKinematics::with_step_velocities`] lane by lane, to the bit.
+    #[inline(always)]
+    pub fn with_step_velocities(mut self, i: &BodyLanes, j: &BodyLanes) -> Self {
+        let (_, tangential) = self.relative_velocity(i, j);
+        self.tangential_increment = tangential.scaled(self.dt);
+        self
+    }
+
+    /// The normal and tangential relative velocities of the contact points, in the scalar
+    /// function's order of operations.
+    #[inline(always)]
+    fn relative_velocity(&self, i: &BodyLanes, j: &BodyLanes) -> (Lane, LaneVector) {
+        let n = self.normal;
+        let at_i = i.point_velocity(&n.negated().scaled(self.lever_i));
+        let at_j = j.point_velocity(&n.scaled(self.lever_j));
+        let centre_relative = i.velocity.minus(&j.velocity);
+        let normal_velocity = centre_relative.dot(&n);
+        let contact_relative = at_i.minus(&at_j);
+        let tangential = contact_relative.minus(&n.scaled(contact_relative.dot(&n)));
+        (normal_velocity, tangential)
     }
 
     /// The kinematics of lane `l`.

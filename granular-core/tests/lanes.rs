@@ -5,9 +5,9 @@
 //! The tolerance is zero: IEEE 754 rounds each operation the same in any register width.
 
 use granular_core::{
-    Attraction, Body, ContactForces, ContactKinematics, ContactLaw, DampingModel, Frictionless,
-    Hertz, HistoryFrame, HistorySpring, Hooke, KinematicsLanes, LANES, LinearDashpot, Mindlin,
-    MindlinHistory, NormalModel, SpringHistory, TangentialModel, Tsuji, Undamped, Vector,
+    Attraction, Body, BodyLanes, ContactForces, ContactKinematics, ContactLaw, DampingModel,
+    Frictionless, Hertz, HistoryFrame, HistorySpring, Hooke, KinematicsLanes, LANES, LinearDashpot,
+    Mindlin, MindlinHistory, NormalModel, SpringHistory, TangentialModel, Tsuji, Undamped, Vector,
     Viscoelastic,
 };
 use proptest::prelude::*;
@@ -205,6 +205,102 @@ proptest! {
         let contacts = [a, b, c, d];
         with_dampings(Hooke::new(2000.0).unwrap(), 571.4, &contacts)?;
         with_dampings(Hertz::new(1e5).unwrap(), 2.857e4, &contacts)?;
+    }
+}
+
+/// Two grains as the pair loop sees them: radii in [0.5, 0.6] at a distance from 0.7 to 1.3
+/// of the radius sum (some too deep, some apart: the loop asks only of those in overlap, but
+/// the lanes must agree whatever they are given), one grain in eight glued into a wall
+/// (infinite mass), one pair in sixteen at coincident centres; velocities of two sets (the
+/// dashpots' and the history's).
+#[derive(Debug, Clone)]
+struct Pair {
+    i: Body,
+    j: Body,
+    step_i: Body,
+    step_j: Body,
+}
+
+fn grain_pair() -> impl Strategy<Value = Pair> {
+    (
+        (
+            0.5..0.6f64,
+            0.5..0.6f64,
+            0.7..1.3f64,
+            vector(1.0),
+            0..16u8,
+            0..16u8,
+        ),
+        (vector(1.0), vector(1.0), vector(2.0), vector(2.0)),
+        (vector(1.0), vector(1.0), vector(2.0), vector(2.0)),
+    )
+        .prop_filter("direction", |((_, _, _, d, ..), ..)| d.norm() > 1e-3)
+        .prop_map(|((ri, rj, reach, direction, kind_i, kind_j), rate, step)| {
+            let n = direction.normalize();
+            let mass = |r: f64, kind: u8| {
+                if kind < 2 {
+                    f64::INFINITY
+                } else {
+                    4.0 / 3.0 * std::f64::consts::PI * r * r * r
+                }
+            };
+            let centre = if kind_i == 15 {
+                Vector::zeros()
+            } else {
+                n * ((ri + rj) * reach)
+            };
+            let body = |x: Vector, r: f64, m: f64, (v, w): (Vector, Vector)| Body {
+                position: x,
+                velocity: v,
+                angular_velocity: w,
+                radius: r,
+                mass: m,
+            };
+            let (mi, mj) = (mass(ri, kind_i), mass(rj, kind_j));
+            Pair {
+                i: body(centre, ri, mi, (rate.0, rate.2)),
+                j: body(Vector::zeros(), rj, mj, (rate.1, rate.3)),
+                step_i: body(centre, ri, mi, (step.0, step.2)),
+                step_j: body(Vector::zeros(), rj, mj, (step.1, step.3)),
+            }
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2048))]
+
+    /// `KinematicsLanes::between_finite` and `with_step_velocities` give each lane the bits of
+    /// the scalar functions, and refuse a group exactly when the scalar function refuses one
+    /// of its pairs.
+    #[test]
+    fn kinematics_in_lanes_are_the_scalar_kinematics_to_the_bit(
+        pairs in proptest::array::uniform4(grain_pair()), dt in 1e-5..1e-3f64
+    ) {
+        for group in pairs.chunks_exact(LANES) {
+            let lanes_of = |body: fn(&Pair) -> Body| {
+                BodyLanes::from_array(std::array::from_fn(|l| body(&group[l])))
+            };
+            let (i, j) = (lanes_of(|p| p.i), lanes_of(|p| p.j));
+            let (si, sj) = (lanes_of(|p| p.step_i), lanes_of(|p| p.step_j));
+            let scalar: Vec<_> = group
+                .iter()
+                .map(|p| {
+                    ContactKinematics::between_finite(&p.i, &p.j, dt)
+                        .map(|k| k.with_step_velocities(&p.step_i, &p.step_j))
+                })
+                .collect();
+            let lanes = KinematicsLanes::between_finite(&i, &j, dt)
+                .map(|k| k.with_step_velocities(&si, &sj));
+            prop_assert_eq!(lanes.is_some(), scalar.iter().all(Result::is_ok), "{:?}", scalar);
+            if let Some(lanes) = lanes {
+                for (l, k) in scalar.iter().enumerate() {
+                    prop_assert_eq!(
+                        format!("{:?}", lanes.lane(l)),
+                        format!("{:?}", k.as_ref().unwrap())
+                    );
+                }
+            }
+        }
     }
 }
 

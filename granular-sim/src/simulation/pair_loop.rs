@@ -4,7 +4,6 @@
 //! records measurements read.
 
 use super::*;
-use granular_core::{ContactOutcome, KinematicsLanes, LANES};
 
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// Pack what the pair loop reads of each grain at the current state: the dashpots and
@@ -153,79 +152,56 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         };
                         touching.push((offset, kinematics));
                     }
-                    // What one contact gives: the force scatter, its record, its sums.
-                    let mut consume =
-                        |offset: usize, kinematics: &ContactKinematics, out: ContactOutcome| {
-                            let (i, j) = pairs[offset];
-                            let c = &out.ledger;
-                            let sliding =
-                                sliding_power(friction, &out, &kinematics.tangential_velocity);
-                            let (iu, ju) = (i as usize, j as usize);
-                            let load_i = &mut part.load[iu];
-                            load_i.force += out.force;
-                            load_i.torque += out.torque_i;
-                            load_i.count += 1;
-                            let load_j = &mut part.load[ju];
-                            load_j.force -= out.force;
-                            load_j.torque += out.torque_j;
-                            load_j.count += 1;
-                            if let Some(records) = records.as_deref_mut() {
-                                records[offset] = PairForce {
-                                    touching: true,
-                                    i,
-                                    j,
-                                    force: out.force,
-                                    branch: kinematics.branch,
-                                    elastic: c.normal_elastic + c.tangential_elastic,
-                                    dissipation: c.normal_viscous_power
-                                        + c.tangential_viscous_power
-                                        + (c.coulomb_sliding + c.history_projection
-                                            - c.stiffness_change)
-                                            / dt,
-                                    stiffness: c.stiffness_change / dt,
-                                    sliding,
-                                };
-                            }
-                            let term = PairSum::Contact {
-                                stress: stress_contribution(&kinematics.branch, &out.force),
-                                elastic_virial: if booked {
-                                    kinematics.branch.component_mul(&kinematics.normal)
-                                        * out.elastic_normal_force
-                                } else {
-                                    Vector::zeros()
-                                },
-                                ledger: *c,
+                    for (offset, kinematics) in &touching {
+                        let offset = *offset;
+                        let (i, j) = pairs[offset];
+                        let out = if booked {
+                            law.evaluate(kinematics, &mut histories[offset])
+                        } else {
+                            law.forces(kinematics, &mut histories[offset])
+                                .with_ledger(ContactLedger::default())
+                        };
+                        let c = &out.ledger;
+                        let sliding =
+                            sliding_power(friction, &out, &kinematics.tangential_velocity);
+                        let (iu, ju) = (i as usize, j as usize);
+                        let load_i = &mut part.load[iu];
+                        load_i.force += out.force;
+                        load_i.torque += out.torque_i;
+                        load_i.count += 1;
+                        let load_j = &mut part.load[ju];
+                        load_j.force -= out.force;
+                        load_j.torque += out.torque_j;
+                        load_j.count += 1;
+                        if let Some(records) = records.as_deref_mut() {
+                            records[offset] = PairForce {
+                                touching: true,
+                                i,
+                                j,
+                                force: out.force,
+                                branch: kinematics.branch,
+                                elastic: c.normal_elastic + c.tangential_elastic,
+                                dissipation: c.normal_viscous_power
+                                    + c.tangential_viscous_power
+                                    + (c.coulomb_sliding + c.history_projection
+                                        - c.stiffness_change)
+                                        / dt,
+                                stiffness: c.stiffness_change / dt,
                                 sliding,
                             };
-                            part.add(start + offset, own_from, term);
-                        };
-                    if !booked && ContactLaw::<N, D, T>::LANE_KERNEL {
-                        // Forces only, by a law with a lane kernel: the contacts in groups of
-                        // LANES, each lane the scalar law to the bit; the last group's spare
-                        // lanes repeat its first contact, their results dropped.
-                        for group in touching.chunks(LANES) {
-                            let first = &group[0];
-                            let member = |l: usize| group.get(l).unwrap_or(first);
-                            let mut held: [T::History; LANES] =
-                                std::array::from_fn(|l| histories[member(l).0]);
-                            let lanes = KinematicsLanes::from_fn(|l| &member(l).1);
-                            let out = law.forces_lanes(&lanes, &mut held);
-                            for (l, (offset, kinematics)) in group.iter().enumerate() {
-                                histories[*offset] = held[l];
-                                let forces = out.lane(l).with_ledger(ContactLedger::default());
-                                consume(*offset, kinematics, forces);
-                            }
                         }
-                    } else {
-                        for (offset, kinematics) in &touching {
-                            let out = if booked {
-                                law.evaluate(kinematics, &mut histories[*offset])
+                        let term = PairSum::Contact {
+                            stress: stress_contribution(&kinematics.branch, &out.force),
+                            elastic_virial: if booked {
+                                kinematics.branch.component_mul(&kinematics.normal)
+                                    * out.elastic_normal_force
                             } else {
-                                law.forces(kinematics, &mut histories[*offset])
-                                    .with_ledger(ContactLedger::default())
-                            };
-                            consume(*offset, kinematics, out);
-                        }
+                                Vector::zeros()
+                            },
+                            ledger: *c,
+                            sliding,
+                        };
+                        part.add(start + offset, own_from, term);
                     }
                 }
                 // Chunks without a term still count (in order) so that the part's chunks are
