@@ -539,3 +539,53 @@ fn replicas_combine_the_runs_of_consecutive_seeds() {
         without_speed(combined)
     );
 }
+
+/// `granular sweep --replicas 2` writes each point's block error and its error across the
+/// replicas side by side, with the replica count; a single sweep leaves `_replica_err` empty.
+#[test]
+fn a_replicated_sweep_writes_both_errors() {
+    let sweep = |replicas: &str| {
+        let out = std::env::temp_dir().join(format!(
+            "granular-sweep-replicas-{replicas}-{}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&out);
+        let status = granular()
+            .args([
+                "sweep",
+                "--particles",
+                "60",
+                "--strain",
+                "0.5",
+                "--inertial",
+                "0.3",
+            ])
+            .args(["--replicas", replicas, "--threads", "2", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(status.status.success(), "{status:?}");
+        let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        let mut reader = csv::Reader::from_reader(text.as_bytes());
+        let header = reader.headers().unwrap().clone();
+        let row = reader.records().next().unwrap().unwrap();
+        let get = |key: &str| row[header.iter().position(|h| h == key).unwrap()].to_string();
+        (
+            get("replicas"),
+            get("mu_eq7_total_err"),
+            get("mu_eq7_total_replica_err"),
+        )
+    };
+    let (replicas, block, across) = sweep("2");
+    assert_eq!(replicas, "2");
+    assert!(block.parse::<f64>().unwrap() > 0.0, "{block}");
+    assert!(across.parse::<f64>().unwrap() > 0.0, "{across}");
+    let (replicas, _, across) = sweep("1");
+    assert_eq!((replicas.as_str(), across.as_str()), ("1", ""));
+    let refused = granular()
+        .args(["sweep", "--replicas", "0", "--particles", "60"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--replicas 0"));
+}

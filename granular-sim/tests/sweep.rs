@@ -51,3 +51,65 @@ fn a_sweep_resumes_from_its_checkpoint() {
         assert_eq!(*a, b, "the resumed sweep differs");
     }
 }
+
+/// Replicated sweeps are the single sweeps from consecutive seeds, combined point by point:
+/// the means averaged (to the bit), the block errors `sqrt(sum e^2) / R` and the errors across
+/// the replicas `s / sqrt(R)` (to 1e-12), the same on 1 and 2 threads.
+#[test]
+fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
+    use granular_sim::protocol::sweep::replicated_points;
+    let preset = Preset::named("ds1").unwrap();
+    let template = ShearRun {
+        particles: 60,
+        inertial: 0.0,
+        transient_strain: 0.2,
+        strain: 0.2,
+        blocks: 2,
+        seed: 7,
+        dt_fraction: 0.02,
+        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+    };
+    let inertial = [0.3, 0.6];
+    let single = |seed: u64| {
+        let run = ShearRun { seed, ..template };
+        resumable_points(&preset, &inertial, &run, None, |_| Ok(())).unwrap()
+    };
+    let (a, b) = (single(7), single(8));
+    let pool = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    };
+    let on = |threads: usize| {
+        pool(threads).install(|| {
+            replicated_points(&preset, &inertial, &template, 2, |_| None, |_, _| {}).unwrap()
+        })
+    };
+    let (one, two) = (on(1), on(2));
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
+    for (p, point) in one.iter().enumerate() {
+        assert_eq!(point.replicas, 2);
+        let (x, y) = (&a[p].mu_eq7_total, &b[p].mu_eq7_total);
+        assert_eq!(point.block.mu_eq7_total.mean, (x.mean + y.mean) / 2.0);
+        assert_eq!(
+            point.across.mu_eq7_total.mean,
+            point.block.mu_eq7_total.mean
+        );
+        assert!(close(
+            point.block.mu_eq7_total.error,
+            (x.error * x.error + y.error * y.error).sqrt() / 2.0
+        ));
+        assert!(close(
+            point.across.mu_eq7_total.error,
+            (x.mean - y.mean).abs() / 2.0
+        ));
+        assert_eq!(point.block.steps, a[p].steps + b[p].steps);
+        let mut other = two[p].clone();
+        other.block.particle_steps_per_second = point.block.particle_steps_per_second;
+        other.across.particle_steps_per_second = point.across.particle_steps_per_second;
+        assert_eq!(other, *point, "2 threads differ from 1");
+    }
+    let refused = replicated_points(&preset, &inertial, &template, 0, |_| None, |_, _| {});
+    assert!(refused.unwrap_err().to_string().contains("replicas = 0"));
+}

@@ -24,6 +24,9 @@ pub struct Plan {
     pub template: ShearRun,
     /// The transient.
     pub transient: TransientRun,
+    /// Independent sweeps of each preset (packings from consecutive seeds), combined point by
+    /// point; 1 unless asked for.
+    pub replicas: usize,
 }
 
 impl Plan {
@@ -46,6 +49,7 @@ impl Plan {
                 max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
             },
             transient,
+            replicas: 1,
         }
     }
 
@@ -68,6 +72,7 @@ impl Plan {
                 max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
             },
             transient: TransientRun::paper(10_000),
+            replicas: 1,
         }
     }
 
@@ -87,8 +92,13 @@ impl Plan {
 pub struct Data {
     /// The plan.
     pub plan: Plan,
-    /// One sweep per preset, in the plan's order.
+    /// One sweep per preset, in the plan's order, with the errors the findings judge by: with
+    /// replicas, the means over them with the standard error across them; without, the block
+    /// errors of the one run.
     pub sweeps: Vec<(PresetName, Vec<ShearSummary>)>,
+    /// With replicas, the same means with the block error of each mean, `sqrt(sum e_i^2) / R`
+    /// (empty without replicas: `sweeps` holds the block errors then).
+    pub block_errors: Vec<(PresetName, Vec<ShearSummary>)>,
     /// The transient.
     pub transient: TransientReport,
 }
@@ -103,9 +113,10 @@ impl Data {
     }
 }
 
-/// Run the sweeps (presets in parallel) and the transient; `progress` is told each point. With
-/// `checkpoints`, each sweep saves its state after every point into that folder and resumes
-/// from it.
+/// Run the sweeps (presets and their replicas in parallel) and the transient; `progress` is
+/// told each point. With `checkpoints`, each sweep saves its state after every point into that
+/// folder (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...) and
+/// resumes from it.
 pub fn collect(
     plan: &Plan,
     checkpoints: Option<&std::path::Path>,
@@ -114,8 +125,14 @@ pub fn collect(
     if let Some(dir) = checkpoints {
         std::fs::create_dir_all(dir).map_err(|e| SimError::output(dir, e))?;
     }
+    if plan.replicas == 0 {
+        return Err(Error::Invalid(
+            "replicas = 0: at least one replica is needed".into(),
+        ));
+    }
     enum Job {
-        Sweep(PresetName),
+        /// A preset's sweep from the packing of this seed.
+        Sweep(PresetName, u64),
         Transient,
     }
     /// A sweep or the transient.
@@ -123,26 +140,42 @@ pub fn collect(
         Option<(PresetName, Vec<ShearSummary>)>,
         Option<TransientReport>,
     );
+    let seed = plan.template.seed;
+    let last = seed.checked_add(plan.replicas as u64 - 1).ok_or_else(|| {
+        Error::Invalid(format!(
+            "seed = {seed} with replicas = {}: the replicas' seeds pass 2^64",
+            plan.replicas
+        ))
+    })?;
     let jobs: Vec<Job> = plan
         .presets
         .iter()
-        .map(|p| Job::Sweep(*p))
+        .flat_map(|p| (seed..=last).map(|s| Job::Sweep(*p, s)))
         .chain(std::iter::once(Job::Transient))
         .collect();
     let results: Vec<Result<Outcome, Error>> = jobs
         .par_iter()
         .map(|job| match job {
-            Job::Sweep(name) => {
+            Job::Sweep(name, replica_seed) => {
                 let preset = Preset::new(*name)?;
-                let checkpoint = checkpoints.map(|d| d.join(format!("sweep-{name}.json")));
+                let file = if *replica_seed == seed {
+                    format!("sweep-{name}.json")
+                } else {
+                    format!("sweep-{name}-seed{replica_seed}.json")
+                };
+                let checkpoint = checkpoints.map(|d| d.join(file));
+                let template = ShearRun {
+                    seed: *replica_seed,
+                    ..plan.template
+                };
                 let points = granular_sim::protocol::sweep::resumable_points(
                     &preset,
                     &plan.inertial,
-                    &plan.template,
+                    &template,
                     checkpoint.as_deref(),
                     |s| {
                         progress(&format!(
-                            "{name}: I = {:.4}, mu_eq7 = {:.4}",
+                            "{name} (seed {replica_seed}): I = {:.4}, mu_eq7 = {:.4}",
                             s.inertial_number.mean, s.mu_eq7_total.mean
                         ));
                         Ok(())
@@ -157,18 +190,43 @@ pub fn collect(
             }
         })
         .collect();
-    let mut sweeps = Vec::new();
+    let mut runs: Vec<(PresetName, Vec<ShearSummary>)> = Vec::new();
     let mut report = None;
     for result in results {
         let (sweep, transient) = result?;
-        sweeps.extend(sweep);
+        runs.extend(sweep);
         if transient.is_some() {
             report = transient;
         }
     }
+    let (sweeps, block_errors) = if plan.replicas == 1 {
+        (runs, Vec::new())
+    } else {
+        // The replicas of each preset, in seed order, combined point by point.
+        let mut sweeps = Vec::new();
+        let mut block_errors = Vec::new();
+        for name in &plan.presets {
+            let replicas: Vec<&Vec<ShearSummary>> = runs
+                .iter()
+                .filter(|(n, _)| n == name)
+                .map(|(_, s)| s)
+                .collect();
+            let combined = (0..plan.inertial.len())
+                .map(|p| {
+                    let point: Vec<ShearSummary> =
+                        replicas.iter().filter_map(|s| s.get(p).cloned()).collect();
+                    granular_sim::measure::replicas::replicated(&point)
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            sweeps.push((*name, combined.iter().map(|c| c.across.clone()).collect()));
+            block_errors.push((*name, combined.into_iter().map(|c| c.block).collect()));
+        }
+        (sweeps, block_errors)
+    };
     Ok(Data {
         plan: plan.clone(),
         sweeps,
+        block_errors,
         transient: report.ok_or_else(|| Error::Invalid("the transient did not run".into()))?,
     })
 }

@@ -21,15 +21,25 @@ pub(crate) struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
+    /// Independent sweeps of each preset (packings from seeds 1, 2, ...), combined point by
+    /// point: the findings then judge by the error across the replicas.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) replicas: usize,
 }
 
 pub(crate) fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
     use verification::{Plan, collect};
-    let (plan, name) = if args.full {
+    let (mut plan, name) = if args.full {
         (Plan::full(), "full")
     } else {
         (Plan::quick(), "quick")
     };
+    if args.replicas == 0 {
+        return Err(crate::error::invalid(
+            "--replicas 0: at least one replica is needed",
+        ));
+    }
+    plan.replicas = args.replicas;
     let out = args
         .out
         .clone()
@@ -37,7 +47,7 @@ pub(crate) fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
     granular_sim::io::files::check_writable_folder(&out)?;
     let bar = crate::progress::bar(
         "reproduce",
-        (plan.presets.len() * plan.inertial.len() + 1) as u64,
+        (plan.presets.len() * plan.replicas * plan.inertial.len() + 1) as u64,
         args.quiet,
     );
     let started = std::time::Instant::now();

@@ -22,6 +22,11 @@ pub(crate) struct SweepArgs {
     /// Strain measured per point (default 2 quick, 5 otherwise).
     #[arg(long)]
     pub(crate) strain: Option<f64>,
+    /// Independent sweeps from the packings of seeds SEED, SEED+1, ..., run in parallel on the
+    /// threads and combined point by point: sweep.csv gives each mean's block error (`_err`)
+    /// and the error across the replicas (`_replica_err`).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) replicas: usize,
     #[command(flatten)]
     pub(crate) common: RunArgs,
 }
@@ -29,6 +34,11 @@ pub(crate) struct SweepArgs {
 pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
     use granular_sim::protocol::shear::ShearRun;
     let preset = Preset::new(args.preset)?;
+    if args.replicas == 0 {
+        return Err(crate::error::invalid(
+            "--replicas 0: at least one replica is needed",
+        ));
+    }
     let inertial = args.inertial.clone().unwrap_or_else(|| {
         if args.quick {
             vec![0.01, 0.03, 0.1, 0.3, 1.0]
@@ -53,7 +63,7 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
     let out = args.common.folder("sweep", preset.label());
     granular_sim::io::files::check_writable_folder(&out)?;
     let table = with_threads(args.common.threads, || {
-        crate::report::sweep::sweep(&preset, &inertial, &template, &out)
+        crate::report::sweep::sweep(&preset, &inertial, &template, args.replicas, &out)
     })?;
     print!("{table}");
     Ok(())

@@ -165,13 +165,33 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     Ok(())
 }
 
+/// Every point of every sweep, with its block errors and, with replicas, those across them.
+fn rows(data: &Data) -> impl Iterator<Item = crate::report::sweep::SweepRow<'_>> {
+    let replicas = data.plan.replicas;
+    data.sweeps
+        .iter()
+        .enumerate()
+        .flat_map(move |(k, (name, sweep))| {
+            // With replicas, `sweeps` holds the errors across them, `block_errors` the block ones.
+            let block = data.block_errors.get(k).map(|(_, b)| b);
+            sweep.iter().enumerate().map(move |(p, s)| {
+                let (block, across) = match block.and_then(|b| b.get(p)) {
+                    Some(b) => (b, Some(s)),
+                    None => (s, None),
+                };
+                crate::report::sweep::SweepRow {
+                    preset: name.name(),
+                    block,
+                    across,
+                    replicas,
+                }
+            })
+        })
+}
+
 fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
     let path = dir.join("sweep.csv");
-    let points = data
-        .sweeps
-        .iter()
-        .flat_map(|(name, sweep)| sweep.iter().map(move |s| (name.name(), s)));
-    let text = crate::report::sweep::csv(points).map_err(|e| output(&path, e))?;
+    let text = crate::report::sweep::csv(rows(data)).map_err(|e| output(&path, e))?;
     std::fs::write(&path, text).map_err(|e| output(&path, e))
 }
 
@@ -462,17 +482,13 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
     csv(dir, data)?;
     let json_path = dir.join("sweep.json");
-    let rows: Vec<serde_json::Value> = data
-        .sweeps
-        .iter()
-        .flat_map(|(name, sweep)| {
-            sweep.iter().map(move |s| {
-                let mut row = crate::report::sweep::row(s);
-                if let Some(object) = row.as_object_mut() {
-                    object.insert("preset".into(), name.name().into());
-                }
-                row
-            })
+    let rows: Vec<serde_json::Value> = rows(data)
+        .map(|r| {
+            let mut row = crate::report::sweep::replicated_row(r.block, r.across, r.replicas);
+            if let Some(object) = row.as_object_mut() {
+                object.insert("preset".into(), r.preset.into());
+            }
+            row
         })
         .collect();
     std::fs::write(

@@ -9,7 +9,7 @@ use granular_sim::SimError;
 use granular_sim::measure::summary::{Estimate, ShearSummary, flat_json};
 use granular_sim::presets::Preset;
 use granular_sim::protocol::shear::ShearRun;
-use granular_sim::protocol::sweep::points;
+use granular_sim::protocol::sweep::{points, replicated_points};
 use std::fmt::Write as _;
 use std::path::Path;
 use verification::findings::f3::z_phi_over_i;
@@ -81,30 +81,60 @@ pub fn row(summary: &ShearSummary) -> serde_json::Value {
     value
 }
 
-/// The sweep table as CSV: `preset`, then each column and its `_err` twin (empty where a
-/// column has no error), one line per point.
-pub fn csv<'a>(
-    points: impl IntoIterator<Item = (&'a str, &'a ShearSummary)>,
-) -> Result<String, csv::Error> {
+/// One point of a sweep table: its summary with the block errors and, where the point has
+/// replicas, the same means with the errors across them.
+#[derive(Clone, Copy)]
+pub struct SweepRow<'a> {
+    /// The preset's name.
+    pub preset: &'a str,
+    /// Means with their block errors.
+    pub block: &'a ShearSummary,
+    /// With replicas, the means with the standard errors across them.
+    pub across: Option<&'a ShearSummary>,
+    /// Independent runs the point combines.
+    pub replicas: usize,
+}
+
+/// [`row`], and with replicas each `KEY_err` with its `KEY_replica_err` twin and `replicas`.
+pub fn replicated_row(
+    block: &ShearSummary,
+    across: Option<&ShearSummary>,
+    replicas: usize,
+) -> serde_json::Value {
+    let mut value = row(block);
+    if let (Some(object), Some(across)) = (value.as_object_mut(), across) {
+        granular_sim::measure::replicas::add_replica_errors(object, across, replicas);
+    }
+    value
+}
+
+/// The sweep table as CSV: `preset`, `replicas`, then each column with its `_err` (the block
+/// error) and `_replica_err` (the error across replicas) twins, empty where a column has no
+/// error or the point no replicas; one line per point.
+pub fn csv<'a>(points: impl IntoIterator<Item = SweepRow<'a>>) -> Result<String, csv::Error> {
     let mut writer = csv::Writer::from_writer(Vec::new());
-    let mut header = vec!["preset".to_string()];
+    let mut header = vec!["preset".to_string(), "replicas".to_string()];
     for (name, _) in COLUMNS {
         header.push(name.to_string());
         header.push(format!("{name}_err"));
+        header.push(format!("{name}_replica_err"));
     }
     writer.write_record(&header)?;
-    for (preset, s) in points {
-        let mut record = vec![preset.to_string()];
+    for row in points {
+        let mut record = vec![row.preset.to_string(), row.replicas.to_string()];
         for (_, column) in COLUMNS {
-            let (mean, error) = match column {
-                Column::Estimate(get) => {
-                    let e = get(s);
-                    (e.mean, e.error.to_string())
-                }
-                Column::Value(get) => (get(s), String::new()),
+            let (mean, error, spread) = match column {
+                Column::Estimate(get) => (
+                    get(row.block).mean,
+                    get(row.block).error.to_string(),
+                    row.across
+                        .map_or_else(String::new, |a| get(a).error.to_string()),
+                ),
+                Column::Value(get) => (get(row.block), String::new(), String::new()),
             };
             record.push(mean.to_string());
             record.push(error);
+            record.push(spread);
         }
         writer.write_record(&record)?;
     }
@@ -118,6 +148,7 @@ pub fn sweep(
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
+    replicas: usize,
     out: &Path,
 ) -> Result<String, Error> {
     if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
@@ -136,7 +167,7 @@ pub fn sweep(
         "gamma_t": preset.parameters.gamma_t, "mu_p": preset.parameters.xmu,
         "diameters": [preset.small_diameter, preset.large_diameter], "density": preset.density, "pressure": preset.pressure,
         "particles": template.particles, "inertial": inertial, "transient_strain": template.transient_strain,
-        "strain": template.strain, "blocks": template.blocks, "seed": template.seed, "dt_fraction": template.dt_fraction,
+        "strain": template.strain, "blocks": template.blocks, "seed": template.seed, "replicas": replicas, "dt_fraction": template.dt_fraction,
         "boundary": "lees-edwards",
     });
     write("run.json", &format!("{configuration:#}\n"))?;
@@ -150,20 +181,37 @@ pub fn sweep(
         template.strain,
         out.display()
     );
+    if replicas > 1 {
+        let _ = writeln!(
+            table,
+            "# {replicas} replicas a point (seeds {} to {}): means, +- the block error, ~ the \
+             error across replicas",
+            template.seed,
+            template.seed.saturating_add(replicas as u64 - 1)
+        );
+    }
     let _ = writeln!(
         table,
         "{:>9} {:>16} {:>16} {:>8} {:>8} {:>7} {:>7} {:>9} {:>10}",
         "I", "mu_eq5", "mu_eq7_total", "mu_n", "mu_s", "Z", "phi", "Z phi/I", "residual"
     );
-    points(preset, inertial, template, |s| {
+    let mut spreads: Vec<ShearSummary> = Vec::new();
+    // Each point as it comes: its line of the table, and the files written anew, so that what
+    // was written before an error stays consistent.
+    let mut record = |s: &ShearSummary, across: Option<&ShearSummary>| -> Result<(), SimError> {
+        let spread = |e: fn(&ShearSummary) -> Estimate| {
+            across.map_or_else(String::new, |a| format!("~{:<6.4}", e(a).error))
+        };
         let _ = writeln!(
             table,
-            "{:>9.4} {:>8.4}+-{:<6.4} {:>8.4}+-{:<6.4} {:>8.4} {:>8.4} {:>7.3} {:>7.4} {:>9.3} {:>10.2e}",
+            "{:>9.4} {:>8.4}+-{:<6.4}{} {:>8.4}+-{:<6.4}{} {:>8.4} {:>8.4} {:>7.3} {:>7.4} {:>9.3} {:>10.2e}",
             s.inertial_number.mean,
             s.mu_eq5.mean,
             s.mu_eq5.error,
+            spread(|s| s.mu_eq5),
             s.mu_eq7_total.mean,
             s.mu_eq7_total.error,
+            spread(|s| s.mu_eq7_total),
             s.mu_n.mean,
             s.mu_s.mean,
             s.coordination.mean,
@@ -172,16 +220,34 @@ pub fn sweep(
             s.energy_residual_fraction
         );
         summaries.push(s.clone());
-        // Write as we go: what was written before an error stays consistent.
-        let text = csv(summaries.iter().map(|s| (preset.label(), s)))
-            .map_err(|e| SimError::output(&out.join("sweep.csv"), e))?;
+        spreads.extend(across.cloned());
+        let rows = summaries.iter().enumerate().map(|(k, block)| SweepRow {
+            preset: preset.label(),
+            block,
+            across: spreads.get(k),
+            replicas,
+        });
+        let text = csv(rows).map_err(|e| SimError::output(&out.join("sweep.csv"), e))?;
         write("sweep.csv", &text)?;
-        let rows: Vec<serde_json::Value> = summaries.iter().map(row).collect();
+        let rows: Vec<serde_json::Value> = summaries
+            .iter()
+            .enumerate()
+            .map(|(k, s)| replicated_row(s, spreads.get(k), replicas))
+            .collect();
         write(
             "sweep.json",
             &format!("{:#}\n", serde_json::Value::Array(rows)),
         )
-    })?;
+    };
+    if replicas == 1 {
+        points(preset, inertial, template, |s| record(s, None))?;
+    } else {
+        let combined =
+            replicated_points(preset, inertial, template, replicas, |_| None, |_, _| {})?;
+        for point in &combined {
+            record(&point.block, Some(&point.across))?;
+        }
+    }
     let column = |value: fn(&ShearSummary) -> f64| -> Vec<(f64, f64)> {
         summaries
             .iter()

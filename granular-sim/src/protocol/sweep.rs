@@ -2,6 +2,7 @@
 //! started from the previous state, resumable from a checkpoint after each point.
 
 use crate::SimError;
+use crate::measure::replicas::{Replicated, replicated};
 use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
 use crate::protocol::prepare::prepare;
@@ -98,4 +99,54 @@ pub fn resumable_points(
         }
     }
     Ok(summaries)
+}
+
+/// `replicas` independent sweeps of the same points (packings from the seeds `template.seed`,
+/// `+ 1`, ..., everything else the same), in parallel on the threads (each one's force loop on
+/// the same pool), each [`resumable_points`] with its own checkpoint, `checkpoint(k)` for the
+/// k-th; then each point's summaries combined ([`replicated`]). `each(k, summary)` sees every
+/// replica's summaries as they come. The result does not depend on the number of threads.
+pub fn replicated_points(
+    preset: &Preset,
+    inertial: &[f64],
+    template: &ShearRun,
+    replicas: usize,
+    checkpoint: impl Fn(usize) -> Option<std::path::PathBuf> + Sync,
+    each: impl Fn(usize, &ShearSummary) + Sync,
+) -> Result<Vec<Replicated>, SimError> {
+    use rayon::prelude::*;
+    if replicas == 0 {
+        return Err(SimError::Invalid(
+            "replicas = 0: at least one replica is needed".into(),
+        ));
+    }
+    template
+        .seed
+        .checked_add(replicas as u64 - 1)
+        .ok_or_else(|| {
+            SimError::Invalid(format!(
+                "seed = {} with replicas = {replicas}: the replicas' seeds pass 2^64",
+                template.seed
+            ))
+        })?;
+    let sweeps: Vec<Vec<ShearSummary>> = (0..replicas)
+        .into_par_iter()
+        .map(|k| {
+            let run = ShearRun {
+                seed: template.seed + k as u64,
+                ..*template
+            };
+            resumable_points(preset, inertial, &run, checkpoint(k).as_deref(), |s| {
+                each(k, s);
+                Ok(())
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    (0..inertial.len())
+        .map(|p| {
+            let point: Vec<ShearSummary> =
+                sweeps.iter().filter_map(|s| s.get(p).cloned()).collect();
+            replicated(&point)
+        })
+        .collect()
 }
