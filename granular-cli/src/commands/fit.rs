@@ -240,12 +240,14 @@ pub fn run(request: &FitRequest) -> Result<String, Error> {
             label: "data".into(),
             points: x.iter().copied().zip(y.iter().copied()).collect(),
             mark: Mark::Points,
+            ..Series::default()
         }];
         for (label, _, line) in &fits {
             series.push(Series {
                 label: (*label).to_string(),
                 points: line.clone(),
                 mark: Mark::Line,
+                ..Series::default()
             });
         }
         let title = format!(

@@ -102,6 +102,7 @@ pub fn write(
                     .map(|r| (r.seconds_per_strain, error(r)))
                     .collect(),
                 mark: Mark::Points,
+                ..Series::default()
             },
             Series {
                 label: "skin 0.025 ... 0.4 d, dt = t_c/50".into(),
@@ -110,6 +111,7 @@ pub fn write(
                     .map(|r| (r.seconds_per_strain, error(r)))
                     .collect(),
                 mark: Mark::Points,
+                ..Series::default()
             },
             Series {
                 label: "Pareto front".into(),
@@ -118,6 +120,7 @@ pub fn write(
                     .map(|&i| (shear[i].seconds_per_strain, error(&shear[i])))
                     .collect(),
                 mark: Mark::Dashed,
+                ..Series::default()
             },
         ];
         plot(

@@ -3,9 +3,9 @@
 //! or not, beside the paper's claim. Every verdict is the one `verification::findings` judges.
 
 use crate::error::Error;
-use crate::report::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Marker, PALETTE, REFERENCE, RGBColor, Series, plot};
 use granular_sim::SimError;
-use granular_sim::measure::summary::ShearSummary;
+use granular_sim::measure::summary::{Estimate, ShearSummary};
 use granular_sim::names::Named;
 use granular_sim::presets::PresetName;
 use std::fmt::Write as _;
@@ -32,14 +32,6 @@ fn axes(title: &str, x: &str, y: &str, log_x: bool, log_y: bool) -> Axes {
     }
 }
 
-fn series(label: String, points: Vec<(f64, f64)>, mark: Mark) -> Series {
-    Series {
-        label,
-        points,
-        mark,
-    }
-}
-
 fn points(sweep: &[ShearSummary], value: impl Fn(&ShearSummary) -> f64) -> Vec<(f64, f64)> {
     sweep
         .iter()
@@ -47,42 +39,120 @@ fn points(sweep: &[ShearSummary], value: impl Fn(&ShearSummary) -> f64) -> Vec<(
         .collect()
 }
 
+/// A measured quantity of one preset against I: its preset's colour, the quantity's marker,
+/// error bars from `estimate` (the errors the findings judge by).
+fn measured(
+    label: String,
+    sweep: &[ShearSummary],
+    color: RGBColor,
+    marker: Marker,
+    estimate: fn(&ShearSummary) -> Estimate,
+) -> Series {
+    Series {
+        label,
+        points: points(sweep, |s| estimate(s).mean),
+        errors: sweep.iter().map(|s| estimate(s).error).collect(),
+        mark: Mark::Points,
+        marker,
+        color: Some(color),
+    }
+}
+
+/// A derived quantity (no error of its own) of one preset against I.
+fn derived(
+    label: String,
+    sweep: &[ShearSummary],
+    color: RGBColor,
+    marker: Marker,
+    value: fn(&ShearSummary) -> f64,
+) -> Series {
+    Series {
+        label,
+        points: points(sweep, value),
+        mark: Mark::Points,
+        marker,
+        color: Some(color),
+        ..Series::default()
+    }
+}
+
+/// A reference drawn in black: a guide `c I^p` through `(at, value)` over the sweep's range of
+/// I, or the paper's crossover as a vertical line.
+fn guide(label: String, sweep: &[ShearSummary], exponent: f64, at: f64, value: f64) -> Series {
+    let scale = value / at.powf(exponent);
+    Series {
+        label,
+        points: points(sweep, |s| scale * s.inertial_number.mean.powf(exponent)),
+        mark: Mark::Dashed,
+        color: Some(REFERENCE),
+        ..Series::default()
+    }
+}
+
+/// The colour of a preset: DS1, DS2, DS3 the palette's first three.
+fn preset_color(name: PresetName) -> RGBColor {
+    match name {
+        PresetName::Ds1 => PALETTE[0],
+        PresetName::Ds2 => PALETTE[1],
+        PresetName::Ds3 => PALETTE[2],
+    }
+}
+
 fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
-    let mut mu = Vec::new();
-    let mut parts = Vec::new();
-    let mut coordination = Vec::new();
-    let mut gamma = Vec::new();
+    let bars = if data.plan.replicas > 1 {
+        format!("bars: error across {} replicas", data.plan.replicas)
+    } else {
+        "bars: block standard error".to_string()
+    };
+    let (mut mu, mut parts, mut coordination, mut gamma) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut low, mut high) = (f64::INFINITY, f64::NEG_INFINITY);
     for (name, sweep) in &data.sweeps {
         let label = name.name().to_uppercase();
-        mu.push(series(
+        let color = preset_color(*name);
+        mu.push(measured(
             format!("{label} Eq. 7"),
-            points(sweep, |s| s.mu_eq7_total.mean),
-            Mark::Points,
+            sweep,
+            color,
+            Marker::Circle,
+            |s| s.mu_eq7_total,
         ));
-        mu.push(series(
+        mu.push(measured(
             format!("{label} Eq. 5"),
-            points(sweep, |s| s.mu_eq5.mean),
-            Mark::Dashed,
+            sweep,
+            color,
+            Marker::Triangle,
+            |s| s.mu_eq5,
         ));
-        parts.push(series(
-            format!("{label} mu_n"),
-            points(sweep, |s| s.mu_n.mean),
-            Mark::Line,
+        parts.push(measured(
+            format!("{label} μ_n"),
+            sweep,
+            color,
+            Marker::Circle,
+            |s| s.mu_n,
         ));
-        parts.push(series(
-            format!("{label} mu_s"),
-            points(sweep, |s| s.mu_s.mean),
-            Mark::Dashed,
+        parts.push(measured(
+            format!("{label} μ_s"),
+            sweep,
+            color,
+            Marker::Square,
+            |s| s.mu_s,
         ));
-        coordination.push(series(
-            format!("{label} Z phi / I"),
-            points(sweep, z_phi_over_i),
-            Mark::Points,
+        for s in sweep {
+            low = low.min(s.mu_n.mean.min(s.mu_s.mean));
+            high = high.max(s.mu_n.mean.max(s.mu_s.mean));
+        }
+        coordination.push(derived(
+            format!("{label} Z φ/I"),
+            sweep,
+            color,
+            Marker::Circle,
+            z_phi_over_i,
         ));
         if *name == PresetName::Ds1
-            && let Ok((low, high)) = coordination_scaling(sweep)
+            && let Ok((low_fit, high_fit)) = coordination_scaling(sweep)
         {
-            for e in [&low, &high] {
+            for e in [&low_fit, &high_fit] {
                 let c = e.fit.parameters[0].value;
                 let p = e.exponent.value;
                 let range: Vec<f64> = sweep
@@ -91,40 +161,76 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
                     .filter(|i| (e.range.0..=e.range.1).contains(i))
                     .collect();
                 coordination.push(Series {
-                    label: format!("DS1 fit I^{p:.2}"),
+                    label: format!("DS1 fit, I^{p:.2}"),
                     points: range.iter().map(|&i| (i, c * i.powf(p))).collect(),
                     mark: Mark::Line,
+                    color: Some(color),
+                    ..Series::default()
                 });
             }
         }
-        gamma.push(series(
-            format!("{label} Gamma_n/Gamma~"),
-            points(sweep, gamma_n_ratio),
-            Mark::Points,
+        gamma.push(derived(
+            format!("{label} Γ_n/Γ̃"),
+            sweep,
+            color,
+            Marker::Circle,
+            gamma_n_ratio,
         ));
-        gamma.push(series(
-            format!("{label} Gamma_s/Gamma~"),
-            points(sweep, gamma_s_ratio),
-            Mark::Points,
+        gamma.push(derived(
+            format!("{label} Γ_s/Γ̃"),
+            sweep,
+            color,
+            Marker::Square,
+            gamma_s_ratio,
         ));
     }
-    if let Some((_, first)) = data.sweeps.first() {
-        // An I^2 guide through the first set's Gamma_s at the middle point.
-        if let Some(mid) = first.get(first.len() / 2) {
-            let scale = gamma_s_ratio(mid) / mid.inertial_number.mean.powi(2);
-            gamma.push(Series {
-                label: "I^2 guide".into(),
-                points: points(first, |s| scale * s.inertial_number.mean.powi(2)),
-                mark: Mark::Line,
-            });
+    if let Some((_, first)) = data.sweeps.first()
+        && let (Some(start), Some(end)) = (first.first(), first.last())
+    {
+        // The paper's slopes, through the first preset's first and last points.
+        let (i0, i1) = (start.inertial_number.mean, end.inertial_number.mean);
+        coordination.push(guide(
+            "paper: I^-1 (low I)".into(),
+            first,
+            -1.0,
+            i0,
+            z_phi_over_i(start),
+        ));
+        coordination.push(guide(
+            "paper: I^-2 (high I)".into(),
+            first,
+            -2.0,
+            i1,
+            z_phi_over_i(end),
+        ));
+        let mid = &first[first.len() / 2];
+        gamma.push(guide(
+            "paper: Γ_s/Γ̃ ∝ I²".into(),
+            first,
+            2.0,
+            mid.inertial_number.mean,
+            gamma_s_ratio(mid),
+        ));
+        // The paper's crossovers of μ_n and μ_s (finding 5; none for DS2).
+        for (name, at) in [(PresetName::Ds1, 0.62), (PresetName::Ds3, 0.55)] {
+            if low.is_finite() {
+                parts.push(Series {
+                    label: format!("paper: {} crossover, I = {at}", name.name().to_uppercase()),
+                    points: vec![(at, low), (at, high)],
+                    mark: Mark::Dashed,
+                    color: Some(preset_color(name)),
+                    ..Series::default()
+                });
+            }
         }
     }
+    let title = |text: &str| format!("{text} ({bars})");
     plot(
         &dir.join("fig2a.png"),
         &axes(
-            "Fig. 2a: mu(I), Eq. 5 (dashed) against Eq. 7",
+            &title("Fig. 2a: μ(I), Eq. 7 and Eq. 5"),
             "I",
-            "mu",
+            "μ",
             false,
             false,
         ),
@@ -132,20 +238,32 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     )?;
     plot(
         &dir.join("fig2a_log.png"),
-        &axes("Fig. 2a inset: mu(I) on log I", "I", "mu", true, false),
+        &axes(
+            &title("Fig. 2a inset: μ(I) on log I"),
+            "I",
+            "μ",
+            true,
+            false,
+        ),
         &mu,
     )?;
     plot(
         &dir.join("fig2b.png"),
-        &axes("Fig. 2b: mu_n and mu_s (Eq. 8)", "I", "mu", true, false),
+        &axes(
+            &title("Fig. 2b: μ_n and μ_s (Eq. 8)"),
+            "I",
+            "μ",
+            true,
+            false,
+        ),
         &parts,
     )?;
     plot(
         &dir.join("fig3a.png"),
         &axes(
-            "Fig. 3a: Z phi / I with the two fitted slopes",
+            "Fig. 3a: Z φ / I with the fitted and the paper's slopes",
             "I",
-            "Z phi / I",
+            "Z φ / I",
             true,
             true,
         ),
@@ -154,9 +272,9 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     plot(
         &dir.join("fig3b.png"),
         &axes(
-            "Fig. 3b: dissipation per contact / Gamma~",
+            "Fig. 3b: dissipation per contact over Γ̃",
             "I",
-            "Gamma / Gamma~",
+            "Γ / Γ̃",
             true,
             true,
         ),

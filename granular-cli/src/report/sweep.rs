@@ -192,8 +192,18 @@ pub fn sweep(
     }
     let _ = writeln!(
         table,
-        "{:>9} {:>16} {:>16} {:>8} {:>8} {:>7} {:>7} {:>9} {:>10}",
-        "I", "mu_eq5", "mu_eq7_total", "mu_n", "mu_s", "Z", "phi", "Z phi/I", "residual"
+        "{:>9} {:>w$} {:>w$} {:>8} {:>8} {:>7} {:>7} {:>9} {:>10}",
+        "I",
+        "mu_eq5",
+        "mu_eq7_total",
+        "mu_n",
+        "mu_s",
+        "Z",
+        "phi",
+        "Z phi/I",
+        "residual",
+        // A value is `mean+-block`, and `~replica` with replicas.
+        w = if replicas > 1 { 23 } else { 16 }
     );
     let mut spreads: Vec<ShearSummary> = Vec::new();
     // Each point as it comes: its line of the table, and the files written anew, so that what
@@ -265,6 +275,7 @@ pub fn sweep(
         label: label.into(),
         points: column(value),
         mark,
+        ..Series::default()
     };
     plot(
         &out.join("mu.png"),

@@ -2,7 +2,7 @@
 //! `transient.csv` (one row per window), `transient.json` (the whole analysis), the figures 4b
 //! and 4c, and a short table for the terminal.
 
-use crate::report::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Marker, PALETTE, REFERENCE, Series, plot};
 use granular_sim::SimError;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -28,35 +28,64 @@ pub fn write(report: &TransientReport, out: &Path) -> Result<String, SimError> {
     let json =
         serde_json::to_string_pretty(report).map_err(|e| output(&json_path, e.to_string()))?;
     std::fs::write(&json_path, json + "\n").map_err(|e| output(&json_path, e.to_string()))?;
-    let series = |label: &str, mark: Mark, value: fn(&Window) -> f64| Series {
+    let series = |label: &str, mark: Mark, k: usize, value: fn(&Window) -> f64| Series {
         label: label.into(),
         points: report.windows.iter().map(|w| (w.time, value(w))).collect(),
         mark,
+        color: PALETTE.get(k).copied(),
+        marker: Marker::Cross,
+        ..Series::default()
+    };
+    // The new steady state's friction: mu_ss over the last quarter of the windows, its mean
+    // +- the standard deviation of one window (the scatter a window's value has about it).
+    let last: Vec<f64> = report.windows[report.windows.len() * 3 / 4..]
+        .iter()
+        .map(|w| w.mu_ss)
+        .collect();
+    let band = if last.len() > 1 {
+        let n = last.len() as f64;
+        let mean = last.iter().sum::<f64>() / n;
+        let sd = (last.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let ends = [report.windows.first(), report.windows.last()];
+        Some(Series {
+            label: "μ_ss, last quarter ± s.d.".into(),
+            points: ends.iter().flatten().map(|w| (w.time, mean)).collect(),
+            errors: vec![sd; 2],
+            mark: Mark::Band,
+            color: Some(REFERENCE),
+            ..Series::default()
+        })
+    } else {
+        None
     };
     let axes = |title: &str, y: &str| Axes {
         title: title.into(),
-        x_label: "time since the step".into(),
+        x_label: "t since the step, in units of d √(ρ/P)".into(),
         y_label: y.into(),
         log_x: false,
         log_y: false,
     };
+    let mut friction: Vec<Series> = band.iter().cloned().collect();
+    friction.extend([
+        series("Eq. 6", Mark::Line, 0, |w| w.mu_eq6),
+        series("Eq. 7 (total stress)", Mark::Dashed, 1, |w| w.mu_eq7_total),
+    ]);
     plot(
         &out.join("fig4b.png"),
-        &axes("Transient friction in the middle layer (Fig. 4b)", "mu"),
-        &[
-            series("Eq. 6", Mark::Line, |w| w.mu_eq6),
-            series("Eq. 7 (total stress)", Mark::Dashed, |w| w.mu_eq7_total),
-        ],
+        &axes("Fig. 4b: transient friction in the middle layer", "μ"),
+        &friction,
     )?;
+    let mut terms: Vec<Series> = band.into_iter().collect();
+    terms.extend([
+        series("μ_ss", Mark::Line, 0, |w| w.mu_ss),
+        series("β (Eq. 10 fit)", Mark::Dashed, 1, |w| w.beta_fit),
+        series("β (measured)", Mark::Points, 1, |w| w.beta),
+        series("μ_t (Eq. 11 fit, derivative)", Mark::Line, 2, |w| w.mu_t),
+    ]);
     plot(
         &out.join("fig4c.png"),
-        &axes("The three terms of Eq. 6 (Fig. 4c)", "term"),
-        &[
-            series("mu_ss", Mark::Line, |w| w.mu_ss),
-            series("beta (Eq. 10 fit)", Mark::Dashed, |w| w.beta_fit),
-            series("beta (measured)", Mark::Points, |w| w.beta),
-            series("mu_t (Eq. 11 fit, derivative)", Mark::Line, |w| w.mu_t),
-        ],
+        &axes("Fig. 4c: the three terms of Eq. 6", "term of μ"),
+        &terms,
     )?;
     let mut table = String::new();
     let _ = writeln!(
