@@ -170,14 +170,14 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
             }
         }
         gamma.push(derived(
-            format!("{label} Γ_n/Γ̃"),
+            format!("{label} Γ_n/Γ~"),
             sweep,
             color,
             Marker::Circle,
             gamma_n_ratio,
         ));
         gamma.push(derived(
-            format!("{label} Γ_s/Γ̃"),
+            format!("{label} Γ_s/Γ~"),
             sweep,
             color,
             Marker::Square,
@@ -205,7 +205,7 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
         ));
         let mid = &first[first.len() / 2];
         gamma.push(guide(
-            "paper: Γ_s/Γ̃ ∝ I²".into(),
+            "paper: Γ_s/Γ~ ∝ I²".into(),
             first,
             2.0,
             mid.inertial_number.mean,
@@ -272,9 +272,9 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     plot(
         &dir.join("fig3b.png"),
         &axes(
-            "Fig. 3b: dissipation per contact over Γ̃",
+            "Fig. 3b: dissipation per contact over Γ~",
             "I",
-            "Γ / Γ̃",
+            "Γ / Γ~",
             true,
             true,
         ),
