@@ -170,8 +170,8 @@ pub fn plot(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), SimError>
                 .x_desc(axes.x_label.as_str())
                 .y_desc(axes.y_label.as_str())
                 .label_style(("sans-serif", 16))
-                .x_label_formatter(&|x| tick(*x))
-                .y_label_formatter(&|y| tick(*y))
+                .x_label_formatter(&|x| tick(*x, x1 - x0))
+                .y_label_formatter(&|y| tick(*y, y1 - y0))
                 .axis_desc_style(("sans-serif", 20))
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()
@@ -246,8 +246,12 @@ pub fn plot(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), SimError>
 }
 
 /// A tick label: the value to seven significant digits, printed in its shortest form (a log
-/// axis's 0.30000000000000004 reads 0.3).
-fn tick(value: f64) -> String {
+/// axis's 0.30000000000000004 reads 0.3), and 0 for what is zero but for rounding on an axis
+/// of that `span`.
+fn tick(value: f64, span: f64) -> String {
+    if value.abs() < 1e-9 * span.abs() {
+        return "0".into();
+    }
     format!("{value:.6e}")
         .parse::<f64>()
         .map_or_else(|_| value.to_string(), |v| v.to_string())
