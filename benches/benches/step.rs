@@ -3,6 +3,9 @@
 //! homogeneous shear at the rate of I = 0.1). Criterion's throughput is in grains, so its
 //! "elements per second" is particle-steps per second: flat in N when the cost is linear.
 //! N = 1e6 is `granular scaling --sizes 1000000` (a command, not a benchmark: ~1 GB).
+//! `step_by_model/<model>` takes the N = 1e4 state through one step with only what a scene
+//! needs: the presets' law with and without the ledger, and the same normal law frictionless
+//! (no tangential force, an empty history), with and without the ledger.
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -64,6 +67,44 @@ fn simulator(c: &mut Criterion) {
         b.iter(|| sim.step().unwrap())
     });
     controlled.finish();
+    by_model(c, &preset, &base);
+}
+
+/// What each part of the model costs a step, on one state (N = 1e4, sheared at I = 0.1).
+fn by_model(
+    c: &mut Criterion,
+    preset: &Preset,
+    base: &granular_sim::protocol::runner::PresetSimulation,
+) {
+    use granular_core::{ContactLaw, Frictionless};
+    use granular_sim::simulation::Simulation;
+    let full = tiled_shear(preset, base, copies_for(10_000, 1000), 0.1).unwrap();
+    let law = full.law();
+    let frictionless = Simulation::new(
+        ContactLaw::new(law.normal, law.damping, Frictionless).with_attraction(law.attraction),
+        *full.cell(),
+        full.grains().clone(),
+        full.dt(),
+        SKIN * preset.small_diameter,
+    )
+    .unwrap();
+    let mut group = c.benchmark_group("step_by_model");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(full.grains().len() as u64));
+    for ledger in [true, false] {
+        let suffix = if ledger { "" } else { "_without_ledger" };
+        let mut sim = full.clone();
+        sim.set_ledger(ledger);
+        group.bench_function(format!("hertz_viscoelastic_history{suffix}"), |b| {
+            b.iter(|| sim.step().unwrap())
+        });
+        let mut sim = frictionless.clone();
+        sim.set_ledger(ledger);
+        group.bench_function(format!("hertz_viscoelastic_frictionless{suffix}"), |b| {
+            b.iter(|| sim.step().unwrap())
+        });
+    }
+    group.finish();
 }
 
 criterion_group!(benches, simulator);
