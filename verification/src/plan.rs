@@ -76,6 +76,17 @@ impl Plan {
         }
     }
 
+    /// How many independent values each point's error comes from, `n` in Student's t with
+    /// `n - 1` degrees of freedom: the replicas where there are several (the findings then judge
+    /// by the error across them), the blocks of the one run otherwise.
+    pub fn error_samples(&self) -> usize {
+        if self.replicas > 1 {
+            self.replicas
+        } else {
+            self.template.blocks
+        }
+    }
+
     /// The verification suite's size: 300 grains, eight I from 0.01 to 1; the transient with
     /// 800 grains from I = 0.01.
     pub fn verification() -> Self {

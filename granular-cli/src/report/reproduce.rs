@@ -345,7 +345,7 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         seconds
     );
     let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
-    finding_1(&mut md, &f1::check(data)?);
+    finding_1(&mut md, &f1::check(data)?, data.plan.replicas > 1);
     let _ = writeln!(
         md,
         "## 2. mu rises with I; 6. DS3 above DS1 with a similar shape\n"
@@ -369,7 +369,7 @@ fn yes_no(holds: bool) -> &'static str {
     if holds { "yes" } else { "no" }
 }
 
-fn finding_1(md: &mut String, v: &f1::Verdict) {
+fn finding_1(md: &mut String, v: &f1::Verdict, replicated: bool) {
     let _ = writeln!(
         md,
         "## 1. Eq. 5 agrees with Eq. 7 (paper: within 0.05, every set and I)\n"
@@ -421,14 +421,16 @@ fn finding_1(md: &mut String, v: &f1::Verdict) {
          takes energy out of the flow when the pressure fluctuates; its share is largest for \
          DS2 at high I. Eq. 5 plus that share less Eq. 7 is the unexplained column: the \
          integrator's residual.\n\n\
-         Finding 1 (Eq. 5 - Eq. 7 within three of its block standard errors, or Eq. 5 plus the \
+         Finding 1 (Eq. 5 - Eq. 7 within three of its {} standard errors, or Eq. 5 plus the \
          pressure control's share within three standard errors of Eq. 7, at all points but as \
-         many as chance leaves outside: with {} blocks a point lies outside three errors with \
+         many as chance leaves outside: with {} {} a point lies outside three errors with \
          probability {:.3} where the two are equal, so at most {} of {total} with probability \
          99%; here {}; none beyond {:.1} errors, the 1% family-wise bound; each set's mean \
          difference within 0.01 and three of its standard errors): **{}**.\n",
         means.join("; "),
+        if replicated { "replica" } else { "block" },
         v.blocks,
+        if replicated { "replicas" } else { "blocks" },
         v.criteria.beyond_three,
         v.criteria.most_outside,
         v.outside,

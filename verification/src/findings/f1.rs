@@ -143,7 +143,8 @@ pub struct SetMean {
 /// Finding 1, judged.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verdict {
-    /// Blocks each point's errors come from.
+    /// Independent values each point's errors come from: the blocks, or the replicas where
+    /// there are several ([`crate::Plan::error_samples`]).
     pub blocks: usize,
     /// The criteria for the points of the data.
     pub criteria: PointCriteria,
@@ -207,7 +208,7 @@ impl Verdict {
 /// Judge finding 1 on every sweep of `data`.
 pub fn check(data: &Data) -> Result<Verdict, Error> {
     let total: usize = data.sweeps.iter().map(|(_, sweep)| sweep.len()).sum();
-    let criteria = point_criteria(total, data.plan.template.blocks);
+    let criteria = point_criteria(total, data.plan.error_samples());
     let (mut points, mut means) = (Vec::new(), Vec::new());
     let (mut high, mut low) = (true, true);
     for (preset, sweep) in &data.sweeps {
@@ -233,7 +234,7 @@ pub fn check(data: &Data) -> Result<Verdict, Error> {
         }
     }
     Ok(Verdict {
-        blocks: data.plan.template.blocks,
+        blocks: data.plan.error_samples(),
         criteria,
         outside: points.iter().filter(|p| !p.agrees).count(),
         planned: data.plan.presets.len() * data.plan.inertial.len(),
