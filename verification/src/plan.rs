@@ -241,3 +241,18 @@ pub fn collect(
         transient: report.ok_or_else(|| Error::Invalid("the transient did not run".into()))?,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Plan;
+
+    /// A point's error comes from its run's blocks, or from the replicas where there are several:
+    /// finding 1's Student-t takes one fewer degrees of freedom than these.
+    #[test]
+    fn errors_come_from_the_blocks_or_the_replicas() {
+        let mut plan = Plan::quick();
+        assert_eq!(plan.error_samples(), plan.template.blocks);
+        plan.replicas = 8;
+        assert_eq!(plan.error_samples(), 8);
+    }
+}
