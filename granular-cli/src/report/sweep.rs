@@ -4,7 +4,7 @@
 
 use crate::error::Error;
 use crate::error::invalid;
-use crate::report::plot::{Axes, Mark, Series, plot};
+use crate::report::plot::{Axes, Mark, Marker, Series, plot};
 use granular_sim::SimError;
 use granular_sim::measure::summary::{Estimate, ShearSummary, flat_json};
 use granular_sim::presets::Preset;
@@ -271,49 +271,85 @@ pub fn sweep(
         log_x: true,
         log_y,
     };
-    let series = |label: &str, value: fn(&ShearSummary) -> f64, mark: Mark| Series {
-        label: label.into(),
-        points: column(value),
-        mark,
-        ..Series::default()
+    let series =
+        |label: &str, value: fn(&ShearSummary) -> f64, mark: Mark, marker: Marker| Series {
+            label: label.into(),
+            points: column(value),
+            mark,
+            marker,
+            ..Series::default()
+        };
+    // A measured quantity with error bars: the errors across replicas where there are
+    // several, the block errors otherwise (the title says which).
+    let measured = |label: &str, estimate: fn(&ShearSummary) -> Estimate, marker: Marker| {
+        let errors = if spreads.len() == summaries.len() {
+            &spreads
+        } else {
+            &summaries
+        };
+        Series {
+            label: label.into(),
+            points: summaries
+                .iter()
+                .map(|s| (s.inertial_number.mean, estimate(s).mean))
+                .collect(),
+            errors: errors.iter().map(|s| estimate(s).error).collect(),
+            mark: Mark::Points,
+            marker,
+            ..Series::default()
+        }
+    };
+    let bars = if replicas > 1 {
+        format!("bars: error across {replicas} replicas")
+    } else {
+        "bars: block standard error".to_string()
     };
     plot(
         &out.join("mu.png"),
-        &axes("mu(I): Eq. 5 (dashed) against Eq. 7", "mu", false),
+        &axes(&format!("μ(I), Eq. 7 and Eq. 5 ({bars})"), "μ", false),
         &[
-            series("Eq. 7, total stress", |s| s.mu_eq7_total.mean, Mark::Points),
-            series(
+            measured("Eq. 7, total stress", |s| s.mu_eq7_total, Marker::Circle),
+            measured(
                 "Eq. 7, contact stress",
-                |s| s.mu_eq7_contact.mean,
-                Mark::Points,
+                |s| s.mu_eq7_contact,
+                Marker::Square,
             ),
-            series("Eq. 5, energy", |s| s.mu_eq5.mean, Mark::Dashed),
+            measured("Eq. 5, energy", |s| s.mu_eq5, Marker::Triangle),
         ],
     )?;
     plot(
         &out.join("mu_parts.png"),
-        &axes("Eq. 8: mu_n (viscous) and mu_s (sliding)", "mu", false),
+        &axes(
+            &format!("Eq. 8: μ_n (viscous) and μ_s (sliding) ({bars})"),
+            "μ",
+            false,
+        ),
         &[
-            series("mu_n", |s| s.mu_n.mean, Mark::Line),
-            series("mu_s", |s| s.mu_s.mean, Mark::Line),
-            series("mu (Eq. 7)", |s| s.mu_eq7_total.mean, Mark::Points),
+            measured("μ_n", |s| s.mu_n, Marker::Circle),
+            measured("μ_s", |s| s.mu_s, Marker::Square),
+            measured("μ (Eq. 7)", |s| s.mu_eq7_total, Marker::Triangle),
         ],
     )?;
     plot(
         &out.join("z_phi_over_i.png"),
-        &axes("Z phi / I", "Z phi / I", true),
-        &[series("Z phi / I", z_phi_over_i, Mark::Points)],
+        &axes("Z φ / I", "Z φ / I", true),
+        &[series(
+            "Z φ / I",
+            z_phi_over_i,
+            Mark::Points,
+            Marker::Circle,
+        )],
     )?;
     plot(
         &out.join("gamma.png"),
         &axes(
-            "dissipation per contact / Gamma~ (positive values)",
-            "Gamma / Gamma~",
+            "dissipation per contact over Γ~ (positive values)",
+            "Γ / Γ~",
             true,
         ),
         &[
-            series("Gamma_n / Gamma~", gamma_n_ratio, Mark::Points),
-            series("Gamma_s / Gamma~", gamma_s_ratio, Mark::Points),
+            series("Γ_n / Γ~", gamma_n_ratio, Mark::Points, Marker::Circle),
+            series("Γ_s / Γ~", gamma_s_ratio, Mark::Points, Marker::Square),
         ],
     )?;
     Ok(table)
