@@ -306,7 +306,9 @@ proptest! {
 
 /// Both branches of the Coulomb truncation are exercised by the contacts above: of 4096
 /// contacts drawn from the same strategy, the presets' law leaves some stuck and truncates
-/// others (a test of the test: without it the property could pass on one branch only).
+/// others (a test of the test: without it the property could pass on one branch only). The
+/// bound of 100 each (2.4%) only says "many": each of the 512 groups of four then meets every
+/// branch with near certainty, so a proptest run cannot miss one.
 #[test]
 fn the_contacts_cover_stuck_and_sliding() {
     use proptest::strategy::ValueTree;
@@ -336,4 +338,17 @@ fn the_contacts_cover_stuck_and_sliding() {
         stuck > 100 && sliding > 100 && clamped > 100,
         "{stuck} {sliding} {clamped}"
     );
+}
+
+/// `ContactLaw::LANE_KERNEL` says which laws compute in lanes throughout: every submodel but
+/// Mindlin has a lane path, and one submodel without one makes the whole law fall back.
+#[test]
+fn the_laws_say_whether_they_compute_in_lanes() {
+    type Presets = ContactLaw<Hertz, Viscoelastic, HistorySpring>;
+    type Frictionless = ContactLaw<Hooke, Tsuji, granular_core::Frictionless>;
+    type WithMindlin = ContactLaw<Hertz, LinearDashpot, Mindlin>;
+    const { assert!(Presets::LANE_KERNEL) };
+    const { assert!(Frictionless::LANE_KERNEL) };
+    const { assert!(!WithMindlin::LANE_KERNEL) };
+    const { assert!(ContactLaw::<Hooke, Undamped, HistorySpring>::LANE_KERNEL) };
 }

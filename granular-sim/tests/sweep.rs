@@ -54,7 +54,8 @@ fn a_sweep_resumes_from_its_checkpoint() {
 
 /// Replicated sweeps are the single sweeps from consecutive seeds, combined point by point:
 /// the means averaged (to the bit), the block errors `sqrt(sum e^2) / R` and the errors across
-/// the replicas `s / sqrt(R)` (to 1e-12), the same on 1 and 2 threads.
+/// the replicas `s / sqrt(R)` (to 1e-12: the test forms the same few operations in another
+/// order, a round-off of a few 1e-16), the same on 1 and 2 threads.
 #[test]
 fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
     use granular_sim::protocol::sweep::replicated_points;
