@@ -222,13 +222,8 @@ pub fn collect(
                 .filter(|(n, _)| n == name)
                 .map(|(_, s)| s)
                 .collect();
-            let combined = (0..plan.inertial.len())
-                .map(|p| {
-                    let point: Vec<ShearSummary> =
-                        replicas.iter().filter_map(|s| s.get(p).cloned()).collect();
-                    granular_sim::measure::replicas::replicated(&point)
-                })
-                .collect::<Result<Vec<_>, _>>()?;
+            let combined =
+                granular_sim::measure::replicas::replicated_sweeps(&replicas, plan.inertial.len())?;
             sweeps.push((*name, combined.iter().map(|c| c.across.clone()).collect()));
             block_errors.push((*name, combined.into_iter().map(|c| c.block).collect()));
         }

@@ -50,6 +50,23 @@ pub fn replicated(summaries: &[ShearSummary]) -> Result<Replicated, SimError> {
     })
 }
 
+/// Replicated sweeps combined point by point: `sweeps[k][p]` is replica k's summary at point p;
+/// point p's [`Replicated`] combines every replica's p-th summary.
+pub fn replicated_sweeps<S: AsRef<[ShearSummary]>>(
+    sweeps: &[S],
+    points: usize,
+) -> Result<Vec<Replicated>, SimError> {
+    (0..points)
+        .map(|p| {
+            let point: Vec<ShearSummary> = sweeps
+                .iter()
+                .filter_map(|s| s.as_ref().get(p).cloned())
+                .collect();
+            replicated(&point)
+        })
+        .collect()
+}
+
 /// One summary from the replicas' (not empty): each estimate by `combine`, other numbers
 /// averaged, `particles` the first's, `steps` the total. Every field is named, so that a field
 /// added to the summary cannot be left out here.

@@ -2,7 +2,7 @@
 //! started from the previous state, resumable from a checkpoint after each point.
 
 use crate::SimError;
-use crate::measure::replicas::{Replicated, replicated};
+use crate::measure::replicas::{Replicated, replicated_sweeps};
 use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
 use crate::protocol::prepare::prepare;
@@ -142,11 +142,5 @@ pub fn replicated_points(
             })
         })
         .collect::<Result<_, _>>()?;
-    (0..inertial.len())
-        .map(|p| {
-            let point: Vec<ShearSummary> =
-                sweeps.iter().filter_map(|s| s.get(p).cloned()).collect();
-            replicated(&point)
-        })
-        .collect()
+    replicated_sweeps(&sweeps, inertial.len())
 }
