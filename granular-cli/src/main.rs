@@ -16,7 +16,8 @@ use commands::bench::{
 use commands::collide::{CollideArgs, run_collide};
 use commands::fit::{FitArgs, run_fit};
 use commands::reproduce::{ReproduceArgs, run_reproduce};
-use commands::shear::{SceneRunArgs, ShearArgs, run_scene, run_shear};
+use commands::run::{SceneRunArgs, run_scene};
+use commands::shear::{ShearArgs, run_shear};
 use commands::sweep::{SweepArgs, run_sweep};
 use commands::transient::{TransientArgs, run_transient};
 use granular_sim::SimError;
@@ -39,7 +40,8 @@ enum Command {
     Collide(CollideArgs),
     /// Fit a model (eq10, eq11, mu-linear, mu-jop, power, power2) to two columns of a CSV file.
     Fit(FitArgs),
-    /// Run a scene file: its grains and material (a preset's or its own), sheared as it says.
+    /// Run a scene file: its grains and material (a preset's or its own), sheared as its
+    /// [protocol] says (one shear run, a sweep in I, or the transient).
     Run(SceneRunArgs),
     /// Prepare a packing at the confining pressure, shear it at constant normal stress
     /// (Lees-Edwards or rough walls), measure.

@@ -235,7 +235,7 @@ fn a_bench_of_no_steps_is_refused() {
 fn a_negative_damping_is_refused() {
     refused(
         &["transient", "--quick", "--damping=-5"],
-        &["--damping = -5", ">= 0"],
+        &["global_damping (--damping) = -5", ">= 0"],
         10,
     );
 }

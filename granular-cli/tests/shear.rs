@@ -401,10 +401,12 @@ fn check_against_scene(summary: &serde_json::Value, scene: &granular_sim::io::sc
     assert!(summary["mu_eq5"].as_f64().unwrap().is_finite());
 }
 
-/// Every scene in scenes/examples runs, at 150 grains over strain 0.3 (flags over the scene),
-/// and gives the pressure and I it asks for.
+/// Every scene in scenes/examples runs under `granular run`, shrunk to 150 grains over strain
+/// 0.3 (a sweep to its points at I = 0.1 and 0.3), and gives the pressure and I it asks for; a
+/// frictionless scene reports no sliding work at all.
 #[test]
 fn every_example_scene_runs() {
+    use granular_sim::io::protocol::Protocol;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/examples");
     let mut examples: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -412,37 +414,63 @@ fn every_example_scene_runs() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     examples.sort();
-    assert!(examples.len() >= 4, "{examples:?}");
+    assert!(examples.len() >= 5, "{examples:?}");
     for example in examples {
         let started = std::time::Instant::now();
-        let output = granular()
-            .args(["shear", "--scene"])
-            .arg(&example)
-            .args([
-                "--particles",
-                "150",
-                "--strain",
-                "0.3",
-                "--blocks",
-                "2",
-                "--json",
-                "--quiet",
-            ])
-            .output()
-            .unwrap();
-        let summary = json_of(&output);
-        println!(
-            "{}: {:.1} s, I = {}, P = {}, mu = {}",
-            example.display(),
-            started.elapsed().as_secs_f64(),
-            summary["inertial_number"],
-            summary["pressure"],
-            summary["mu_eq7_total"]
+        let mut scene = granular_sim::io::scene::Scene::read(&example).unwrap();
+        scene.particles = 150;
+        scene.strain = 0.3;
+        scene.blocks = 2;
+        if let Protocol::Sweep { inertial, .. } = &mut scene.protocol {
+            *inertial = vec![0.1, 0.3];
+        }
+        let name = example.file_name().unwrap().to_string_lossy().to_string();
+        let small = scratch(&format!("small-{name}"), &scene.to_toml().unwrap());
+        let out = small.with_extension("run");
+        let mut command = granular();
+        command
+            .arg("run")
+            .arg(&small)
+            .arg("--out")
+            .arg(&out)
+            .args(["--quiet", "--overwrite"]);
+        if scene.protocol.is_shear() {
+            command.arg("--json");
+        }
+        let output = command.output().unwrap();
+        assert!(
+            output.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&output.stderr)
         );
-        check_against_scene(
-            &summary,
-            &granular_sim::io::scene::Scene::read(&example).unwrap(),
-        );
+        let summaries: Vec<serde_json::Value> = if scene.protocol.is_shear() {
+            vec![json_of(&output)]
+        } else {
+            let text = std::fs::read_to_string(out.join("sweep.json")).unwrap();
+            serde_json::from_str(&text).unwrap()
+        };
+        let law = scene.setup().unwrap().law;
+        for (k, summary) in summaries.iter().enumerate() {
+            println!(
+                "{name}: {:.1} s, I = {}, P = {}, mu = {}, law {}",
+                started.elapsed().as_secs_f64(),
+                summary["inertial_number"],
+                summary["pressure"],
+                summary["mu_eq7_total"],
+                summary["law"]
+            );
+            let mut point = scene.clone();
+            if let Protocol::Sweep { inertial, .. } = &scene.protocol {
+                point.inertial = inertial[k];
+            }
+            check_against_scene(summary, &point);
+            if law.tangential == granular_sim::law_choice::TangentialChoice::None {
+                assert_eq!(summary["mu_s"].as_f64(), Some(0.0), "{name}");
+            }
+        }
+        if let Protocol::Sweep { inertial, .. } = &scene.protocol {
+            assert_eq!(summaries.len(), inertial.len(), "{name}");
+        }
     }
 }
 

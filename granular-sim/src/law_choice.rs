@@ -11,7 +11,7 @@ use granular_core::{
 
 /// Normal model names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(try_from = "String", into = "&'static str")]
 pub enum NormalChoice {
     /// Linear spring.
     Hooke,
@@ -21,7 +21,7 @@ pub enum NormalChoice {
 
 /// Damping model names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(try_from = "String", into = "&'static str")]
 pub enum DampingChoice {
     /// LAMMPS `gran/*/history` (scaled by the contact radius with Hertz).
     Viscoelastic,
@@ -35,7 +35,7 @@ pub enum DampingChoice {
 
 /// Tangential model names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(try_from = "String", into = "&'static str")]
 pub enum TangentialChoice {
     /// Frictionless.
     None,
@@ -47,7 +47,7 @@ pub enum TangentialChoice {
 
 /// Attraction policy names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(try_from = "String", into = "&'static str")]
 pub enum AttractionChoice {
     /// LAMMPS classic: the damped normal force may pull.
     Allow,
@@ -57,7 +57,7 @@ pub enum AttractionChoice {
 
 /// History frame names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(try_from = "String", into = "&'static str")]
 pub enum FrameChoice {
     /// LAMMPS classic projection.
     Project,
@@ -100,12 +100,40 @@ pub struct LawSpec {
     pub restitution: Option<RestitutionTarget>,
 }
 
+/// A normal model a run can be made of: the core's trait, comparable (a checkpoint is checked
+/// against the scene's law) and saved whole in checkpoints.
+pub trait Normal: NormalModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned {}
+impl<X: NormalModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned> Normal for X {}
+
+/// A damping model a run can be made of (as [`Normal`]).
+pub trait Damping:
+    DampingModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned
+{
+}
+impl<X: DampingModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned> Damping for X {}
+
+/// A tangential model a run can be made of (as [`Normal`], its contact histories saved too).
+pub trait Tangential:
+    TangentialModel<History: serde::Serialize + serde::de::DeserializeOwned>
+    + PartialEq
+    + serde::Serialize
+    + serde::de::DeserializeOwned
+{
+}
+impl<X> Tangential for X where
+    X: TangentialModel<History: serde::Serialize + serde::de::DeserializeOwned>
+        + PartialEq
+        + serde::Serialize
+        + serde::de::DeserializeOwned
+{
+}
+
 /// Something to do with a concrete law.
 pub trait LawVisitor {
     /// What it gives back.
     type Output;
     /// Do it.
-    fn visit<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    fn visit<N: Normal, D: Damping, T: Tangential>(
         self,
         law: ContactLaw<N, D, T>,
     ) -> Result<Self::Output, SimError>;
@@ -120,7 +148,7 @@ impl LawSpec {
         }
     }
 
-    fn with_normal<N: NormalModel, V: LawVisitor>(
+    fn with_normal<N: Normal, V: LawVisitor>(
         &self,
         normal: N,
         visitor: V,
@@ -136,7 +164,7 @@ impl LawSpec {
         }
     }
 
-    fn with_damping<N: NormalModel, D: DampingModel, V: LawVisitor>(
+    fn with_damping<N: Normal, D: Damping, V: LawVisitor>(
         &self,
         normal: N,
         damping: D,
@@ -163,7 +191,7 @@ impl LawSpec {
         }
     }
 
-    fn finish<N: NormalModel, D: DampingModel, T: TangentialModel, V: LawVisitor>(
+    fn finish<N: Normal, D: Damping, T: Tangential, V: LawVisitor>(
         &self,
         normal: N,
         damping: D,

@@ -1,69 +1,350 @@
-//! A scene's material (the `[material]` table): the contact law's parameters in LAMMPS's
-//! numbers and the grain density, and the cell's confining pressure (the `[cell]` table).
+//! A scene's material (the `[material]` table): the contact law (its models by name, its
+//! parameters in LAMMPS's numbers or as Young's modulus, Poisson's ratio and a target
+//! restitution) and the grain density; and the cell's confining pressure (the `[cell]` table).
 
 use crate::SimError;
-use granular_core::LammpsParameters;
+use crate::law_choice::{
+    AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
+    TangentialChoice,
+};
+use crate::law_choice::{Damping, Normal, Tangential};
+use granular_core::{
+    ContactLaw, DampingModel, LammpsParameters, MaterialParameters, RestitutionTarget,
+};
 use serde::{Deserialize, Serialize};
 
-/// The law the shear, sweep and transient protocols run: LAMMPS `gran/hertz/history` with the
-/// normal force clamped at zero (`limit_damping`).
+/// The law the presets run: LAMMPS `gran/hertz/history` with the normal force clamped at zero
+/// (`limit_damping`).
 pub const SHEAR_LAW: &str = "hertz + viscoelastic + history, clamped";
 
-/// The `[material]` table. Unknown keys are refused.
+fn hertz() -> NormalChoice {
+    NormalChoice::Hertz
+}
+fn viscoelastic() -> DampingChoice {
+    DampingChoice::Viscoelastic
+}
+fn history() -> TangentialChoice {
+    TangentialChoice::History
+}
+fn clamp() -> AttractionChoice {
+    AttractionChoice::Clamp
+}
+fn project() -> FrameChoice {
+    FrameChoice::Project
+}
+
+/// The `[material]` table. Unknown keys are refused. The stiffness is given either as `kn`
+/// (LAMMPS's number) or as `youngs_modulus` and `poisson_ratio` (Hertz only); the normal
+/// damping either as its parameter (`gamma_n` for `viscoelastic` and `linear`, `alpha` for
+/// `tsuji`) or as a target `restitution` of two small grains meeting head-on at
+/// `restitution_speed`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
-    /// LAMMPS `Kn` (force per area for Hertz). Required, positive.
-    pub kn: f64,
-    /// LAMMPS `Kt`; left out, LAMMPS's `NULL`, `2/7 Kn`.
+    /// Normal model: `hertz` (default) or `hooke`.
+    #[serde(default = "hertz")]
+    pub normal: NormalChoice,
+    /// Normal damping: `viscoelastic` (default; LAMMPS `gran/*/history`), `tsuji` (a constant
+    /// restitution with Hertz), `linear` (a dashpot of constant coefficient) or `none`.
+    #[serde(default = "viscoelastic")]
+    pub damping: DampingChoice,
+    /// Tangential model: `history` (default; LAMMPS's history spring), `mindlin` (its
+    /// stiffness growing with the contact radius) or `none` (frictionless: no tangential
+    /// history is kept).
+    #[serde(default = "history")]
+    pub tangential: TangentialChoice,
+    /// Whether the damped normal force may pull: `clamp` (default; LAMMPS `limit_damping`) or
+    /// `allow`.
+    #[serde(default = "clamp")]
+    pub attraction: AttractionChoice,
+    /// How the tangential history is carried into a new tangent plane: `project` (default;
+    /// LAMMPS) or `rotate` (its length kept).
+    #[serde(default = "project")]
+    pub frame: FrameChoice,
+    /// LAMMPS `Kn` (force per area for Hertz, per length for Hooke). Positive; or give
+    /// `youngs_modulus`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// Young's modulus `E` of the grains (Hertz): `Kn = 4 G / (3 (1 - nu))` and, unless `kt` is
+    /// given, Mindlin's `Kt = 4 G / (2 - nu)`, `G = E / (2 (1 + nu))` (LAMMPS's `pair gran`
+    /// documentation).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus: Option<f64>,
+    /// Poisson's ratio `nu`, in [0, 0.5); with `youngs_modulus` only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+    /// LAMMPS `Kt`; left out, LAMMPS's `NULL`, `2/7 Kn` (Mindlin's from `E` and `nu` where those
+    /// are given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub kt: Option<f64>,
-    /// LAMMPS `gamma_n`, 1 / (time length) for Hertz (the dashpot is
-    /// `m_eff gamma_n v_n sqrt(delta R)`). Required, >= 0.
-    pub gamma_n: f64,
-    /// LAMMPS `gamma_t`; left out, LAMMPS's `NULL`, `gamma_n / 2`.
+    /// LAMMPS `gamma_n` of `viscoelastic` (1 / (time length) with Hertz: the dashpot is
+    /// `m_eff gamma_n v_n sqrt(delta R)`) or `linear` (1 / time). >= 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma_n: Option<f64>,
+    /// Tsuji's dimensionless `alpha` (`tsuji` only). >= 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// Target restitution in (0, 1] of two small grains meeting head-on: sets `gamma_n` or
+    /// `alpha` (bisection on the impact itself) instead of giving it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// The impact speed of `restitution`; left out, `sqrt(P / rho)` (the flow's velocity scale
+    /// at I = 1 for small grains; `tsuji` with Hertz gives one e at every speed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution_speed: Option<f64>,
+    /// LAMMPS `gamma_t`; left out, LAMMPS's `NULL`, half the normal `gamma_n` (given or
+    /// calibrated), and 0 with `tsuji` or `none` (whose parameter is not a `gamma_n`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gamma_t: Option<f64>,
-    /// The grain friction `mu_p` (LAMMPS `xmu`). Required, >= 0.
-    pub mu_p: f64,
+    /// The grain friction `mu_p` (LAMMPS `xmu`). >= 0; required with `history` or `mindlin`,
+    /// refused with `none`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_p: Option<f64>,
     /// Grain density. Required, positive.
     pub density: f64,
 }
 
+/// An error naming a `[material]` key, its value and the limit.
+fn refuse(key: &str, value: impl std::fmt::Display, limit: &str) -> SimError {
+    SimError::Invalid(format!("material.{key} = {value}: {limit}"))
+}
+
+/// Check `value` of `key`: finite, and positive (normal, not subnormal: a subnormal stiffness
+/// or density gives infinite times and forces) or, where `zero_allowed`, >= 0.
+fn checked(key: &str, value: f64, zero_allowed: bool) -> Result<f64, SimError> {
+    let fine = value.is_finite()
+        && if zero_allowed {
+            value >= 0.0
+        } else {
+            value >= f64::MIN_POSITIVE
+        };
+    if fine {
+        Ok(value)
+    } else if zero_allowed {
+        Err(refuse(key, value, "must be finite and >= 0"))
+    } else {
+        Err(refuse(
+            key,
+            value,
+            "must be finite and positive (normal, not subnormal)",
+        ))
+    }
+}
+
 impl Material {
-    /// The five LAMMPS numbers, checked; errors name the key (`material.KEY`), the value and the
+    /// DS1's law with the given numbers (the presets' tables): Hertz, viscoelastic, history.
+    pub fn lammps(kn: f64, gamma_n: f64, mu_p: f64, density: f64) -> Self {
+        Self {
+            normal: NormalChoice::Hertz,
+            damping: DampingChoice::Viscoelastic,
+            tangential: TangentialChoice::History,
+            attraction: AttractionChoice::Clamp,
+            frame: FrameChoice::Project,
+            kn: Some(kn),
+            youngs_modulus: None,
+            poisson_ratio: None,
+            kt: None,
+            gamma_n: Some(gamma_n),
+            alpha: None,
+            restitution: None,
+            restitution_speed: None,
+            gamma_t: None,
+            mu_p: Some(mu_p),
+            density,
+        }
+    }
+
+    /// The grain density, checked.
+    pub fn density(&self) -> Result<f64, SimError> {
+        checked("density", self.density, false)
+    }
+
+    /// The law this table describes, its damping calibrated where a restitution is given (on two
+    /// grains of `small_diameter` at the pressure `pressure`'s velocity scale unless
+    /// `restitution_speed` is given); errors name the key (`material.KEY`), the value and the
     /// limit.
-    pub fn parameters(&self) -> Result<LammpsParameters, SimError> {
-        let kt = self.kt.unwrap_or(LammpsParameters::default_kt(self.kn));
-        let gamma_t = self.gamma_t.unwrap_or(0.5 * self.gamma_n);
-        for (key, value, zero_allowed) in [
-            ("kn", self.kn, false),
-            ("kt", kt, false),
-            ("gamma_n", self.gamma_n, true),
-            ("gamma_t", gamma_t, true),
-            ("mu_p", self.mu_p, true),
-            ("density", self.density, false),
-        ] {
-            let fine = value.is_finite() && (value > 0.0 || (zero_allowed && value == 0.0));
-            // A subnormal stiffness or density gives infinite times and forces.
-            if !fine || (!zero_allowed && value < f64::MIN_POSITIVE) {
-                let limit = if zero_allowed {
-                    "finite and >= 0"
-                } else {
-                    "finite and positive (normal, not subnormal)"
-                };
+    pub fn law(&self, small_diameter: f64, pressure: f64) -> Result<LawSpec, SimError> {
+        let density = self.density()?;
+        let (kn, material_kt) = self.stiffness()?;
+        let kt = match self.kt {
+            Some(kt) => checked("kt", kt, false)?,
+            None => material_kt.unwrap_or(LammpsParameters::default_kt(kn)),
+        };
+        let friction = match (self.tangential, self.mu_p) {
+            (TangentialChoice::None, None) => 0.0,
+            (TangentialChoice::None, Some(mu)) => {
+                return Err(refuse(
+                    "mu_p",
+                    mu,
+                    "a frictionless material (tangential = \"none\") takes no mu_p",
+                ));
+            }
+            (_, Some(mu)) => checked("mu_p", mu, true)?,
+            (t, None) => {
                 return Err(SimError::Invalid(format!(
-                    "material.{key} = {value}: must be {limit}"
+                    "material.mu_p is required with tangential = \"{t}\" (the grain friction; \
+                     tangential = \"none\" for frictionless grains)"
                 )));
             }
+        };
+        let damping_parameter = self.damping_parameter()?;
+        let restitution = match self.restitution {
+            None => None,
+            Some(e) => {
+                if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+                    return Err(refuse("restitution", e, "must be in (0, 1]"));
+                }
+                let speed = match self.restitution_speed {
+                    Some(v) => checked("restitution_speed", v, false)?,
+                    None => (pressure / density).sqrt(),
+                };
+                let r = 0.5 * small_diameter;
+                let m = density * std::f64::consts::PI * small_diameter.powi(3) / 6.0;
+                Some(RestitutionTarget {
+                    restitution: e,
+                    impact_speed: speed,
+                    effective_mass: 0.5 * m,
+                    effective_radius: 0.5 * r,
+                })
+            }
+        };
+        if self.restitution.is_none() && self.restitution_speed.is_some() {
+            return Err(SimError::Invalid(
+                "material.restitution_speed is the speed of a target restitution: give \
+                 material.restitution too"
+                    .into(),
+            ));
         }
-        Ok(LammpsParameters::new(
-            self.kn,
+        let mut spec = LawSpec {
+            normal: self.normal,
+            damping: self.damping,
+            tangential: self.tangential,
+            kn,
             kt,
-            self.gamma_n,
-            gamma_t,
-            self.mu_p,
-        )?)
+            damping_parameter,
+            gamma_t: 0.0,
+            friction,
+            attraction: self.attraction,
+            frame: self.frame,
+            restitution,
+        };
+        if restitution.is_some() {
+            spec.damping_parameter = spec.visit(CalibratedParameter)?;
+            spec.restitution = None;
+        }
+        spec.gamma_t = match self.gamma_t {
+            Some(g) => checked("gamma_t", g, true)?,
+            None => match self.damping {
+                DampingChoice::Viscoelastic | DampingChoice::Linear => 0.5 * spec.damping_parameter,
+                DampingChoice::Tsuji | DampingChoice::None => 0.0,
+            },
+        };
+        // Build it once: the models' own limits, with their names.
+        spec.visit(Built)?;
+        Ok(spec)
+    }
+
+    /// `Kn`, and Mindlin's `Kt` where the stiffness is a material's.
+    fn stiffness(&self) -> Result<(f64, Option<f64>), SimError> {
+        match (self.kn, self.youngs_modulus, self.poisson_ratio) {
+            (Some(kn), None, None) => Ok((checked("kn", kn, false)?, None)),
+            (None, Some(e), Some(nu)) => {
+                if self.normal != NormalChoice::Hertz {
+                    return Err(refuse(
+                        "youngs_modulus",
+                        e,
+                        "Young's modulus gives the stiffness of Hertz contacts (normal = \
+                         \"hertz\"); give kn for hooke",
+                    ));
+                }
+                checked("youngs_modulus", e, false)?;
+                if !(nu.is_finite() && (0.0..0.5).contains(&nu)) {
+                    return Err(refuse("poisson_ratio", nu, "must be in [0, 0.5)"));
+                }
+                let m = MaterialParameters::new(e, nu, 0.0)?;
+                Ok((m.hertz_kn(), Some(m.mindlin_kt())))
+            }
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => Err(SimError::Invalid(
+                "material.kn with material.youngs_modulus or poisson_ratio: give the stiffness \
+                 one way"
+                    .into(),
+            )),
+            (None, Some(_), None) => Err(SimError::Invalid(
+                "material.youngs_modulus needs material.poisson_ratio".into(),
+            )),
+            (None, None, Some(_)) => Err(SimError::Invalid(
+                "material.poisson_ratio needs material.youngs_modulus".into(),
+            )),
+            (None, None, None) => Err(SimError::Invalid(
+                "material.kn (or youngs_modulus and poisson_ratio) is required".into(),
+            )),
+        }
+    }
+
+    /// The normal damping's parameter as given (0 where a restitution will set it).
+    fn damping_parameter(&self) -> Result<f64, SimError> {
+        let calibrated = self.restitution.is_some();
+        let wrong = |key: &str, value: f64, takes: &str| {
+            Err(refuse(
+                key,
+                value,
+                &format!("damping = \"{}\" takes {takes}", self.damping),
+            ))
+        };
+        match (self.damping, self.gamma_n, self.alpha) {
+            (DampingChoice::None, Some(g), _) => wrong("gamma_n", g, "no parameter"),
+            (DampingChoice::None, _, Some(a)) => wrong("alpha", a, "no parameter"),
+            (DampingChoice::None, None, None) if calibrated => Err(SimError::Invalid(
+                "material.restitution needs a damping model (damping = \"viscoelastic\", \
+                 \"tsuji\" or \"linear\"), not \"none\""
+                    .into(),
+            )),
+            (DampingChoice::None, None, None) => Ok(0.0),
+            (DampingChoice::Tsuji, Some(g), _) => wrong("gamma_n", g, "alpha (or restitution)"),
+            (DampingChoice::Tsuji, None, a) => self.given_or_calibrated("alpha", a),
+            (_, _, Some(a)) => wrong("alpha", a, "gamma_n (or restitution)"),
+            (_, g, None) => self.given_or_calibrated("gamma_n", g),
+        }
+    }
+
+    fn given_or_calibrated(&self, key: &str, value: Option<f64>) -> Result<f64, SimError> {
+        match (value, self.restitution) {
+            (Some(v), None) => checked(key, v, true),
+            (None, Some(_)) => Ok(0.0),
+            (Some(v), Some(e)) => Err(SimError::Invalid(format!(
+                "material.{key} = {v} with material.restitution = {e}: give the damping one way"
+            ))),
+            (None, None) => Err(SimError::Invalid(format!(
+                "material.{key} (or material.restitution) is required with damping = \"{}\"",
+                self.damping
+            ))),
+        }
+    }
+}
+
+/// The damping parameter of a law built with a restitution target.
+struct CalibratedParameter;
+
+impl LawVisitor for CalibratedParameter {
+    type Output = f64;
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        law: ContactLaw<N, D, T>,
+    ) -> Result<f64, SimError> {
+        Ok(DampingModel::parameter(&law.damping))
+    }
+}
+
+/// Nothing: a law that builds.
+struct Built;
+
+impl LawVisitor for Built {
+    type Output = ();
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        _: ContactLaw<N, D, T>,
+    ) -> Result<(), SimError> {
+        Ok(())
     }
 }
 

@@ -9,6 +9,10 @@
 
 use crate::SimError;
 use crate::io::scene::Scene;
+use crate::law_choice::{
+    AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
+    TangentialChoice,
+};
 use crate::material::{CellSpec, Material};
 use crate::state::sizes::Sizes;
 use granular_core::{Attraction, ContactLaw, Hertz, HistorySpring, LammpsParameters, Viscoelastic};
@@ -43,8 +47,8 @@ impl PresetName {
 pub struct Preset {
     /// The preset's name; `None` for a scene's own material or grains.
     pub name: Option<PresetName>,
-    /// LAMMPS `gran/hertz/history` parameters.
-    pub parameters: LammpsParameters,
+    /// The contact law (its damping calibrated where the scene gave a restitution).
+    pub law: LawSpec,
     /// The size distribution.
     pub sizes: Sizes,
     /// Smallest diameter (the length the time step and the skin are scaled by).
@@ -65,6 +69,14 @@ impl Preset {
 
     /// The preset `name`, read from its scene file.
     pub fn new(name: PresetName) -> Result<Self, SimError> {
+        let (material, sizes, cell) = Self::tables(name)?;
+        let mut preset = Self::from_tables(&material, &sizes, &cell)?;
+        preset.name = Some(name);
+        Ok(preset)
+    }
+
+    /// The `[material]`, `[grains]` and `[cell]` tables of the preset `name`'s scene file.
+    pub fn tables(name: PresetName) -> Result<(Material, Sizes, CellSpec), SimError> {
         let scene = Scene::parse(name.scene_file(), &format!("scenes/{name}.toml"))?;
         let (Some(material), Some(sizes), Some(cell)) = (scene.material, scene.grains, scene.cell)
         else {
@@ -72,9 +84,7 @@ impl Preset {
                 "scenes/{name}.toml lacks one of [material], [grains], [cell]"
             )));
         };
-        let mut preset = Self::from_tables(&material, &sizes, &cell)?;
-        preset.name = Some(name);
-        Ok(preset)
+        Ok((material, sizes, cell))
     }
 
     /// A scene's own grains and material, checked.
@@ -87,11 +97,11 @@ impl Preset {
         cell.validate()?;
         Ok(Self {
             name: None,
-            parameters: material.parameters()?,
+            law: material.law(sizes.smallest(), cell.pressure)?,
             sizes: sizes.clone(),
             small_diameter: sizes.smallest(),
             large_diameter: sizes.largest(),
-            density: material.density,
+            density: material.density()?,
             pressure: cell.pressure,
         })
     }
@@ -127,33 +137,76 @@ impl Preset {
         (1.0 / (20.0 * t_c)).min(375.0 * self.relative_overlap() / t_c)
     }
 
-    /// The overlap of two small grains under the pressure relative to their diameter,
-    /// `(P d^2 / (k_n sqrt(d/4)))^(2/3) / d`.
+    /// The overlap of two small grains under the pressure relative to their diameter:
+    /// `(P d^2 / (k_n sqrt(d/4)))^(2/3) / d` for Hertz, `P d^2 / (k_n d)` for Hooke.
     fn relative_overlap(&self) -> f64 {
         let d = self.small_diameter;
-        (self.pressure * d * d / (self.parameters.kn * (0.25 * d).sqrt())).powf(2.0 / 3.0) / d
-    }
-
-    /// The `[material]` table of this preset (`kt` and `gamma_t` spelled out).
-    pub fn material(&self) -> Material {
-        Material {
-            kn: self.parameters.kn,
-            kt: Some(self.parameters.kt),
-            gamma_n: self.parameters.gamma_n,
-            gamma_t: Some(self.parameters.gamma_t),
-            mu_p: self.parameters.xmu,
-            density: self.density,
+        let force = self.pressure * d * d;
+        match self.law.normal {
+            NormalChoice::Hertz => (force / (self.law.kn * (0.25 * d).sqrt())).powf(2.0 / 3.0) / d,
+            NormalChoice::Hooke => force / self.law.kn / d,
         }
     }
 
-    /// The contact law: Hertz + viscoelastic + history spring (LAMMPS `gran/hertz/history`),
-    /// with the normal force clamped at zero (LAMMPS `limit_damping`), as the viscoelastic
-    /// restitution series assumes.
+    /// Whether the contact law is the presets' (LAMMPS `gran/hertz/history`, clamped, the
+    /// history projected).
+    pub fn has_preset_law(&self) -> bool {
+        let l = &self.law;
+        (l.normal, l.damping, l.tangential, l.attraction, l.frame)
+            == (
+                NormalChoice::Hertz,
+                DampingChoice::Viscoelastic,
+                TangentialChoice::History,
+                AttractionChoice::Clamp,
+                FrameChoice::Project,
+            )
+    }
+
+    /// The contact law as the presets run it: Hertz + viscoelastic + history spring (LAMMPS
+    /// `gran/hertz/history`), with the normal force clamped at zero (LAMMPS `limit_damping`),
+    /// as the viscoelastic restitution series assumes. An error for a scene of another law
+    /// (which [`Preset::visit_law`] runs).
     pub fn law(&self) -> Result<ContactLaw<Hertz, Viscoelastic, HistorySpring>, SimError> {
-        Ok(self
-            .parameters
-            .hertz_history()?
-            .with_attraction(Attraction::Clamp))
+        if !self.has_preset_law() {
+            return Err(SimError::Invalid(format!(
+                "this protocol runs the presets' law ({}) only; the scene's is {}",
+                crate::material::SHEAR_LAW,
+                self.law_name()
+            )));
+        }
+        let l = &self.law;
+        Ok(
+            LammpsParameters::new(l.kn, l.kt, l.damping_parameter, l.gamma_t, l.friction)?
+                .hertz_history()?
+                .with_attraction(Attraction::Clamp),
+        )
+    }
+
+    /// Hand the scene's contact law, compiled, to `visitor` (the presets' law is the same law
+    /// [`Preset::law`] gives).
+    pub fn visit_law<V: LawVisitor>(&self, visitor: V) -> Result<V::Output, SimError> {
+        if self.has_preset_law() {
+            visitor.visit(self.law()?)
+        } else {
+            self.law.visit(visitor)
+        }
+    }
+
+    /// The contact law in words (`hertz + viscoelastic + history, clamped`).
+    pub fn law_name(&self) -> String {
+        let l = &self.law;
+        let attraction = match l.attraction {
+            AttractionChoice::Clamp => "clamped",
+            AttractionChoice::Allow => "attraction allowed",
+        };
+        let frame = match (l.tangential, l.frame) {
+            (TangentialChoice::None, _) | (_, FrameChoice::Project) => "",
+            (_, FrameChoice::Rotate) => ", history rotated",
+        };
+        format!(
+            "{} + {} + {}, {attraction}{frame}",
+            l.normal, l.damping, l.tangential
+        )
     }
 }
 
@@ -172,10 +225,14 @@ mod tests {
             let p = Preset::new(name).unwrap();
             let kn = 1e5;
             assert_eq!(
-                p.parameters,
+                p.law().unwrap(),
                 LammpsParameters::new(kn, LammpsParameters::default_kt(kn), gamma_n, gamma_t, mu_p)
                     .unwrap()
+                    .hertz_history()
+                    .unwrap()
+                    .with_attraction(Attraction::Clamp)
             );
+            assert!(p.has_preset_law());
             assert_eq!((p.small_diameter, p.large_diameter), (1.0, 1.2));
             assert_eq!((p.density, p.pressure), (1.0, 1.0));
             assert_eq!(p.sizes, Sizes::bidisperse(1.0, 1.2));

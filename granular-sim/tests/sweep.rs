@@ -24,14 +24,37 @@ fn a_sweep_resumes_from_its_checkpoint() {
     ));
     let _ = std::fs::remove_file(&path);
     // The whole sweep, then the first point alone into the checkpoint and the rest resumed.
-    let whole = resumable_points(&preset, &[0.3, 0.6], &template, None, |_| Ok(())).unwrap();
-    let mut first = resumable_points(&preset, &[0.3], &template, Some(&path), |_| Ok(())).unwrap();
+    let whole = resumable_points(
+        preset.law().unwrap(),
+        &preset,
+        &[0.3, 0.6],
+        &template,
+        None,
+        |_| Ok(()),
+    )
+    .unwrap();
+    let mut first = resumable_points(
+        preset.law().unwrap(),
+        &preset,
+        &[0.3],
+        &template,
+        Some(&path),
+        |_| Ok(()),
+    )
+    .unwrap();
     // Everything but the throughput is the same.
     first[0].particle_steps_per_second = whole[0].particle_steps_per_second;
     assert_eq!(first[0], whole[0]);
     // A checkpoint for other inertial numbers is refused...
-    let error =
-        resumable_points(&preset, &[0.3, 0.6], &template, Some(&path), |_| Ok(())).unwrap_err();
+    let error = resumable_points(
+        preset.law().unwrap(),
+        &preset,
+        &[0.3, 0.6],
+        &template,
+        Some(&path),
+        |_| Ok(()),
+    )
+    .unwrap_err();
     assert!(error.to_string().contains("made for other runs"), "{error}");
     // ...so extend it by hand: a checkpoint of [0.3] read as the start of [0.3, 0.6].
     let mut saved: granular_sim::protocol::sweep::SweepCheckpoint =
@@ -39,10 +62,17 @@ fn a_sweep_resumes_from_its_checkpoint() {
     saved.inertial = vec![0.3, 0.6];
     granular_sim::io::files::save_json(&path, &saved).unwrap();
     let mut seen = 0;
-    let resumed = resumable_points(&preset, &[0.3, 0.6], &template, Some(&path), |_| {
-        seen += 1;
-        Ok(())
-    })
+    let resumed = resumable_points(
+        preset.law().unwrap(),
+        &preset,
+        &[0.3, 0.6],
+        &template,
+        Some(&path),
+        |_| {
+            seen += 1;
+            Ok(())
+        },
+    )
     .unwrap();
     assert_eq!(seen, 2);
     for (a, b) in whole.iter().zip(&resumed) {
@@ -73,7 +103,15 @@ fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
     let inertial = [0.3, 0.6];
     let single = |seed: u64| {
         let run = ShearRun { seed, ..template };
-        resumable_points(&preset, &inertial, &run, None, |_| Ok(())).unwrap()
+        resumable_points(
+            preset.law().unwrap(),
+            &preset,
+            &inertial,
+            &run,
+            None,
+            |_| Ok(()),
+        )
+        .unwrap()
     };
     let (a, b) = (single(7), single(8));
     let pool = |threads: usize| {
@@ -84,7 +122,16 @@ fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
     };
     let on = |threads: usize| {
         pool(threads).install(|| {
-            replicated_points(&preset, &inertial, &template, 2, |_| None, |_, _| {}).unwrap()
+            replicated_points(
+                preset.law().unwrap(),
+                &preset,
+                &inertial,
+                &template,
+                2,
+                |_| None,
+                |_, _| {},
+            )
+            .unwrap()
         })
     };
     let (one, two) = (on(1), on(2));
@@ -111,6 +158,14 @@ fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
         other.across.particle_steps_per_second = point.across.particle_steps_per_second;
         assert_eq!(other, *point, "2 threads differ from 1");
     }
-    let refused = replicated_points(&preset, &inertial, &template, 0, |_| None, |_, _| {});
+    let refused = replicated_points(
+        preset.law().unwrap(),
+        &preset,
+        &inertial,
+        &template,
+        0,
+        |_| None,
+        |_, _| {},
+    );
     assert!(refused.unwrap_err().to_string().contains("replicas = 0"));
 }

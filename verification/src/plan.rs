@@ -180,6 +180,7 @@ pub fn collect(
                     ..plan.template
                 };
                 let points = granular_sim::protocol::sweep::resumable_points(
+                    preset.law()?,
                     &preset,
                     &plan.inertial,
                     &template,

@@ -85,7 +85,7 @@ fn elastic_hertz_duration_overlap_and_restitution() {
 fn viscoelastic_restitution_follows_the_published_series() {
     let preset = Preset::named("ds1").unwrap();
     let law = preset.law().unwrap();
-    let beta = viscoelastic_beta(preset.parameters.kn, preset.parameters.gamma_n, M_EFF, 0.25);
+    let beta = viscoelastic_beta(preset.law.kn, preset.law.damping_parameter, M_EFF, 0.25);
     println!("beta = {beta:.5}");
     println!(
         "{:>8} {:>8} {:>10} {:>10} {:>10}",

@@ -177,7 +177,7 @@ struct RestitutionPair {
 
 /// The law the flags compose, over the preset's parameters.
 fn law_spec(args: &CollideArgs, preset: &Preset, grains: PairGrains) -> Result<LawSpec, Error> {
-    let p = preset.parameters;
+    let p = preset.law;
     let kn = args.kn.unwrap_or(p.kn);
     let damping_parameter = match args.damping {
         DampingChoice::Tsuji => match (args.alpha, args.restitution) {
@@ -187,7 +187,7 @@ fn law_spec(args: &CollideArgs, preset: &Preset, grains: PairGrains) -> Result<L
                 return Err(invalid("--damping tsuji needs --alpha or --restitution"));
             }
         },
-        _ => args.gamma_n.unwrap_or(p.gamma_n),
+        _ => args.gamma_n.unwrap_or(p.damping_parameter),
     };
     let pair = grains.effective(args.wall);
     Ok(LawSpec {
@@ -200,7 +200,7 @@ fn law_spec(args: &CollideArgs, preset: &Preset, grains: PairGrains) -> Result<L
             .unwrap_or(granular_core::LammpsParameters::default_kt(kn)),
         damping_parameter,
         gamma_t: args.gamma_t.unwrap_or(p.gamma_t),
-        friction: args.mu_p.unwrap_or(p.xmu),
+        friction: args.mu_p.unwrap_or(p.friction),
         attraction: args.attraction,
         frame: args.frame,
         restitution: args.restitution.map(|e| RestitutionTarget {

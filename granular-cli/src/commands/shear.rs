@@ -4,18 +4,20 @@
 use crate::args::*;
 use crate::error::{Error, invalid};
 use crate::with_threads;
+use granular_core::ContactLaw;
 use granular_sim::SimError;
 use granular_sim::io::dump::Dump;
 use granular_sim::io::scene::Scene;
+use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
 use granular_sim::measure::summary::{ProfileRow, ShearSummary, flat_json};
 use granular_sim::presets::{Preset, PresetName};
-use granular_sim::protocol::prepare::prepare;
+use granular_sim::protocol::prepare::prepare_with;
 use granular_sim::protocol::runner::{
     Monitor, Outcome, ShearCheckpoint, WallShearCheckpoint, drive, drive_units, load_checkpoint,
     load_unit_checkpoint,
 };
 use granular_sim::protocol::shear::{ShearRun, ShearState, shear};
-use granular_sim::protocol::walls_shear::{WallShearState, shear_walls};
+use granular_sim::protocol::walls_shear::{WallShearState, shear_walls_with};
 use granular_sim::state::boundary::BoundaryKind;
 use std::path::Path;
 
@@ -149,16 +151,24 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     scene.dt_fraction = args.dt_fraction.unwrap_or(scene.dt_fraction);
     scene.threads = args.threads.unwrap_or(scene.threads);
     scene.max_steps = args.max_steps.unwrap_or(scene.max_steps);
+    if !scene.protocol.is_shear() {
+        return Err(invalid(format!(
+            "the scene's [protocol] is kind = \"{}\", not a shear run: run it with \
+             `granular run SCENE`",
+            scene.protocol.name()
+        )));
+    }
     scene.validate()?;
     Ok(scene)
 }
 
 /// Refuse to continue a checkpoint made of other grains or another material than the scene's:
-/// its contact law (the five LAMMPS numbers), its confining pressure (the control's target, or
-/// the top wall's load), and its grains' radii and masses (those the scene's size distribution
-/// and density give with `seed`) must be the scene's.
-fn check_material(
-    sim: &granular_sim::protocol::runner::PresetSimulation,
+/// its contact law (`law`, the scene's), its confining pressure (the control's target, or the
+/// top wall's load), and its grains' radii and masses (those the scene's size distribution and
+/// density give with `seed`) must be the scene's.
+fn check_material<N: Normal, D: Damping, T: Tangential>(
+    sim: &granular_sim::simulation::Simulation<N, D, T>,
+    law: &ContactLaw<N, D, T>,
     preset: &Preset,
     seed: u64,
 ) -> Result<(), SimError> {
@@ -186,11 +196,10 @@ fn check_material(
         .pressure_control()
         .map(|c| c.target)
         .or(sim.walls().map(|w| w.pressure));
-    if *sim.law() != preset.law()? || theirs.is_some_and(|p| p != preset.pressure) {
+    if sim.law() != law || theirs.is_some_and(|p| p != preset.pressure) {
         return Err(SimError::Invalid(format!(
-            "the scene's [material] or [cell] ({:?}, pressure {}) is not the checkpoint's \
+            "the scene's [material] or [cell] ({law:?}, pressure {}) is not the checkpoint's \
              (law {:?}, pressure {theirs:?})",
-            preset.parameters,
             preset.pressure,
             sim.law()
         )));
@@ -200,7 +209,8 @@ fn check_material(
 
 /// A Lees-Edwards run driven with progress, checkpoints in `out` and the dump; `None` when it
 /// halted after the requested checkpoints.
-fn shear_lees_edwards(
+fn shear_lees_edwards<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     args: &ShearArgs,
     scene: &Scene,
     preset: &Preset,
@@ -221,13 +231,13 @@ fn shear_lees_edwards(
         let (mut sim, mut state) = match &args.resume {
             Some(dir) => {
                 let ShearCheckpoint { sim, state, .. } =
-                    load_checkpoint(&dir.join("checkpoint.json"))?;
+                    load_checkpoint::<N, D, T>(&dir.join("checkpoint.json"))?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::LeesEdwards)?;
-                check_material(&sim, preset, state.run.seed)?;
+                check_material(&sim, &law, preset, state.run.seed)?;
                 (sim, state)
             }
             None => {
-                let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
+                let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
                 let state = ShearState::begin(&mut sim, &run, preset)?;
                 (sim, state)
             }
@@ -256,7 +266,8 @@ fn monitor(args: &ShearArgs, out: Option<&Path>) -> Monitor {
 /// A run between rough walls, measured in the middle 30% of the gap (wall drag 3), driven
 /// with progress and checkpoints in `out`; `None` when it halted after the requested
 /// checkpoints.
-fn shear_between_walls(
+fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     args: &ShearArgs,
     scene: &Scene,
     preset: &Preset,
@@ -267,13 +278,13 @@ fn shear_between_walls(
     with_threads(scene.threads, || {
         let (mut sim, mut state) = match &args.resume {
             Some(dir) => {
-                let WallShearCheckpoint { sim, state, .. } =
-                    load_unit_checkpoint(&dir.join("checkpoint.json"))?;
+                let WallShearCheckpoint::<N, D, T> { sim, state, .. } =
+                    load_unit_checkpoint::<WallShearState, N, D, T>(&dir.join("checkpoint.json"))?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::Walls)?;
-                check_material(&sim, preset, state.run.seed)?;
+                check_material(&sim, &law, preset, state.run.seed)?;
                 (sim, state)
             }
-            None => WallShearState::begin(preset, &run, 0.3, 3.0)?,
+            None => WallShearState::begin_with(law, preset, &run, 0.3, 3.0)?,
         };
         Ok(if drive_units(&mut sim, &mut state, &mut monitor)? {
             Some(state.summary(&sim)?)
@@ -285,7 +296,8 @@ fn shear_between_walls(
 
 /// `replicas` runs of the scene from consecutive seeds, in parallel on its threads (each
 /// replica's force loop on the same pool): their summaries, in seed order.
-fn shear_replicas(
+fn shear_replicas<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     scene: &Scene,
     preset: &Preset,
     replicas: u64,
@@ -305,10 +317,13 @@ fn shear_replicas(
                 let run = ShearRun { seed, ..run };
                 match scene.boundary {
                     BoundaryKind::LeesEdwards => {
-                        let mut sim = prepare(preset, run.particles, seed, run.dt_fraction)?;
+                        let mut sim =
+                            prepare_with(law, preset, run.particles, seed, run.dt_fraction)?;
                         shear(&mut sim, &run, preset)
                     }
-                    BoundaryKind::Walls => shear_walls(preset, &run, 0.3, 3.0).map(|(s, _)| s),
+                    BoundaryKind::Walls => {
+                        shear_walls_with(law, preset, &run, 0.3, 3.0).map(|(s, _)| s)
+                    }
                 }
             })
             .collect::<Result<Vec<_>, SimError>>()
@@ -322,9 +337,42 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     if args.replicas == 0 {
         return Err(invalid("--replicas 0: at least one replica is needed"));
     }
-    if args.replicas > 1 {
-        return run_replicas(args, &scene, &preset);
+    preset.visit_law(Shear {
+        args,
+        scene: &scene,
+        preset: &preset,
+    })?
+}
+
+/// The shear run of `scene` with its law compiled.
+struct Shear<'a> {
+    args: &'a ShearArgs,
+    scene: &'a Scene,
+    preset: &'a Preset,
+}
+
+impl LawVisitor for Shear<'_> {
+    type Output = Result<(), Error>;
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        law: ContactLaw<N, D, T>,
+    ) -> Result<Self::Output, SimError> {
+        Ok(if self.args.replicas > 1 {
+            run_replicas(law, self.args, self.scene, self.preset)
+        } else {
+            shear_once(law, self.args, self.scene, self.preset)
+        })
     }
+}
+
+/// One shear run of `scene` (`args.replicas` is 1).
+fn shear_once<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
+    args: &ShearArgs,
+    scene: &Scene,
+    preset: &Preset,
+) -> Result<(), Error> {
+    let (scene, preset) = (scene.clone(), preset);
     let out = args.resume.clone().or_else(|| args.out.clone());
     if args.dump == Some(0) {
         return Err(invalid(
@@ -352,9 +400,9 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
                 "--dump is implemented for the lees-edwards boundary only",
             ));
         }
-        shear_between_walls(args, &scene, &preset, out.as_deref())?
+        shear_between_walls(law, args, &scene, preset, out.as_deref())?
     } else {
-        shear_lees_edwards(args, &scene, &preset, out.as_deref())?
+        shear_lees_edwards(law, args, &scene, preset, out.as_deref())?
     };
     let (summary, profile) = {
         match driven {
@@ -378,67 +426,20 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     if args.json {
         println!("{value}");
     } else if let Some(object) = value.as_object() {
-        println!("# granular shear: {}", describe(&scene, &preset));
+        println!("# granular shear: {}", describe(&scene, preset));
         print_table(object);
     }
     Ok(())
 }
 
-#[derive(clap::Args)]
-pub(crate) struct SceneRunArgs {
-    /// The scene: a TOML file with the run's keys and, where it does not take a preset's, its
-    /// own [material], [grains] and [cell] tables (docs/usage.md lists every key).
-    scene: std::path::PathBuf,
-    /// Run folder: the resolved scene, checkpoints, the summary and the layer profiles.
-    #[arg(long)]
-    out: Option<std::path::PathBuf>,
-    /// Write into an --out folder that already holds a run.
-    #[arg(long)]
-    overwrite: bool,
-    /// Seconds of wall time between checkpoints (with --out).
-    #[arg(long, default_value_t = 60.0)]
-    checkpoint_every: f64,
-    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps.
-    #[arg(long, value_name = "EVERY")]
-    dump: Option<u64>,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// One JSON summary object.
-    #[arg(long)]
-    json: bool,
-}
-
-/// `granular run SCENE`: the scene's shear run (the only protocol a scene describes so far),
-/// as `granular shear --scene SCENE` runs it.
-pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
-    run_shear(&ShearArgs {
-        scene: Some(args.scene.clone()),
-        preset: None,
-        inertial: None,
-        particles: None,
-        strain: None,
-        blocks: None,
-        seed: None,
-        dt_fraction: None,
-        threads: None,
-        max_steps: None,
-        overwrite: args.overwrite,
-        boundary: None,
-        out: args.out.clone(),
-        resume: None,
-        checkpoint_every: args.checkpoint_every,
-        halt_after: None,
-        dump: args.dump,
-        quiet: args.quiet,
-        json: args.json,
-        replicas: 1,
-    })
-}
-
 /// `granular shear --replicas R`: the replicas' combined summary (and each replica's in
 /// `replicas.json` with `--out`). Replicas run to their end: no checkpoints, dumps or resume yet.
-fn run_replicas(args: &ShearArgs, scene: &Scene, preset: &Preset) -> Result<(), Error> {
+fn run_replicas<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
+    args: &ShearArgs,
+    scene: &Scene,
+    preset: &Preset,
+) -> Result<(), Error> {
     if args.resume.is_some() || args.dump.is_some() || args.halt_after.is_some() {
         return Err(invalid(
             "--replicas with --resume, --dump or --halt-after: replicas run to their end, \
@@ -449,7 +450,7 @@ fn run_replicas(args: &ShearArgs, scene: &Scene, preset: &Preset) -> Result<(), 
         refuse_a_run_folder(dir, args.overwrite)?;
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
-    let summaries = shear_replicas(scene, preset, args.replicas)?;
+    let summaries = shear_replicas(law, scene, preset, args.replicas)?;
     let mut combined = granular_sim::measure::replicas::combine(&summaries)?;
     label_with_scene(&mut combined, scene)?;
     if let Some(dir) = &args.out {
@@ -505,12 +506,15 @@ fn describe(scene: &Scene, preset: &Preset) -> String {
     )
 }
 
-/// The summary labelled with the scene it is of: `scene` (its identity, [`Scene::identity`])
-/// and `preset` (the preset's name, or `scene` for a scene's own grains and material).
+/// The summary labelled with the scene it is of: `scene` (its identity, [`Scene::identity`]),
+/// `preset` (the preset's name, or `scene` for a scene's own grains and material) and `law`
+/// (the contact law in words, [`Preset::law_name`]).
 fn label_with_scene(summary: &mut serde_json::Value, scene: &Scene) -> Result<(), Error> {
     if let Some(object) = summary.as_object_mut() {
         object.insert("scene".into(), scene.identity()?.into());
-        object.insert("preset".into(), scene.setup()?.label().into());
+        let setup = scene.setup()?;
+        object.insert("preset".into(), setup.label().into());
+        object.insert("law".into(), setup.law_name().into());
     }
     Ok(())
 }

@@ -63,7 +63,13 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
     let out = args.common.folder("sweep", preset.label());
     granular_sim::io::files::check_writable_folder(&out)?;
     let table = with_threads(args.common.threads, || {
-        crate::report::sweep::sweep(&preset, &inertial, &template, args.replicas, &out)
+        preset.visit_law(crate::commands::run::Sweep {
+            preset: &preset,
+            inertial: &inertial,
+            template: &template,
+            replicas: args.replicas,
+            out: &out,
+        })?
     })?;
     print!("{table}");
     Ok(())

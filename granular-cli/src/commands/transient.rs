@@ -4,11 +4,15 @@
 use crate::args::*;
 use crate::error::{Error, invalid};
 use crate::with_threads;
+use granular_core::ContactLaw;
+use granular_sim::SimError;
+use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
 use granular_sim::presets::{Preset, PresetName};
 use granular_sim::protocol::runner::{
-    Monitor, TransientCheckpoint, drive_transient, load_transient_checkpoint,
+    Monitor, TransientCheckpoint, drive_transient, load_unit_checkpoint,
 };
-use granular_sim::protocol::transient::{TransientRun, TransientState};
+use granular_sim::protocol::transient::{TransientRecord, TransientRun, TransientState};
+use std::path::Path;
 
 #[derive(clap::Args)]
 pub(crate) struct TransientArgs {
@@ -100,37 +104,99 @@ fn check_resumes(mine: &TransientRun, theirs: &TransientRun) -> Result<(), Error
 pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     let preset = Preset::new(args.preset)?;
     let run = args.run();
-    run.validate()?;
-    run.check_steps(&preset)?;
     // The hidden --halt-after, which tests resuming, may checkpoint after every window.
     if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
         granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
     }
     let out = args.common.folder("transient", preset.label());
-    granular_sim::io::files::check_writable_folder(&out)?;
-    let checkpoint = out.join("checkpoint.json");
     let mut monitor = Monitor::quiet();
-    monitor.checkpoint = Some(checkpoint.clone());
     monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
     monitor.halt_after = args.halt_after;
-    let record = with_threads(args.common.threads, || {
-        let (mut sim, mut state) = if args.resume {
-            let TransientCheckpoint { sim, state, .. } = load_transient_checkpoint(&checkpoint)?;
-            check_resumes(&run, &state.run)?;
-            (sim, state)
-        } else {
-            TransientState::begin(&preset, &run)?
-        };
-        Ok::<_, Error>(drive_transient(&mut sim, &mut state, &mut monitor)?)
-    })?;
-    let Some(record) = record else {
+    let done = transient(
+        &preset,
+        &run,
+        &out,
+        args.resume,
+        args.common.threads,
+        monitor,
+    )?;
+    if !done {
         eprintln!(
             "granular transient: halted after {} checkpoint(s); continue with the same flags and --resume",
             args.halt_after.unwrap_or(0)
         );
-        return Ok(());
+    }
+    Ok(())
+}
+
+/// The transient `run` of `preset`'s grains and law on `threads`, checkpointed into `out` (and
+/// continued from its checkpoint with `resume`), its report written there and printed: `false`
+/// when it halted after the monitor's checkpoints.
+pub(crate) fn transient(
+    preset: &Preset,
+    run: &TransientRun,
+    out: &Path,
+    resume: bool,
+    threads: usize,
+    mut monitor: Monitor,
+) -> Result<bool, Error> {
+    run.validate()?;
+    run.check_steps(preset)?;
+    granular_sim::io::files::check_writable_folder(out)?;
+    monitor.checkpoint = Some(out.join("checkpoint.json"));
+    let record = with_threads(threads, || {
+        preset.visit_law(Transient {
+            preset,
+            run,
+            resume,
+            monitor: &mut monitor,
+        })?
+    })?;
+    let Some(record) = record else {
+        return Ok(false);
     };
     let report = verification::transient::analyse(&record)?;
-    print!("{}", crate::report::transient::write(&report, &out)?);
-    Ok(())
+    print!("{}", crate::report::transient::write(&report, out)?);
+    Ok(true)
+}
+
+/// The transient with the scene's law compiled: its record, or `None` when halted.
+struct Transient<'a> {
+    preset: &'a Preset,
+    run: &'a TransientRun,
+    resume: bool,
+    monitor: &'a mut Monitor,
+}
+
+impl LawVisitor for Transient<'_> {
+    type Output = Result<Option<TransientRecord>, Error>;
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        law: ContactLaw<N, D, T>,
+    ) -> Result<Self::Output, SimError> {
+        let begun = match (self.resume, &self.monitor.checkpoint) {
+            (true, Some(path)) => load_unit_checkpoint::<TransientState, N, D, T>(path).and_then(
+                |TransientCheckpoint::<N, D, T> { sim, state, .. }| {
+                    if *sim.law() != law {
+                        return Err(SimError::input(
+                            path,
+                            "the checkpoint's contact law is not the run's",
+                        ));
+                    }
+                    Ok((sim, state))
+                },
+            ),
+            _ => TransientState::begin_with(law, self.preset, self.run),
+        };
+        let (mut sim, mut state) = match begun {
+            Ok(begun) => begun,
+            Err(e) => return Ok(Err(e.into())),
+        };
+        if self.resume
+            && let Err(e) = check_resumes(self.run, &state.run)
+        {
+            return Ok(Err(e));
+        }
+        Ok(drive_transient(&mut sim, &mut state, self.monitor).map_err(Error::from))
+    }
 }

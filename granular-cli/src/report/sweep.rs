@@ -5,7 +5,9 @@
 use crate::error::Error;
 use crate::error::invalid;
 use crate::report::plot::{Axes, Mark, Marker, Series, plot};
+use granular_core::ContactLaw;
 use granular_sim::SimError;
+use granular_sim::law_choice::{Damping, Normal, Tangential};
 use granular_sim::measure::summary::{Estimate, ShearSummary, flat_json};
 use granular_sim::presets::Preset;
 use granular_sim::protocol::shear::ShearRun;
@@ -144,7 +146,8 @@ pub fn csv<'a>(points: impl IntoIterator<Item = SweepRow<'a>>) -> Result<String,
 
 /// Run the sweep and write `sweep.csv`, `sweep.json`, `run.json` and the plots into `out`.
 /// Returns the table to print.
-pub fn sweep(
+pub fn sweep<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -162,9 +165,9 @@ pub fn sweep(
         std::fs::write(&path, text).map_err(|e| SimError::output(&path, e))
     };
     let configuration = serde_json::json!({
-        "preset": preset.name,
-        "kn": preset.parameters.kn, "kt": preset.parameters.kt, "gamma_n": preset.parameters.gamma_n,
-        "gamma_t": preset.parameters.gamma_t, "mu_p": preset.parameters.xmu,
+        "preset": preset.name, "law": preset.law_name(),
+        "kn": preset.law.kn, "kt": preset.law.kt, "damping_parameter": preset.law.damping_parameter,
+        "gamma_t": preset.law.gamma_t, "mu_p": preset.law.friction,
         "diameters": [preset.small_diameter, preset.large_diameter], "density": preset.density, "pressure": preset.pressure,
         "particles": template.particles, "inertial": inertial, "transient_strain": template.transient_strain,
         "strain": template.strain, "blocks": template.blocks, "seed": template.seed, "replicas": replicas, "dt_fraction": template.dt_fraction,
@@ -250,10 +253,17 @@ pub fn sweep(
         )
     };
     if replicas == 1 {
-        points(preset, inertial, template, |s| record(s, None))?;
+        points(law, preset, inertial, template, |s| record(s, None))?;
     } else {
-        let combined =
-            replicated_points(preset, inertial, template, replicas, |_| None, |_, _| {})?;
+        let combined = replicated_points(
+            law,
+            preset,
+            inertial,
+            template,
+            replicas,
+            |_| None,
+            |_, _| {},
+        )?;
         for point in &combined {
             record(&point.block, Some(&point.across))?;
         }

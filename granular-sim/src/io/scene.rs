@@ -4,15 +4,18 @@
 //! to its results; the presets themselves are scene files (`scenes/ds1.toml` ...).
 
 use crate::SimError;
+use crate::io::protocol::Protocol;
 use crate::material::{CellSpec, Material};
 use crate::presets::{Preset, PresetName};
 use crate::protocol::shear::ShearRun;
+use crate::protocol::transient::TransientRun;
 use crate::state::boundary::BoundaryKind;
 use crate::state::sizes::Sizes;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// A shear run. Unknown keys are refused.
+/// A scene: the grains and material (a preset's, or its own tables), the run's keys, and what
+/// is done with them (`[protocol]`, a shear run by default). Unknown keys are refused.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scene {
@@ -51,6 +54,10 @@ pub struct Scene {
     /// The most steps the run may take (a run that could take more is refused before it
     /// starts). Default 1e8 ([`crate::limits::DEFAULT_MAX_STEPS`]).
     pub max_steps: u64,
+    /// What is done with the grains ([`Protocol`]): one shear run (the default, written in no
+    /// table), a sweep or the transient.
+    #[serde(skip_serializing_if = "Protocol::is_shear")]
+    pub protocol: Protocol,
 }
 
 impl Default for Scene {
@@ -70,6 +77,7 @@ impl Default for Scene {
             threads: 1,
             boundary: BoundaryKind::LeesEdwards,
             max_steps: crate::limits::DEFAULT_MAX_STEPS,
+            protocol: Protocol::Shear,
         }
     }
 }
@@ -98,16 +106,14 @@ impl Scene {
     /// The grains and material of this scene: the preset's, with each of the scene's own
     /// tables in place of the preset's part (the name is then the scene's, not the preset's).
     pub fn setup(&self) -> Result<Preset, SimError> {
-        let preset = Preset::new(self.preset)?;
         if self.material.is_none() && self.grains.is_none() && self.cell.is_none() {
-            return Ok(preset);
+            return Preset::new(self.preset);
         }
+        let (material, sizes, cell) = Preset::tables(self.preset)?;
         Preset::from_tables(
-            &self.material.unwrap_or_else(|| preset.material()),
-            self.grains.as_ref().unwrap_or(&preset.sizes),
-            &self.cell.unwrap_or(CellSpec {
-                pressure: preset.pressure,
-            }),
+            &self.material.unwrap_or(material),
+            self.grains.as_ref().unwrap_or(&sizes),
+            &self.cell.unwrap_or(cell),
         )
     }
 
@@ -119,8 +125,36 @@ impl Scene {
                 "threads = 0 (--threads): at least one thread is needed".into(),
             ));
         }
+        self.protocol.validate()?;
+        let setup = self.setup()?;
         let run = self.run();
-        run.check(run.steps_per_strain(&self.setup()?))
+        match &self.protocol {
+            Protocol::Shear => run.check(run.steps_per_strain(&setup)),
+            Protocol::Sweep { inertial, .. } => {
+                if self.boundary == BoundaryKind::Walls {
+                    return Err(SimError::Invalid(
+                        "boundary = \"walls\" with [protocol] kind = \"sweep\": sweeps run \
+                         between Lees-Edwards images only (not yet between walls)"
+                            .into(),
+                    ));
+                }
+                for &i in inertial {
+                    let point = ShearRun { inertial: i, ..run };
+                    point.check(point.steps_per_strain(&setup))?;
+                }
+                Ok(())
+            }
+            Protocol::Transient { .. } => match self.transient()? {
+                Some(transient) => transient.check_steps(&setup),
+                None => Ok(()),
+            },
+        }
+    }
+
+    /// The transient of a scene whose `[protocol]` is one, checked; `None` otherwise.
+    pub fn transient(&self) -> Result<Option<TransientRun>, SimError> {
+        self.protocol
+            .transient(self.particles, self.seed, self.dt_fraction, self.max_steps)
     }
 
     /// Refuse to continue a checkpoint's run (`theirs`, of `preset` between `boundary`) under

@@ -205,7 +205,9 @@ pub fn export_lammps(
     }
     let data_path = dir.join("data.lammps");
     std::fs::write(&data_path, data).map_err(|e| output(&data_path, e))?;
-    let p = &preset.parameters;
+    // The presets' law only: `gran/hertz/history` is what LAMMPS is given.
+    preset.law()?;
+    let p = &preset.law;
     let input = format!(
         "# granular export-lammps: the state `granular bench` times, {n} grains, {steps} steps.\n\
          # Constant volume, Lees-Edwards shear by fix deform (tilt = the image offset).\n\
@@ -229,9 +231,9 @@ pub fn export_lammps(
         n = g.len(),
         kn = p.kn,
         kt = p.kt,
-        gn = p.gamma_n,
+        gn = p.damping_parameter,
         gt = p.gamma_t,
-        mu = p.xmu,
+        mu = p.friction,
         skin = SKIN * preset.small_diameter,
         rate = sim.cell().shear_rate,
         dt = sim.dt(),

@@ -6,17 +6,25 @@ use crate::SimError;
 use crate::presets::Preset;
 use crate::simulation::{Confinement, PressureControl, Simulation};
 use crate::state::packing::{random_loose, spatial_order};
-use granular_core::TangentialModel;
+use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
 
-/// Contact time of a Hertz contact of the preset's small grains at the confining pressure
-/// (overlap `(P d^2 / (k_n sqrt(R)))^(2/3)`): `pi / omega`, `omega^2 = (3/2) k_n sqrt(R delta) / m_eff`.
+/// Contact time of an undamped contact of the preset's small grains at the confining pressure,
+/// `pi / omega`: for Hertz linearised about the overlap `(P d^2 / (k_n sqrt(R)))^(2/3)`,
+/// `omega^2 = (3/2) k_n sqrt(R delta) / m_eff`; for Hooke `omega^2 = k_n / m_eff` at any
+/// pressure (`R` and `m_eff` the pair's effective radius and mass).
 pub fn contact_time(preset: &Preset, pressure: f64) -> f64 {
     let d = preset.small_diameter;
     let r = 0.25 * d;
     let m = preset.density * core::f64::consts::PI * d * d * d / 12.0;
-    let k = preset.parameters.kn;
-    let overlap = (pressure * d * d / (k * r.sqrt())).powf(2.0 / 3.0);
-    core::f64::consts::PI / (1.5 * k * (r * overlap).sqrt() / m).sqrt()
+    let k = preset.law.kn;
+    let stiffness = match preset.law.normal {
+        crate::law_choice::NormalChoice::Hertz => {
+            let overlap = (pressure * d * d / (k * r.sqrt())).powf(2.0 / 3.0);
+            1.5 * k * (r * overlap).sqrt()
+        }
+        crate::law_choice::NormalChoice::Hooke => k,
+    };
+    core::f64::consts::PI / (stiffness / m).sqrt()
 }
 
 /// Equivalent diameter `(6 V_s / (pi N))^(1/3)` (docs/physics.md §1).
@@ -45,10 +53,18 @@ pub fn prepare(
     particles: usize,
     seed: u64,
     dt_fraction: f64,
-) -> Result<
-    Simulation<granular_core::Hertz, granular_core::Viscoelastic, granular_core::HistorySpring>,
-    SimError,
-> {
+) -> Result<crate::protocol::runner::PresetSimulation, SimError> {
+    prepare_with(preset.law()?, preset, particles, seed, dt_fraction)
+}
+
+/// [`prepare`] with the grains of `preset` made of `law`.
+pub fn prepare_with<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    law: ContactLaw<N, D, T>,
+    preset: &Preset,
+    particles: usize,
+    seed: u64,
+    dt_fraction: f64,
+) -> Result<Simulation<N, D, T>, SimError> {
     if particles < 10 {
         return Err(SimError::Invalid(format!(
             "particles = {particles} (--particles): at least 10 grains are needed"
@@ -62,7 +78,7 @@ pub fn prepare(
     let grains = spatial_order(&cell, &grains, 2.0 * preset.large_diameter);
     let pressure = preset.pressure;
     let dt = dt_fraction * contact_time(preset, pressure);
-    let mut sim = Simulation::new(preset.law()?, cell, grains, dt, 0.1 * preset.small_diameter)?;
+    let mut sim = Simulation::new(law, cell, grains, dt, 0.1 * preset.small_diameter)?;
     // Relaxation over ~ 20 contact times per unit of relative pressure error.
     sim.set_pressure_control(Some(PressureControl {
         target: pressure,
@@ -75,10 +91,36 @@ pub fn prepare(
     let quiet_energy = 1e-6 * pressure * d * d * d;
     let budget = (2e4 / dt_fraction) as u64;
     let mut settled = 0;
+    // The control's gain a step, `rate dt dlnP/dstrain`, is near 2 at the presets' time step
+    // (1.5 d / delta for Hertz); where the packing's response is the affine one, as for
+    // frictionless grains, it exceeds 2 and the pressure flips about its target step by step at
+    // the strain limit, a limit cycle of the control, not of the grains. Seen at five checks
+    // running (the error more than 1% and of opposite signs on consecutive steps), the rate is
+    // halved.
+    let (mut previous_error, mut flipping) = (0.0, 0);
     for _ in 0..budget {
         sim.step()?;
+        if sim.steps() % 100 == 99 {
+            previous_error = sim.stress().trace() / 3.0 / pressure - 1.0;
+        }
         if sim.steps() % 100 == 0 {
             let mean_stress = sim.stress().trace() / 3.0;
+            let error = mean_stress / pressure - 1.0;
+            flipping =
+                if error * previous_error < 0.0 && error.abs().min(previous_error.abs()) > 0.01 {
+                    flipping + 1
+                } else {
+                    0
+                };
+            if flipping >= 5
+                && let Some(control) = sim.pressure_control()
+            {
+                sim.set_pressure_control(Some(PressureControl {
+                    rate: 0.5 * control.rate,
+                    ..control
+                }))?;
+                flipping = 0;
+            }
             let (translation, rotation) = sim.kinetic_energy();
             let quiet = (translation + rotation) / (particles as f64) < quiet_energy;
             settled = if (mean_stress / pressure - 1.0).abs() < 0.01 && quiet {

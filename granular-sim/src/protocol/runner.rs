@@ -5,6 +5,7 @@
 use crate::SimError;
 use crate::io::dump::Dump;
 use crate::io::files::save_json;
+use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::summary::ShearSummary;
 use crate::protocol::shear::{ShearState, Stage};
 use crate::protocol::transient::{TransientRecord, TransientState};
@@ -25,14 +26,16 @@ fn first_format() -> u32 {
     1
 }
 
-/// A checkpoint of a shear run.
+/// A checkpoint of a shear run of the law `ContactLaw<N, D, T>` (the presets' by default).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct ShearCheckpoint {
+#[serde(bound(serialize = "N: Normal, D: Damping, T: Tangential"))]
+#[serde(bound(deserialize = "N: Normal, D: Damping, T: Tangential"))]
+pub struct ShearCheckpoint<N = Hertz, D = Viscoelastic, T: Tangential = HistorySpring> {
     /// The format ([`CHECKPOINT_FORMAT`]; 1 where a file has none).
     #[serde(default = "first_format")]
     pub format: u32,
     /// The simulation, whole.
-    pub sim: PresetSimulation,
+    pub sim: Simulation<N, D, T>,
     /// Where the run stands.
     pub state: ShearState,
 }
@@ -41,41 +44,51 @@ pub struct ShearCheckpoint {
 /// between them: the walls' shear and the transient.
 pub trait Unitwise: serde::Serialize + serde::de::DeserializeOwned {
     /// One unit of the run.
-    fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError>;
+    fn advance<N: Normal, D: Damping, T: Tangential>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError>;
     /// Whether the run is over.
     fn finished(&self) -> bool;
     /// Fraction of the run done, 0 to 1.
     fn progress(&self) -> f64;
     /// Check a state read from a checkpoint against its simulation.
-    fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError>;
+    fn validate<N: Normal, D: Damping, T: Tangential>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<(), SimError>;
 }
 
-/// A checkpoint of a [`Unitwise`] run.
+/// A checkpoint of a [`Unitwise`] run of the law `ContactLaw<N, D, T>` (the presets' by default).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 #[serde(bound(
-    serialize = "S: serde::Serialize",
-    deserialize = "S: serde::de::DeserializeOwned"
+    serialize = "S: serde::Serialize, N: Normal, D: Damping, T: Tangential",
+    deserialize = "S: serde::de::DeserializeOwned, N: Normal, D: Damping, T: Tangential"
 ))]
-pub struct Checkpoint<S> {
+pub struct Checkpoint<S, N = Hertz, D = Viscoelastic, T: Tangential = HistorySpring> {
     /// The format ([`CHECKPOINT_FORMAT`]).
     #[serde(default = "first_format")]
     pub format: u32,
     /// The simulation, whole.
-    pub sim: PresetSimulation,
+    pub sim: Simulation<N, D, T>,
     /// Where the run stands.
     pub state: S,
 }
 
 /// A checkpoint of a transient.
-pub type TransientCheckpoint = Checkpoint<TransientState>;
+pub type TransientCheckpoint<N = Hertz, D = Viscoelastic, T = HistorySpring> =
+    Checkpoint<TransientState, N, D, T>;
 
 /// A checkpoint of a shear run between walls.
-pub type WallShearCheckpoint = Checkpoint<WallShearState>;
+pub type WallShearCheckpoint<N = Hertz, D = Viscoelastic, T = HistorySpring> =
+    Checkpoint<WallShearState, N, D, T>;
 
 /// Read a checkpoint of a [`Unitwise`] run and check it whole, as [`load_checkpoint`] does.
-pub fn load_unit_checkpoint<S: Unitwise>(path: &Path) -> Result<Checkpoint<S>, SimError> {
+pub fn load_unit_checkpoint<S: Unitwise, N: Normal, D: Damping, T: Tangential>(
+    path: &Path,
+) -> Result<Checkpoint<S, N, D, T>, SimError> {
     let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
-    let checkpoint: Checkpoint<S> = serde_json::from_str(&text)
+    let checkpoint: Checkpoint<S, N, D, T> = serde_json::from_str(&text)
         .map_err(|e| SimError::input(path, format!("not a checkpoint of this run: {e}")))?;
     let refuse = |e: SimError| SimError::input(path, e);
     check_format(checkpoint.format).map_err(refuse)?;
@@ -101,8 +114,8 @@ fn check_format(format: u32) -> Result<(), SimError> {
 
 /// Drive a [`Unitwise`] run to its end (`true`) or to the requested halt (`false`), with
 /// progress and a checkpoint after a unit once `checkpoint_every` has passed.
-pub fn drive_units<S: Unitwise>(
-    sim: &mut PresetSimulation,
+pub fn drive_units<S: Unitwise, N: Normal, D: Damping, T: Tangential>(
+    sim: &mut Simulation<N, D, T>,
     state: &mut S,
     monitor: &mut Monitor,
 ) -> Result<bool, SimError> {
@@ -134,8 +147,8 @@ pub fn drive_units<S: Unitwise>(
 }
 
 /// Drive a transient ([`drive_units`]): its record, or `None` when halted.
-pub fn drive_transient(
-    sim: &mut PresetSimulation,
+pub fn drive_transient<N: Normal, D: Damping, T: Tangential>(
+    sim: &mut Simulation<N, D, T>,
     state: &mut TransientState,
     monitor: &mut Monitor,
 ) -> Result<Option<TransientRecord>, SimError> {
@@ -147,30 +160,37 @@ pub fn drive_transient(
 }
 
 #[derive(serde::Serialize)]
-struct UnitRef<'a, S> {
+#[serde(bound(serialize = "S: serde::Serialize, N: Normal, D: Damping, T: Tangential"))]
+struct UnitRef<'a, S, N, D, T: Tangential> {
     format: u32,
-    sim: &'a PresetSimulation,
+    sim: &'a Simulation<N, D, T>,
     state: &'a S,
 }
 
 /// A checkpoint borrowed from the running state (serializes as [`ShearCheckpoint`]).
 #[derive(serde::Serialize)]
-struct CheckpointRef<'a> {
+#[serde(bound(serialize = "N: Normal, D: Damping, T: Tangential"))]
+struct CheckpointRef<'a, N, D, T: Tangential> {
     format: u32,
-    sim: &'a PresetSimulation,
+    sim: &'a Simulation<N, D, T>,
     state: &'a ShearState,
 }
 
 /// Read a checkpoint of a shear run and check it whole ([`Simulation::validate`],
 /// [`ShearState::validate`], the format): a checkpoint that fails is refused with what failed.
-pub fn load_checkpoint(path: &Path) -> Result<ShearCheckpoint, SimError> {
+pub fn load_checkpoint<N: Normal, D: Damping, T: Tangential>(
+    path: &Path,
+) -> Result<ShearCheckpoint<N, D, T>, SimError> {
     let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
     parse_checkpoint(&text, path)
 }
 
 /// [`load_checkpoint`] of a checkpoint's text (`path` names it in errors).
-pub fn parse_checkpoint(text: &str, path: &Path) -> Result<ShearCheckpoint, SimError> {
-    let checkpoint: ShearCheckpoint = serde_json::from_str(text)
+pub fn parse_checkpoint<N: Normal, D: Damping, T: Tangential>(
+    text: &str,
+    path: &Path,
+) -> Result<ShearCheckpoint<N, D, T>, SimError> {
+    let checkpoint: ShearCheckpoint<N, D, T> = serde_json::from_str(text)
         .map_err(|e| SimError::input(path, format!("not a shear checkpoint: {e}")))?;
     let refuse = |e: SimError| SimError::input(path, e);
     check_format(checkpoint.format).map_err(refuse)?;
@@ -244,8 +264,8 @@ pub enum Outcome {
 
 /// Drive `state` on `sim` to the end (or to the requested halt), with dumps, progress and
 /// checkpoints.
-pub fn drive(
-    sim: &mut PresetSimulation,
+pub fn drive<N: Normal, D: Damping, T: Tangential>(
+    sim: &mut Simulation<N, D, T>,
     state: &mut ShearState,
     monitor: &mut Monitor,
 ) -> Result<Outcome, SimError> {

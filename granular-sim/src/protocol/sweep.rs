@@ -2,34 +2,41 @@
 //! started from the previous state, resumable from a checkpoint after each point.
 
 use crate::SimError;
+use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::replicas::{Replicated, replicated_sweeps};
 use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
-use crate::protocol::prepare::prepare;
+use crate::protocol::prepare::prepare_with;
 use crate::protocol::shear::{ShearRun, shear};
+use crate::simulation::Simulation;
+use granular_core::{ContactLaw, Hertz, HistorySpring, Viscoelastic};
 use std::path::Path;
 
-/// One preparation, then steady shear at each I of `inertial` in turn, each started from the
-/// previous state; `each` sees every summary as it comes.
-pub fn points(
+/// One preparation of `preset`'s grains made of `law`, then steady shear at each I of
+/// `inertial` in turn, each started from the previous state; `each` sees every summary as it
+/// comes.
+pub fn points<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
     each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Vec<ShearSummary>, SimError> {
-    resumable_points(preset, inertial, template, None, each)
+    resumable_points(law, preset, inertial, template, None, each)
 }
 
 /// A sweep's state between points: the simulation after the last finished point and the
 /// summaries so far.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct SweepCheckpoint {
+#[serde(bound(serialize = "N: Normal, D: Damping, T: Tangential"))]
+#[serde(bound(deserialize = "N: Normal, D: Damping, T: Tangential"))]
+pub struct SweepCheckpoint<N = Hertz, D = Viscoelastic, T: Tangential = HistorySpring> {
     /// The runs it was made for.
     pub template: ShearRun,
     /// The inertial numbers it was made for.
     pub inertial: Vec<f64>,
     /// The simulation after the last finished point.
-    pub sim: crate::protocol::runner::PresetSimulation,
+    pub sim: Simulation<N, D, T>,
     /// The finished points.
     pub summaries: Vec<ShearSummary>,
 }
@@ -37,7 +44,8 @@ pub struct SweepCheckpoint {
 /// [`points`], with a checkpoint written after each point to `checkpoint` (when given) and
 /// read back at the start, so that an interrupted sweep loses at most the point it was on.
 /// A checkpoint made for other runs is an error naming the file.
-pub fn resumable_points(
+pub fn resumable_points<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -49,13 +57,15 @@ pub fn resumable_points(
             "inertial number I = {i} must be positive"
         )));
     }
-    let saved: Option<SweepCheckpoint> = match checkpoint {
+    let saved: Option<SweepCheckpoint<N, D, T>> = match checkpoint {
         Some(path) if path.exists() => {
-            let saved: SweepCheckpoint = crate::io::files::load_json(path, "a sweep checkpoint")?;
-            if saved.template != *template || saved.inertial != inertial {
+            let saved: SweepCheckpoint<N, D, T> =
+                crate::io::files::load_json(path, "a sweep checkpoint")?;
+            if saved.template != *template || saved.inertial != inertial || *saved.sim.law() != law
+            {
                 return Err(SimError::input(
                     path,
-                    "the checkpoint was made for other runs (grains, strain or I); \
+                    "the checkpoint was made for other runs (grains, law, strain or I); \
                               remove it or choose another folder",
                 ));
             }
@@ -66,7 +76,8 @@ pub fn resumable_points(
     let (mut sim, mut summaries) = match saved {
         Some(saved) => (saved.sim, saved.summaries),
         None => (
-            prepare(
+            prepare_with(
+                law,
                 preset,
                 template.particles,
                 template.seed,
@@ -106,7 +117,8 @@ pub fn resumable_points(
 /// the same pool), each [`resumable_points`] with its own checkpoint, `checkpoint(k)` for the
 /// k-th; then each point's summaries combined ([`replicated`]). `each(k, summary)` sees every
 /// replica's summaries as they come. The result does not depend on the number of threads.
-pub fn replicated_points(
+pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -136,7 +148,7 @@ pub fn replicated_points(
                 seed: template.seed + k as u64,
                 ..*template
             };
-            resumable_points(preset, inertial, &run, checkpoint(k).as_deref(), |s| {
+            resumable_points(law, preset, inertial, &run, checkpoint(k).as_deref(), |s| {
                 each(k, s);
                 Ok(())
             })

@@ -7,9 +7,10 @@
 //! and 11 that turn the record into Eq. 6 are the analysis's (`verification::transient`).
 
 use crate::SimError;
+use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::layers::{LayerSample, middle};
 use crate::presets::Preset;
-use crate::protocol::prepare::{equivalent_diameter, prepare};
+use crate::protocol::prepare::{equivalent_diameter, prepare_with};
 use crate::protocol::runner::PresetSimulation;
 use crate::simulation::Simulation;
 use granular_core::{DampingModel, NormalModel, TangentialModel};
@@ -72,7 +73,7 @@ impl TransientRun {
 
     /// Refuse a run that could take more than `max_steps`: the pre-shear at its longest (ten
     /// times its least strain) at the slow rate, then the record at the fast one, at the time
-    /// step of [`prepare`] and the mixture's equivalent diameter.
+    /// step of [`prepare`](crate::protocol::prepare::prepare) and the mixture's equivalent diameter.
     pub fn check_steps(&self, preset: &Preset) -> Result<(), SimError> {
         let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, preset.pressure);
         let d = crate::protocol::prepare::mixture_diameter(preset, self.particles, self.seed);
@@ -96,10 +97,10 @@ impl TransientRun {
     /// Check every value against its limit.
     pub fn validate(&self) -> Result<(), SimError> {
         for (name, value) in [
-            ("--from", self.from),
-            ("--to", self.to),
-            ("strain", self.strain),
-            ("preshear strain", self.preshear_strain),
+            ("from (--from)", self.from),
+            ("to (--to)", self.to),
+            ("strain (--strain)", self.strain),
+            ("preshear_strain", self.preshear_strain),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(SimError::Invalid(format!(
@@ -108,8 +109,8 @@ impl TransientRun {
             }
         }
         for (name, value) in [
-            ("--damping", self.global_damping),
-            ("--wall-drag", self.wall_drag),
+            ("global_damping (--damping)", self.global_damping),
+            ("wall_drag (--wall-drag)", self.wall_drag),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(SimError::Invalid(format!(
@@ -119,20 +120,20 @@ impl TransientRun {
         }
         if !(self.dt_fraction.is_finite() && self.dt_fraction > 0.0 && self.dt_fraction <= 0.1) {
             return Err(SimError::Invalid(format!(
-                "dt fraction {} must lie in (0, 0.1]",
+                "dt_fraction = {} must lie in (0, 0.1]",
                 self.dt_fraction
             )));
         }
         crate::limits::check_particles(self.particles, crate::limits::available_memory())?;
         if !(self.layer_fraction > 0.0 && self.layer_fraction <= 1.0) {
             return Err(SimError::Invalid(format!(
-                "layer fraction {} must lie in (0, 1]",
+                "layer_fraction = {} must lie in (0, 1]",
                 self.layer_fraction
             )));
         }
         if self.windows < 8 {
             return Err(SimError::Invalid(format!(
-                "{} windows: at least 8 are needed for the fits",
+                "windows = {}: at least 8 are needed for the fits",
                 self.windows
             )));
         }
@@ -375,8 +376,17 @@ impl TransientState {
         preset: &Preset,
         run: &TransientRun,
     ) -> Result<(PresetSimulation, Self), SimError> {
+        Self::begin_with(preset.law()?, preset, run)
+    }
+
+    /// [`TransientState::begin`] with the grains of `preset` made of `law`.
+    pub fn begin_with<N: Normal, D: Damping, T: Tangential>(
+        law: granular_core::ContactLaw<N, D, T>,
+        preset: &Preset,
+        run: &TransientRun,
+    ) -> Result<(Simulation<N, D, T>, Self), SimError> {
         run.validate()?;
-        let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
+        let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
         let thickness = preset.large_diameter;
         let d = equivalent_diameter(&sim);
         let rho = preset.density;
@@ -403,7 +413,10 @@ impl TransientState {
     }
 
     /// Check a state read from a checkpoint against its simulation `sim`.
-    pub fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError> {
+    pub fn validate<N: Normal, D: Damping, T: Tangential>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
         self.run.validate()?;
         for (what, value) in [
@@ -465,7 +478,10 @@ impl TransientState {
     }
 
     /// One unit of the run: a chunk of the pre-shear, or one window after the step.
-    pub fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError> {
+    pub fn advance<N: Normal, D: Damping, T: Tangential>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         let (d, rho) = (self.diameter, self.density);
         match &mut self.stage {
             TransientStage::Preshear(settling) => {
@@ -533,7 +549,10 @@ impl TransientState {
     }
 
     /// The record of a finished run.
-    pub fn record(&self, sim: &PresetSimulation) -> Result<TransientRecord, SimError> {
+    pub fn record<N: Normal, D: Damping, T: Tangential>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<TransientRecord, SimError> {
         let TransientStage::Record(r) = &self.stage else {
             return Err(SimError::Invalid(
                 "the transient is still in its pre-shear".into(),
@@ -572,7 +591,10 @@ pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, Si
 }
 
 impl crate::protocol::runner::Unitwise for TransientState {
-    fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError> {
+    fn advance<N: Normal, D: Damping, T: Tangential>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         TransientState::advance(self, sim)
     }
     fn finished(&self) -> bool {
@@ -581,7 +603,10 @@ impl crate::protocol::runner::Unitwise for TransientState {
     fn progress(&self) -> f64 {
         TransientState::progress(self)
     }
-    fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError> {
+    fn validate<N: Normal, D: Damping, T: Tangential>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         TransientState::validate(self, sim)
     }
 }

@@ -4,13 +4,16 @@
 //! in its blocks. `beta` is the rate of change of the gap.
 
 use crate::SimError;
+use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::layers::middle;
 use crate::measure::summary::{BlockRow, PROFILE_LAYERS, ProfileRow, ShearSummary};
 use crate::presets::{Preset, PresetName};
-use crate::protocol::prepare::{equivalent_diameter, prepare};
+use crate::protocol::prepare::{equivalent_diameter, prepare_with};
 use crate::protocol::runner::{PresetSimulation, Unitwise};
 use crate::protocol::shear::ShearRun;
 use crate::protocol::transient::{WallSettling, average};
+use crate::simulation::Simulation;
+use granular_core::ContactLaw;
 use serde::{Deserialize, Serialize};
 
 /// Where a shear run between walls stands; it serializes whole, so that a checkpoint of the
@@ -57,8 +60,19 @@ impl WallShearState {
         layer_fraction: f64,
         wall_drag: f64,
     ) -> Result<(PresetSimulation, Self), SimError> {
+        Self::begin_with(preset.law()?, preset, run, layer_fraction, wall_drag)
+    }
+
+    /// [`WallShearState::begin`] with the grains of `preset` made of `law`.
+    pub fn begin_with<N: Normal, D: Damping, T: Tangential>(
+        law: ContactLaw<N, D, T>,
+        preset: &Preset,
+        run: &ShearRun,
+        layer_fraction: f64,
+        wall_drag: f64,
+    ) -> Result<(Simulation<N, D, T>, Self), SimError> {
         run.check(run.steps_per_strain(preset))?;
-        let mut sim = prepare(preset, run.particles, run.seed, run.dt_fraction)?;
+        let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
         let thickness = preset.large_diameter;
         let d = equivalent_diameter(&sim);
         let rho = preset.density;
@@ -87,9 +101,9 @@ impl WallShearState {
     }
 
     /// The summary of a finished run and the layer profiles averaged over it.
-    pub fn summary(
+    pub fn summary<N: Normal, D: Damping, T: Tangential>(
         &self,
-        sim: &PresetSimulation,
+        sim: &Simulation<N, D, T>,
     ) -> Result<(ShearSummary, Vec<ProfileRow>), SimError> {
         let WallStage::Measuring(b) = &self.stage else {
             return Err(SimError::Invalid("the run is still settling".into()));
@@ -115,7 +129,10 @@ impl WallShearState {
         Ok((summary, b.profile.iter().map(ProfileRow::mean).collect()))
     }
 
-    fn block(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError> {
+    fn block<N: Normal, D: Damping, T: Tangential>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         let (d, rho, layer_fraction) = (self.diameter, self.density, self.layer_fraction);
         let WallStage::Measuring(b) = &mut self.stage else {
             return Ok(());
@@ -176,7 +193,10 @@ impl WallShearState {
 
 impl Unitwise for WallShearState {
     /// A chunk of the settling, or one block of the measurement.
-    fn advance(&mut self, sim: &mut PresetSimulation) -> Result<(), SimError> {
+    fn advance<N: Normal, D: Damping, T: Tangential>(
+        &mut self,
+        sim: &mut Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         match &mut self.stage {
             WallStage::Settling(settling) => {
                 settling.chunk(sim)?;
@@ -216,7 +236,10 @@ impl Unitwise for WallShearState {
         (done / total.max(1e-12)).clamp(0.0, 1.0)
     }
 
-    fn validate(&self, sim: &PresetSimulation) -> Result<(), SimError> {
+    fn validate<N: Normal, D: Damping, T: Tangential>(
+        &self,
+        sim: &Simulation<N, D, T>,
+    ) -> Result<(), SimError> {
         let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
         if sim.walls().is_none() {
             return invalid("a shear run between walls has walls; this one has none".into());
@@ -270,7 +293,19 @@ pub fn shear_walls(
     layer_fraction: f64,
     wall_drag: f64,
 ) -> Result<(ShearSummary, Vec<ProfileRow>), SimError> {
-    let (mut sim, mut state) = WallShearState::begin(preset, run, layer_fraction, wall_drag)?;
+    shear_walls_with(preset.law()?, preset, run, layer_fraction, wall_drag)
+}
+
+/// [`shear_walls`] with the grains of `preset` made of `law`.
+pub fn shear_walls_with<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
+    preset: &Preset,
+    run: &ShearRun,
+    layer_fraction: f64,
+    wall_drag: f64,
+) -> Result<(ShearSummary, Vec<ProfileRow>), SimError> {
+    let (mut sim, mut state) =
+        WallShearState::begin_with(law, preset, run, layer_fraction, wall_drag)?;
     while !state.finished() {
         state.advance(&mut sim)?;
     }

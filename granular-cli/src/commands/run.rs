@@ -1,0 +1,153 @@
+//! `granular run SCENE`: whatever the scene's `[protocol]` says, with its grains, material and
+//! run keys: one shear run (as `granular shear --scene SCENE`), a sweep in I, or the transient.
+
+use crate::commands::shear::{ShearArgs, refuse_a_run_folder, run_shear, write_file};
+use crate::error::Error;
+use crate::with_threads;
+use granular_core::ContactLaw;
+use granular_sim::SimError;
+use granular_sim::io::protocol::Protocol;
+use granular_sim::io::scene::Scene;
+use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
+use granular_sim::presets::Preset;
+use granular_sim::protocol::runner::Monitor;
+use granular_sim::protocol::shear::ShearRun;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub(crate) struct SceneRunArgs {
+    /// The scene: a TOML file with the run's keys, its own [material], [grains] and [cell]
+    /// tables where it does not take a preset's, and its [protocol] (docs/usage.md lists every
+    /// key).
+    scene: PathBuf,
+    /// Run folder: the resolved scene, checkpoints, the summary and the other outputs (default
+    /// runs/PROTOCOL-LABEL for a sweep or a transient).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write into an --out folder that already holds a run.
+    #[arg(long)]
+    overwrite: bool,
+    /// Seconds of wall time between checkpoints (with --out).
+    #[arg(long, default_value_t = 60.0)]
+    checkpoint_every: f64,
+    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps (shear).
+    #[arg(long, value_name = "EVERY")]
+    dump: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// One JSON summary object (shear).
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
+    let scene = Scene::read(&args.scene)?;
+    let refuse = |what: &str| {
+        Err(crate::error::invalid(format!(
+            "{what} with [protocol] kind = \"{}\": that option is for a shear run",
+            scene.protocol.name()
+        )))
+    };
+    match &scene.protocol {
+        Protocol::Shear => run_shear(&ShearArgs {
+            scene: Some(args.scene.clone()),
+            preset: None,
+            inertial: None,
+            particles: None,
+            strain: None,
+            blocks: None,
+            seed: None,
+            dt_fraction: None,
+            threads: None,
+            max_steps: None,
+            overwrite: args.overwrite,
+            boundary: None,
+            out: args.out.clone(),
+            resume: None,
+            checkpoint_every: args.checkpoint_every,
+            halt_after: None,
+            dump: args.dump,
+            quiet: args.quiet,
+            json: args.json,
+            replicas: 1,
+        }),
+        _ if args.dump.is_some() => refuse("--dump"),
+        _ if args.json => refuse("--json"),
+        Protocol::Sweep { inertial, replicas } => {
+            let preset = scene.setup()?;
+            let out = folder(args, &scene, &preset);
+            refuse_a_run_folder(&out, args.overwrite)?;
+            write_file(&out, "scene.toml", &scene.to_toml()?)?;
+            let template = ShearRun {
+                inertial: 0.0,
+                ..scene.run()
+            };
+            let table = with_threads(scene.threads, || {
+                preset.visit_law(Sweep {
+                    preset: &preset,
+                    inertial,
+                    template: &template,
+                    replicas: *replicas,
+                    out: &out,
+                })?
+            })?;
+            print!("{table}");
+            Ok(())
+        }
+        Protocol::Transient { .. } => {
+            let preset = scene.setup()?;
+            let Some(run) = scene.transient()? else {
+                unreachable!("a transient protocol gives a transient")
+            };
+            let out = folder(args, &scene, &preset);
+            refuse_a_run_folder(&out, args.overwrite)?;
+            write_file(&out, "scene.toml", &scene.to_toml()?)?;
+            granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
+            let mut monitor = Monitor::quiet();
+            monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+            crate::commands::transient::transient(
+                &preset,
+                &run,
+                &out,
+                false,
+                scene.threads,
+                monitor,
+            )?;
+            Ok(())
+        }
+    }
+}
+
+/// The run folder: `--out`, or `runs/PROTOCOL-LABEL`.
+fn folder(args: &SceneRunArgs, scene: &Scene, preset: &Preset) -> PathBuf {
+    args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(format!("runs/{}-{}", scene.protocol.name(), preset.label()))
+    })
+}
+
+/// [`crate::report::sweep::sweep`] with the scene's law compiled.
+pub(crate) struct Sweep<'a> {
+    pub(crate) preset: &'a Preset,
+    pub(crate) inertial: &'a [f64],
+    pub(crate) template: &'a ShearRun,
+    pub(crate) replicas: usize,
+    pub(crate) out: &'a std::path::Path,
+}
+
+impl LawVisitor for Sweep<'_> {
+    type Output = Result<String, Error>;
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        law: ContactLaw<N, D, T>,
+    ) -> Result<Self::Output, SimError> {
+        Ok(crate::report::sweep::sweep(
+            law,
+            self.preset,
+            self.inertial,
+            self.template,
+            self.replicas,
+            self.out,
+        ))
+    }
+}
