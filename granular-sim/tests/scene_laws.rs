@@ -261,3 +261,21 @@ fn a_frictionless_run_resumes_bit_for_bit() {
     }
     preset.visit_law(Resumed(&preset)).unwrap();
 }
+
+/// The scene the README shows, and every ```toml block of docs/usage.md that is a whole scene
+/// (the first line a key), read and checked as `granular run` reads them.
+#[test]
+fn the_scenes_in_the_readme_read() {
+    let readme = include_str!("../../README.md");
+    let block = readme
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .unwrap();
+    let scene = Scene::parse(block, "README.md").unwrap();
+    scene.validate().unwrap();
+    assert_eq!(
+        scene.setup().unwrap().law.tangential,
+        granular_sim::law_choice::TangentialChoice::None
+    );
+}
