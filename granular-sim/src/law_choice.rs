@@ -102,15 +102,24 @@ pub struct LawSpec {
 
 /// A normal model a run can be made of: the core's trait, comparable (a checkpoint is checked
 /// against the scene's law) and saved whole in checkpoints.
-pub trait Normal: NormalModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned {}
-impl<X: NormalModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned> Normal for X {}
+pub trait Normal:
+    NormalModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned + 'static
+{
+}
+impl<X: NormalModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned + 'static> Normal
+    for X
+{
+}
 
 /// A damping model a run can be made of (as [`Normal`]).
 pub trait Damping:
-    DampingModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned
+    DampingModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned + 'static
 {
 }
-impl<X: DampingModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned> Damping for X {}
+impl<X: DampingModel + PartialEq + serde::Serialize + serde::de::DeserializeOwned + 'static> Damping
+    for X
+{
+}
 
 /// A tangential model a run can be made of (as [`Normal`], its contact histories saved too).
 pub trait Tangential:
@@ -118,6 +127,7 @@ pub trait Tangential:
     + PartialEq
     + serde::Serialize
     + serde::de::DeserializeOwned
+    + 'static
 {
 }
 impl<X> Tangential for X where
@@ -125,6 +135,7 @@ impl<X> Tangential for X where
         + PartialEq
         + serde::Serialize
         + serde::de::DeserializeOwned
+        + 'static
 {
 }
 
@@ -140,6 +151,33 @@ pub trait LawVisitor {
 }
 
 impl LawSpec {
+    /// The law compiled as `ContactLaw<N, D, T>`: an error where its models are others.
+    pub fn compiled<N: Normal, D: Damping, T: Tangential>(
+        &self,
+    ) -> Result<ContactLaw<N, D, T>, SimError> {
+        struct As<N, D, T>(std::marker::PhantomData<(N, D, T)>);
+        impl<N: Normal, D: Damping, T: Tangential> LawVisitor for As<N, D, T> {
+            type Output = ContactLaw<N, D, T>;
+            fn visit<N2: Normal, D2: Damping, T2: Tangential>(
+                self,
+                law: ContactLaw<N2, D2, T2>,
+            ) -> Result<ContactLaw<N, D, T>, SimError> {
+                (&law as &dyn std::any::Any)
+                    .downcast_ref::<ContactLaw<N, D, T>>()
+                    .copied()
+                    .ok_or_else(|| {
+                        SimError::Invalid(format!(
+                            "the law {} + {} + {} is not the run's",
+                            N2::NAME,
+                            D2::NAME,
+                            T2::NAME
+                        ))
+                    })
+            }
+        }
+        self.visit(As(std::marker::PhantomData))
+    }
+
     /// Build the law and hand it to `visitor`.
     pub fn visit<V: LawVisitor>(&self, visitor: V) -> Result<V::Output, SimError> {
         match self.normal {

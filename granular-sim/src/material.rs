@@ -38,9 +38,13 @@ fn project() -> FrameChoice {
 /// damping either as its parameter (`gamma_n` for `viscoelastic` and `linear`, `alpha` for
 /// `tsuji`) or as a target `restitution` of two small grains meeting head-on at
 /// `restitution_speed`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
+    /// The material's name, by which `grains.materials` assigns it to size classes (with
+    /// several `[[material]]` tables; optional with one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
     /// Normal model: `hertz` (default) or `hooke`.
     #[serde(default = "hertz")]
     pub normal: NormalChoice,
@@ -135,6 +139,7 @@ impl Material {
     /// DS1's law with the given numbers (the presets' tables): Hertz, viscoelastic, history.
     pub fn lammps(kn: f64, gamma_n: f64, mu_p: f64, density: f64) -> Self {
         Self {
+            name: None,
             normal: NormalChoice::Hertz,
             damping: DampingChoice::Viscoelastic,
             tangential: TangentialChoice::History,
@@ -369,4 +374,187 @@ impl CellSpec {
             )))
         }
     }
+}
+
+/// The scene's materials: one `[material]` table, or several `[[material]]` tables, each
+/// named (the first is the one grains are made of where `grains.materials` does not say).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Materials {
+    /// One `[material]` table.
+    One(Material),
+    /// `[[material]]` tables.
+    Many(Vec<Material>),
+}
+
+impl Materials {
+    /// The tables, in the scene's order.
+    pub fn list(&self) -> &[Material] {
+        match self {
+            Materials::One(m) => std::slice::from_ref(m),
+            Materials::Many(m) => m,
+        }
+    }
+}
+
+impl Serialize for Materials {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Materials::One(m) => m.serialize(s),
+            Materials::Many(m) => m.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Materials {
+    fn deserialize<De: serde::Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
+        struct Tables;
+        impl<'de> serde::de::Visitor<'de> for Tables {
+            type Value = Materials;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a [material] table or [[material]] tables")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Materials, A::Error> {
+                Material::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(Materials::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> Result<Materials, A::Error> {
+                Vec::<Material>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(Materials::Many)
+            }
+        }
+        d.deserialize_any(Tables)
+    }
+}
+
+/// The law between two materials of one law's models (`a` and `b` as [`Material::law`] gives
+/// them): LAMMPS `pair granular`'s mixing, the stiffnesses as springs in series (`Kn` and `Kt`
+/// the harmonic means, as `1/E* = (1 - nu_a^2)/E_a + (1 - nu_b^2)/E_b` gives them), the damping
+/// parameters and the friction geometric means. A material with itself keeps its own numbers.
+pub fn mixed(a: &LawSpec, b: &LawSpec) -> LawSpec {
+    if a == b {
+        return *a;
+    }
+    let series = |x: f64, y: f64| 2.0 * x * y / (x + y);
+    let geometric = |x: f64, y: f64| (x * y).sqrt();
+    LawSpec {
+        kn: series(a.kn, b.kn),
+        kt: series(a.kt, b.kt),
+        damping_parameter: geometric(a.damping_parameter, b.damping_parameter),
+        gamma_t: geometric(a.gamma_t, b.gamma_t),
+        friction: geometric(a.friction, b.friction),
+        ..*a
+    }
+}
+
+/// The most materials a scene may have.
+pub const MAX_MATERIALS: usize = 64;
+
+/// The material of each class of `sizes` by `grains.materials`' names (`laws` the materials'
+/// own, in the order of `list`): empty where every grain is of the first material. Several
+/// materials need one law's models (the step runs one compiled law) and names to assign them.
+pub fn class_materials(
+    list: &[Material],
+    laws: &[LawSpec],
+    sizes: &crate::state::sizes::Sizes,
+) -> Result<Vec<usize>, SimError> {
+    let names = match sizes {
+        crate::state::sizes::Sizes::Mixture { materials, .. } => materials.as_deref(),
+        _ => None,
+    };
+    if list.len() > MAX_MATERIALS {
+        return Err(SimError::Invalid(format!(
+            "{} [[material]] tables: at most {MAX_MATERIALS} (the step keeps a law for each pair)",
+            list.len()
+        )));
+    }
+    if list.len() > 1 {
+        let models = |l: &LawSpec| (l.normal, l.damping, l.tangential, l.attraction, l.frame);
+        if let Some(k) = laws.iter().position(|l| models(l) != models(&laws[0])) {
+            return Err(SimError::Invalid(format!(
+                "material {:?} has other models than material {:?}: the materials of a scene \
+                 share normal, damping, tangential, attraction and frame (their numbers may \
+                 differ)",
+                list[k].name.as_deref().unwrap_or("?"),
+                list[0].name.as_deref().unwrap_or("?")
+            )));
+        }
+        for (k, m) in list.iter().enumerate() {
+            match &m.name {
+                None => {
+                    return Err(SimError::Invalid(format!(
+                        "[[material]] number {} has no name: with several materials each is \
+                         named, for grains.materials",
+                        k + 1
+                    )));
+                }
+                Some(name) if list[..k].iter().any(|o| o.name.as_ref() == Some(name)) => {
+                    return Err(SimError::Invalid(format!(
+                        "material.name = {name:?} is given twice"
+                    )));
+                }
+                Some(_) => {}
+            }
+        }
+        if names.is_none() {
+            return Err(SimError::Invalid(
+                "several [[material]] tables, and no grains.materials to say which class is \
+                 made of which (a mixture's classes each name one)"
+                    .into(),
+            ));
+        }
+    }
+    let Some(names) = names else {
+        return Ok(Vec::new());
+    };
+    names
+        .iter()
+        .map(|name| {
+            list.iter()
+                .position(|m| m.name.as_deref() == Some(name.as_str()))
+                .or_else(|| (list.len() == 1 && list[0].name.is_none()).then_some(0))
+                .ok_or_else(|| {
+                    let known: Vec<&str> = list.iter().filter_map(|m| m.name.as_deref()).collect();
+                    SimError::Invalid(format!(
+                        "grains.materials names {name:?}, which no [[material]] is (known: {})",
+                        known.join(", ")
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// The mixture's density, the solid-volume average of its classes' materials' `densities`
+/// (with one material, its density): the density in the inertial number and the time scale.
+pub fn mean_density(
+    sizes: &crate::state::sizes::Sizes,
+    class_materials: &[usize],
+    densities: &[f64],
+) -> f64 {
+    let crate::state::sizes::Sizes::Mixture {
+        diameters,
+        fractions,
+        by,
+        ..
+    } = sizes
+    else {
+        return densities[0];
+    };
+    if class_materials.is_empty() || densities.len() == 1 {
+        return densities[0];
+    }
+    let volume = |k: usize| match by {
+        crate::state::sizes::Basis::Number => fractions[k] * diameters[k].powi(3),
+        crate::state::sizes::Basis::Volume => fractions[k],
+    };
+    let total: f64 = (0..diameters.len()).map(volume).sum();
+    (0..diameters.len())
+        .map(|k| volume(k) * densities[class_materials[k]])
+        .sum::<f64>()
+        / total
 }

@@ -13,7 +13,8 @@ use crate::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
-use crate::material::{CellSpec, Material};
+use crate::law_choice::{Damping, Normal, Tangential};
+use crate::material::{CellSpec, Material, Materials};
 use crate::state::sizes::Sizes;
 use granular_core::{Attraction, ContactLaw, Hertz, HistorySpring, LammpsParameters, Viscoelastic};
 
@@ -47,8 +48,18 @@ impl PresetName {
 pub struct Preset {
     /// The preset's name; `None` for a scene's own material or grains.
     pub name: Option<PresetName>,
-    /// The contact law (its damping calibrated where the scene gave a restitution).
+    /// The contact law (its damping calibrated where the scene gave a restitution); with
+    /// several materials, the first one's with itself.
     pub law: LawSpec,
+    /// With several materials, the law between materials `a` and `b` at `a * count + b`
+    /// ([`crate::material::mixed`]); empty with one.
+    pub material_laws: Vec<LawSpec>,
+    /// With several materials, each one's density, and the material of each size class of a
+    /// mixture (`grains.materials`); empty with one.
+    pub material_densities: Vec<f64>,
+    /// The material of each class of the size distribution ([`Sizes::classes`]); empty where
+    /// every grain is of the first material.
+    pub class_materials: Vec<usize>,
     /// The size distribution.
     pub sizes: Sizes,
     /// Smallest diameter (the length the time step and the skin are scaled by).
@@ -76,7 +87,7 @@ impl Preset {
     }
 
     /// The `[material]`, `[grains]` and `[cell]` tables of the preset `name`'s scene file.
-    pub fn tables(name: PresetName) -> Result<(Material, Sizes, CellSpec), SimError> {
+    pub fn tables(name: PresetName) -> Result<(Materials, Sizes, CellSpec), SimError> {
         let scene = Scene::parse(name.scene_file(), &format!("scenes/{name}.toml"))?;
         let (Some(material), Some(sizes), Some(cell)) = (scene.material, scene.grains, scene.cell)
         else {
@@ -87,23 +98,51 @@ impl Preset {
         Ok((material, sizes, cell))
     }
 
-    /// A scene's own grains and material, checked.
+    /// A scene's own grains and materials, checked.
     pub fn from_tables(
-        material: &Material,
+        materials: &Materials,
         sizes: &Sizes,
         cell: &CellSpec,
     ) -> Result<Self, SimError> {
         sizes.validate()?;
         cell.validate()?;
+        let list = materials.list();
+        let laws = list
+            .iter()
+            .map(|m| m.law(sizes.smallest(), cell.pressure))
+            .collect::<Result<Vec<_>, _>>()?;
+        let densities = list
+            .iter()
+            .map(Material::density)
+            .collect::<Result<Vec<_>, _>>()?;
+        let class_materials = crate::material::class_materials(list, &laws, sizes)?;
+        let several = list.len() > 1;
         Ok(Self {
             name: None,
-            law: material.law(sizes.smallest(), cell.pressure)?,
+            law: laws[0],
+            material_laws: if several {
+                laws.iter()
+                    .flat_map(|a| laws.iter().map(|b| crate::material::mixed(a, b)))
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            density: crate::material::mean_density(sizes, &class_materials, &densities),
+            material_densities: if several { densities } else { Vec::new() },
+            class_materials,
             sizes: sizes.clone(),
             small_diameter: sizes.smallest(),
             large_diameter: sizes.largest(),
-            density: material.density()?,
             pressure: cell.pressure,
         })
+    }
+
+    /// The laws between the materials compiled as `ContactLaw<N, D, T>` (the run's, whose first
+    /// is `law`), `a * count + b`; empty with one material.
+    pub fn material_laws_as<N: Normal, D: Damping, T: Tangential>(
+        &self,
+    ) -> Result<Vec<ContactLaw<N, D, T>>, SimError> {
+        self.material_laws.iter().map(LawSpec::compiled).collect()
     }
 
     /// The name reports and default folders use: the preset's, or `scene`.

@@ -262,8 +262,7 @@ fn a_frictionless_run_resumes_bit_for_bit() {
     preset.visit_law(Resumed(&preset)).unwrap();
 }
 
-/// The scene the README shows, and every ```toml block of docs/usage.md that is a whole scene
-/// (the first line a key), read and checked as `granular run` reads them.
+/// The scene the README shows, read and checked as `granular run` reads it.
 #[test]
 fn the_scenes_in_the_readme_read() {
     let readme = include_str!("../../README.md");
@@ -277,5 +276,112 @@ fn the_scenes_in_the_readme_read() {
     assert_eq!(
         scene.setup().unwrap().law.tangential,
         granular_sim::law_choice::TangentialChoice::None
+    );
+}
+
+/// Two materials mix as LAMMPS's `pair granular` mixes them: LAMMPS's own example (its issue
+/// 4141), E = 400 and 600 with nu = 0.2 for both, has the effective modulus 250, so
+/// `Kn = 4/3 E* = 1000/3` between them; each with itself keeps its own `Kn`; the friction and the
+/// damping are geometric means. To a few ulps: the harmonic mean rounds differently from E*.
+#[test]
+fn two_materials_mix_as_lammps_pair_granular() {
+    let text = "[[material]]\nname = \"a\"\nyoungs_modulus = 400\npoisson_ratio = 0.2\n\
+                gamma_n = 4\nmu_p = 0.4\ndensity = 1\n\
+                [[material]]\nname = \"b\"\nyoungs_modulus = 600\npoisson_ratio = 0.2\n\
+                gamma_n = 9\nmu_p = 0.9\ndensity = 3\n\
+                [grains]\ndistribution = \"mixture\"\ndiameters = [1.0, 1.0]\n\
+                fractions = [0.5, 0.5]\nmaterials = [\"a\", \"b\"]\n[cell]\npressure = 1.0\n";
+    let preset = Scene::parse(text, "two.toml")
+        .and_then(|s| s.setup())
+        .unwrap();
+    let [aa, ab, ba, bb] = preset.material_laws[..] else {
+        panic!("{:?}", preset.material_laws)
+    };
+    assert_eq!(ab, ba);
+    approx::assert_relative_eq!(ab.kn, 1000.0 / 3.0, max_relative = 4e-16);
+    approx::assert_relative_eq!(
+        aa.kn,
+        4.0 / 3.0 * 400.0 / (2.0 * 0.96),
+        max_relative = 4e-16
+    );
+    approx::assert_relative_eq!(
+        bb.kn,
+        4.0 / 3.0 * 600.0 / (2.0 * 0.96),
+        max_relative = 4e-16
+    );
+    approx::assert_relative_eq!(ab.damping_parameter, 6.0, max_relative = 4e-16);
+    approx::assert_relative_eq!(ab.friction, 0.6, max_relative = 4e-16);
+    assert_eq!(preset.law, aa);
+    // Half the solid volume of each: the mean density 2.
+    assert_eq!(preset.density, 2.0);
+    assert_eq!(preset.class_materials, [0, 1]);
+    let refused = |text: &str, words: &[&str]| {
+        let e = Scene::parse(text, "s.toml")
+            .and_then(|s| s.setup())
+            .unwrap_err()
+            .to_string();
+        for w in words {
+            assert!(e.contains(w), "{e:?} lacks {w:?}");
+        }
+    };
+    refused(
+        &text.replace("materials = [\"a\", \"b\"]", "materials = [\"a\", \"c\"]"),
+        &["grains.materials", "\"c\"", "a, b"],
+    );
+    refused(
+        &text
+            .replace("name = \"b\"\n", "name = \"b\"\ntangential = \"none\"\n")
+            .replace("mu_p = 0.9\n", ""),
+        &["\"b\"", "other models"],
+    );
+    refused(
+        &text.replace("materials = [\"a\", \"b\"]\n", ""),
+        &["grains.materials"],
+    );
+}
+
+/// Grains of two materials that are one material under two names run the one-material run to
+/// the bit: the pair-law table gives every pair the same law, the masses the same density.
+#[test]
+fn two_names_for_one_material_run_the_one_material_run() {
+    let material = "kn = 1e5\ngamma_n = 2000\nmu_p = 0.4\ndensity = 1\n";
+    let one = setup(material);
+    let two = Scene::parse(
+        &format!(
+            "[[material]]\nname = \"a\"\n{material}[[material]]\nname = \"b\"\n{material}\
+             [grains]\ndistribution = \"mixture\"\ndiameters = [1.0, 1.2]\n\
+             fractions = [0.5, 0.5]\nmaterials = [\"b\", \"a\"]\n[cell]\npressure = 1.0\n"
+        ),
+        "two.toml",
+    )
+    .and_then(|s| s.setup())
+    .unwrap();
+    assert_eq!(two.material_laws.len(), 4);
+    struct Positions<'a>(&'a Preset);
+    impl LawVisitor for Positions<'_> {
+        type Output = (Vec<granular_core::Vector>, Vec<u16>);
+        fn visit<N: Normal, D: Damping, T: Tangential>(
+            self,
+            law: ContactLaw<N, D, T>,
+        ) -> Result<Self::Output, granular_sim::SimError> {
+            let run = ShearRun {
+                particles: 60,
+                ..RUN
+            };
+            let mut sim = prepare_with(law, self.0, run.particles, run.seed, run.dt_fraction)?;
+            let mut state = ShearState::begin(&mut sim, &run, self.0)?;
+            for _ in 0..200 {
+                state.advance(&mut sim)?;
+            }
+            Ok((sim.grains().position.clone(), sim.grains().material.clone()))
+        }
+    }
+    let (a, _) = one.visit_law(Positions(&one)).unwrap();
+    let (b, materials) = two.visit_law(Positions(&two)).unwrap();
+    assert_eq!(a, b);
+    // Both materials are there: the large class is "b" (1), the small "a" (0).
+    assert!(
+        materials.contains(&0) && materials.contains(&1),
+        "{materials:?}"
     );
 }

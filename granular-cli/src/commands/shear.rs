@@ -174,8 +174,12 @@ fn check_material<N: Normal, D: Damping, T: Tangential>(
 ) -> Result<(), SimError> {
     let g = sim.grains();
     let mut expected = granular_sim::state::grains::Grains::default();
-    for d in preset.sizes.diameters(g.len(), seed) {
-        expected.push(granular_core::Vector::zeros(), 0.5 * d, preset.density);
+    for (d, class) in preset.sizes.classes(g.len(), seed) {
+        let density = match preset.class_materials.get(class) {
+            Some(&m) if !preset.material_densities.is_empty() => preset.material_densities[m],
+            _ => preset.density,
+        };
+        expected.push(granular_core::Vector::zeros(), 0.5 * d, density);
     }
     let sorted = |v: &[f64]| {
         let mut v = v.to_vec();

@@ -5,7 +5,7 @@
 
 use crate::SimError;
 use crate::io::protocol::Protocol;
-use crate::material::{CellSpec, Material};
+use crate::material::{CellSpec, Materials};
 use crate::presets::{Preset, PresetName};
 use crate::protocol::shear::ShearRun;
 use crate::protocol::transient::TransientRun;
@@ -24,7 +24,7 @@ pub struct Scene {
     pub preset: PresetName,
     /// The contact law's parameters and the grain density (replaces the preset's).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub material: Option<Material>,
+    pub material: Option<Materials>,
     /// The size distribution (replaces the preset's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub grains: Option<Sizes>,
@@ -111,7 +111,7 @@ impl Scene {
         }
         let (material, sizes, cell) = Preset::tables(self.preset)?;
         Preset::from_tables(
-            &self.material.unwrap_or(material),
+            self.material.as_ref().unwrap_or(&material),
             self.grains.as_ref().unwrap_or(&sizes),
             &self.cell.unwrap_or(cell),
         )

@@ -3,20 +3,32 @@
 //! the time step.
 
 use crate::SimError;
+use crate::law_choice::{Damping, Normal, Tangential};
 use crate::presets::Preset;
 use crate::simulation::{Confinement, PressureControl, Simulation};
 use crate::state::packing::{random_loose, spatial_order};
-use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
+use granular_core::{ContactLaw, TangentialModel};
 
 /// Contact time of an undamped contact of the preset's small grains at the confining pressure,
 /// `pi / omega`: for Hertz linearised about the overlap `(P d^2 / (k_n sqrt(R)))^(2/3)`,
 /// `omega^2 = (3/2) k_n sqrt(R delta) / m_eff`; for Hooke `omega^2 = k_n / m_eff` at any
-/// pressure (`R` and `m_eff` the pair's effective radius and mass).
+/// pressure (`R` and `m_eff` the pair's effective radius and mass); with several materials, of
+/// the stiffest pair's law between grains of the lightest material.
 pub fn contact_time(preset: &Preset, pressure: f64) -> f64 {
     let d = preset.small_diameter;
     let r = 0.25 * d;
-    let m = preset.density * core::f64::consts::PI * d * d * d / 12.0;
-    let k = preset.law.kn;
+    // With several materials, the stiffest law and the lightest grains: the shortest time.
+    let density = preset
+        .material_densities
+        .iter()
+        .copied()
+        .fold(preset.density, f64::min);
+    let k = preset
+        .material_laws
+        .iter()
+        .map(|l| l.kn)
+        .fold(preset.law.kn, f64::max);
+    let m = density * core::f64::consts::PI * d * d * d / 12.0;
     let stiffness = match preset.law.normal {
         crate::law_choice::NormalChoice::Hertz => {
             let overlap = (pressure * d * d / (k * r.sqrt())).powf(2.0 / 3.0);
@@ -58,7 +70,7 @@ pub fn prepare(
 }
 
 /// [`prepare`] with the grains of `preset` made of `law`.
-pub fn prepare_with<N: NormalModel, D: DampingModel, T: TangentialModel>(
+pub fn prepare_with<N: Normal, D: Damping, T: Tangential>(
     law: ContactLaw<N, D, T>,
     preset: &Preset,
     particles: usize,
@@ -71,14 +83,28 @@ pub fn prepare_with<N: NormalModel, D: DampingModel, T: TangentialModel>(
         )));
     }
     crate::limits::check_particles(particles, crate::limits::available_memory())?;
-    let diameters = preset.sizes.diameters(particles, seed);
-    let (cell, grains) = random_loose(&diameters, preset.density, 0.3, seed)?;
+    let classes = preset.sizes.classes(particles, seed);
+    let diameters: Vec<f64> = classes.iter().map(|c| c.0).collect();
+    let (cell, mut grains) = random_loose(&diameters, preset.density, 0.3, seed)?;
+    if !preset.material_laws.is_empty() {
+        // Each grain of its class's material, its mass of that material's density.
+        for (i, &(_, class)) in classes.iter().enumerate() {
+            let material = preset.class_materials.get(class).copied().unwrap_or(0);
+            let r = grains.radius[i];
+            grains.mass[i] =
+                preset.material_densities[material] * 4.0 / 3.0 * core::f64::consts::PI * r * r * r;
+            grains.material.push(material as u16);
+        }
+    }
     // Spatial order, on bins of the neighbour search's size: the compression is affine and the
     // shear moves rows of grains as one, so neighbours stay close in memory through the run.
     let grains = spatial_order(&cell, &grains, 2.0 * preset.large_diameter);
     let pressure = preset.pressure;
     let dt = dt_fraction * contact_time(preset, pressure);
     let mut sim = Simulation::new(law, cell, grains, dt, 0.1 * preset.small_diameter)?;
+    if !preset.material_laws.is_empty() {
+        sim.set_material_laws(preset.material_laws_as()?)?;
+    }
     // Relaxation over ~ 20 contact times per unit of relative pressure error.
     sim.set_pressure_control(Some(PressureControl {
         target: pressure,

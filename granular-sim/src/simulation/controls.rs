@@ -210,13 +210,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         let mut order: Vec<usize> = (0..self.grains.len()).collect();
         order.sort_by_key(|&i| place(self.grains.position[i].y));
         let g = std::mem::take(&mut self.grains);
-        self.grains = Grains {
-            position: order.iter().map(|&i| g.position[i]).collect(),
-            velocity: order.iter().map(|&i| g.velocity[i]).collect(),
-            angular_velocity: order.iter().map(|&i| g.angular_velocity[i]).collect(),
-            radius: order.iter().map(|&i| g.radius[i]).collect(),
-            mass: order.iter().map(|&i| g.mass[i]).collect(),
-        };
+        self.grains = g.permuted(&order);
         let count = |kind: usize| {
             order
                 .iter()

@@ -30,6 +30,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             angular_velocity,
             radius,
             mass,
+            ..
         } = &mut self.grains;
         let (radius, mass, force, torque) = (&*radius, &*mass, &self.force, &self.torque);
         // Per chunk: the first grain out of the gap, the first with a non-finite position, the
@@ -177,6 +178,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             angular_velocity,
             radius,
             mass,
+            ..
         } = &mut self.grains;
         let (position, radius, mass) = (&*position, &*radius, &*mass);
         let chunks: Vec<(Option<usize>, GrainSums)> = self

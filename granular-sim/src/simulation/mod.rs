@@ -106,6 +106,10 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// checkpoints.
     #[serde(default, rename = "walls")]
     boundary: Boundary,
+    /// The law of each pair of materials, `m_i * materials + m_j` (symmetric), where the grains
+    /// are of several materials ([`Simulation::set_material_laws`]); empty for one (`law`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    material_laws: Vec<ContactLaw<N, D, T>>,
 }
 
 /// What a simulation holds, read without its law's traits.
@@ -248,11 +252,58 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             global_damping: 0.0,
             pressure_work: 0.0,
             boundary: Boundary::LeesEdwards,
+            material_laws: Vec::new(),
         };
         simulation.evaluate_forces_at_rest()?;
         simulation.boundary_power = simulation.boundary_power_now();
         simulation.open_ledger();
         Ok(simulation)
+    }
+
+    /// Grains of several materials: `laws[a * count + b]` between materials `a` and `b`
+    /// (`count * count` laws, symmetric, the first `law` itself), each grain's material in
+    /// [`Grains::material`]. The forces are evaluated anew (the simulation must be at rest, as
+    /// [`Simulation::new`] leaves it).
+    pub fn set_material_laws(&mut self, laws: Vec<ContactLaw<N, D, T>>) -> Result<(), SimError>
+    where
+        N: PartialEq,
+        D: PartialEq,
+        T: PartialEq,
+    {
+        let count = laws.len().isqrt();
+        let invalid = |why: String| Err(SimError::Invalid(format!("material laws: {why}")));
+        if count * count != laws.len() || laws.first() != Some(&self.law) {
+            return invalid(format!(
+                "{} laws: a square table whose first is the simulation's law is needed",
+                laws.len()
+            ));
+        }
+        if (0..count).any(|a| (0..count).any(|b| laws[a * count + b] != laws[b * count + a])) {
+            return invalid("the table is not symmetric".into());
+        }
+        let n = self.grains.len();
+        if self.grains.material.len() != n
+            || self
+                .grains
+                .material
+                .iter()
+                .any(|&m| usize::from(m) >= count)
+        {
+            return invalid(format!(
+                "every one of the {n} grains needs a material below {count}"
+            ));
+        }
+        self.material_laws = if count > 1 { laws } else { Vec::new() };
+        self.evaluate_forces_at_rest()?;
+        self.boundary_power = self.boundary_power_now();
+        self.open_ledger();
+        Ok(())
+    }
+
+    /// The law between the materials of grains `i` and `j`.
+    #[inline]
+    pub fn law_between(&self, i: usize, j: usize) -> &ContactLaw<N, D, T> {
+        material_law(&self.law, &self.material_laws, &self.grains, i, j)
     }
 
     /// Book (or stop booking) the energy ledger from the next step on. Off, the contacts give

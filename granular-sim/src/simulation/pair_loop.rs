@@ -59,8 +59,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// separations and kinematics first, then the contact law, scatter and sums of the pairs
     /// in overlap, in pair order: the same arithmetic in the same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
-        let (cell, law, dt) = (&self.cell, &self.law, self.dt);
-        let friction = law.tangential.friction();
+        let (cell, dt) = (&self.cell, self.dt);
+        let (one_law, table, grains) = (&self.law, &self.material_laws, &self.grains);
+        let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
         let n = self.grains.len();
         let pairs = &self.neighbors.pairs;
         let recording = self.record_contacts;
@@ -113,6 +114,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         if separation.norm_squared() >= reach * reach {
                             let history = &mut histories[offset];
                             if *history != T::History::default() {
+                                let law = law_of(i, j);
                                 // The held force's half of the trapezoid over this step's
                                 // increment is work done, not energy lost.
                                 let released = if !booked {
@@ -155,6 +157,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     for (offset, kinematics) in &touching {
                         let offset = *offset;
                         let (i, j) = pairs[offset];
+                        let law = law_of(i, j);
                         let out = if booked {
                             law.evaluate(kinematics, &mut histories[offset])
                         } else {
@@ -162,8 +165,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                                 .with_ledger(ContactLedger::default())
                         };
                         let c = &out.ledger;
-                        let sliding =
-                            sliding_power(friction, &out, &kinematics.tangential_velocity);
+                        let sliding = sliding_power(
+                            law.tangential.friction(),
+                            &out,
+                            &kinematics.tangential_velocity,
+                        );
                         let (iu, ju) = (i as usize, j as usize);
                         let load_i = &mut part.load[iu];
                         load_i.force += out.force;
@@ -552,5 +558,23 @@ impl PairGrain {
             radius: self.radius,
             mass: self.mass,
         }
+    }
+}
+
+/// The law between grains `i` and `j`: `law` where the grains are of one material (`table`
+/// empty), else the table's entry for their materials.
+#[inline(always)]
+pub(super) fn material_law<'a, N, D, T>(
+    law: &'a ContactLaw<N, D, T>,
+    table: &'a [ContactLaw<N, D, T>],
+    grains: &Grains,
+    i: usize,
+    j: usize,
+) -> &'a ContactLaw<N, D, T> {
+    if table.is_empty() {
+        law
+    } else {
+        let count = table.len().isqrt();
+        &table[grains.material_of(i) * count + grains.material_of(j)]
     }
 }

@@ -73,6 +73,20 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         ] {
             length(what, len, n, "grains")?;
         }
+        if !self.material_laws.is_empty() {
+            let count = self.material_laws.len().isqrt();
+            if count * count != self.material_laws.len()
+                || g.material.len() != n
+                || g.material.iter().any(|&m| usize::from(m) >= count)
+            {
+                return Err(invalid(format!(
+                    "material_laws: {} laws (a square table) for {} grain materials of {n} grains, \
+                     each below the table's size",
+                    self.material_laws.len(),
+                    g.material.len()
+                )));
+            }
+        }
         length(
             "histories",
             self.histories.len(),

@@ -15,6 +15,10 @@ pub struct Grains {
     pub radius: Vec<f64>,
     /// Masses.
     pub mass: Vec<f64>,
+    /// Each grain's material, an index into the scene's materials; empty where every grain is
+    /// of one material (as checkpoints of one material keep it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub material: Vec<u16>,
 }
 
 impl Grains {
@@ -26,6 +30,28 @@ impl Grains {
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
+    }
+
+    /// The material of grain `i` (0 where the grains are of one material).
+    #[inline]
+    pub fn material_of(&self, i: usize) -> usize {
+        self.material.get(i).map_or(0, |&m| usize::from(m))
+    }
+
+    /// The grains in the order `order` (a permutation of their indices).
+    pub fn permuted(&self, order: &[usize]) -> Self {
+        Self {
+            position: order.iter().map(|&i| self.position[i]).collect(),
+            velocity: order.iter().map(|&i| self.velocity[i]).collect(),
+            angular_velocity: order.iter().map(|&i| self.angular_velocity[i]).collect(),
+            radius: order.iter().map(|&i| self.radius[i]).collect(),
+            mass: order.iter().map(|&i| self.mass[i]).collect(),
+            material: if self.material.is_empty() {
+                Vec::new()
+            } else {
+                order.iter().map(|&i| self.material[i]).collect()
+            },
+        }
     }
 
     /// Moment of inertia of grain `i`, `(2/5) m R^2` (solid sphere).

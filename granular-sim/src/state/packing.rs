@@ -144,6 +144,7 @@ pub fn tile(
         angular_velocity: Vec::with_capacity(count),
         radius: Vec::with_capacity(count),
         mass: Vec::with_capacity(count),
+        material: Vec::new(),
     };
     let l = cell.length;
     for a in 0..copies[0] {
@@ -159,6 +160,7 @@ pub fn tile(
                     .extend_from_slice(&grains.angular_velocity);
                 tiled.radius.extend_from_slice(&grains.radius);
                 tiled.mass.extend_from_slice(&grains.mass);
+                tiled.material.extend_from_slice(&grains.material);
             }
         }
     }
@@ -189,13 +191,7 @@ pub fn spatial_order(cell: &ShearCell, grains: &Grains, width: f64) -> Grains {
     let key = |p: &Vector| (bin(p.y, 1, by) * bz + bin(p.z, 2, bz)) * bx + bin(p.x, 0, bx);
     let mut order: Vec<usize> = (0..grains.len()).collect();
     order.sort_by_key(|&i| key(&grains.position[i]));
-    Grains {
-        position: order.iter().map(|&i| grains.position[i]).collect(),
-        velocity: order.iter().map(|&i| grains.velocity[i]).collect(),
-        angular_velocity: order.iter().map(|&i| grains.angular_velocity[i]).collect(),
-        radius: order.iter().map(|&i| grains.radius[i]).collect(),
-        mass: order.iter().map(|&i| grains.mass[i]).collect(),
-    }
+    grains.permuted(&order)
 }
 
 #[cfg(test)]

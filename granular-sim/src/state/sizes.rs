@@ -42,6 +42,10 @@ pub enum Sizes {
         /// What the fractions count (default by number).
         #[serde(default)]
         by: Basis,
+        /// The material of each class, by the names of the scene's `[[material]]` tables; left
+        /// out, every class is of the first.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        materials: Option<Vec<String>>,
     },
     /// Diameters uniform in `[min, max]`, by number (density flat in d) or by volume (the solid
     /// volume flat in d, so the number density goes as `d^-3`).
@@ -79,6 +83,7 @@ impl Sizes {
             diameters: vec![small, large],
             fractions: vec![0.5, 0.5],
             by: Basis::Number,
+            materials: None,
         }
     }
 
@@ -100,8 +105,18 @@ impl Sizes {
             Sizes::Mixture {
                 diameters,
                 fractions,
+                materials,
                 ..
             } => {
+                if let Some(m) = materials
+                    && m.len() != diameters.len()
+                {
+                    return invalid(format!(
+                        "grains.materials names {} materials for {} classes: one a class",
+                        m.len(),
+                        diameters.len()
+                    ));
+                }
                 if diameters.is_empty() || diameters.len() != fractions.len() {
                     return invalid(format!(
                         "grains.diameters has {} classes and grains.fractions {}: one fraction \
@@ -249,46 +264,59 @@ impl Sizes {
     /// distributions (from their own stream: the packing's draws with the same seed are not
     /// shifted). Validate first: an invalid distribution gives what it gives.
     pub fn diameters(&self, count: usize, seed: u64) -> Vec<f64> {
+        self.classes(count, seed)
+            .into_iter()
+            .map(|(d, _)| d)
+            .collect()
+    }
+
+    /// [`Sizes::diameters`], each with its class: the index of its diameter in a mixture's
+    /// `diameters` (0 for the other distributions).
+    pub fn classes(&self, count: usize, seed: u64) -> Vec<(f64, usize)> {
         let mut random = Random::new(seed ^ SIZE_STREAM);
-        let mut d: Vec<f64> = match self {
-            Sizes::One { diameter } => vec![*diameter; count],
+        let mut d: Vec<(f64, usize)> = match self {
+            Sizes::One { diameter } => vec![(*diameter, 0); count],
             Sizes::Mixture {
                 diameters,
                 fractions,
                 by,
+                ..
             } => {
-                // Number fractions, classes largest first.
-                let mut classes: Vec<(f64, f64)> = diameters
+                // Number fractions, classes largest first (classes of one diameter in their
+                // order).
+                let mut classes: Vec<(f64, f64, usize)> = diameters
                     .iter()
                     .zip(fractions)
-                    .map(|(&d, &f)| match by {
-                        Basis::Number => (d, f),
-                        Basis::Volume => (d, f / (d * d * d)),
+                    .enumerate()
+                    .map(|(c, (&d, &f))| match by {
+                        Basis::Number => (d, f, c),
+                        Basis::Volume => (d, f / (d * d * d), c),
                     })
                     .collect();
                 let total: f64 = classes.iter().map(|c| c.1).sum();
                 classes.sort_by(|a, b| b.0.total_cmp(&a.0));
                 let mut out = Vec::with_capacity(count);
-                for (k, &(d, f)) in classes.iter().enumerate() {
+                for (k, &(d, f, c)) in classes.iter().enumerate() {
                     let n = if k + 1 == classes.len() {
                         count - out.len()
                     } else {
                         (((f / total) * count as f64).floor() as usize).min(count - out.len())
                     };
-                    out.extend(std::iter::repeat_n(d, n));
+                    out.extend(std::iter::repeat_n((d, c), n));
                 }
                 out
             }
             Sizes::Uniform { min, max, by } => (0..count)
                 .map(|_| {
                     let u = random.uniform();
-                    match by {
+                    let d = match by {
                         Basis::Number => min + u * (max - min),
                         Basis::Volume => {
                             let (a, b) = (min.powi(-2), max.powi(-2));
                             (a - u * (a - b)).powf(-0.5)
                         }
-                    }
+                    };
+                    (d, 0)
                 })
                 .collect(),
             Sizes::LogNormal { min, max, .. } => {
@@ -298,13 +326,13 @@ impl Sizes {
                 while out.len() < count {
                     let d = self.log_normal_draw(&mut random);
                     if (*min..=*max).contains(&d) {
-                        out.push(d);
+                        out.push((d, 0));
                     }
                 }
                 out
             }
         };
-        d.sort_by(|a, b| b.total_cmp(a));
+        d.sort_by(|a, b| b.0.total_cmp(&a.0));
         d
     }
 }
@@ -338,6 +366,7 @@ mod tests {
             diameters: vec![1.0, 2.0],
             fractions: vec![0.5, 0.5],
             by: Basis::Volume,
+            materials: None,
         };
         let d = sizes.diameters(900, 1);
         assert_eq!(d.iter().filter(|&&x| x == 2.0).count(), 100);
@@ -431,6 +460,7 @@ mod tests {
                 diameters: vec![1.0, 1.2],
                 fractions: vec![0.5, 0.6],
                 by: Basis::Number,
+                materials: None,
             },
             &["grains.fractions", "1.1", "sum to 1"],
         );
@@ -439,6 +469,7 @@ mod tests {
                 diameters: vec![1.0],
                 fractions: vec![0.5, 0.5],
                 by: Basis::Number,
+                materials: None,
             },
             &["grains.diameters", "1 classes", "grains.fractions 2"],
         );
