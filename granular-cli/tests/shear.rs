@@ -65,6 +65,16 @@ fn shear_json_has_the_summary_keys() {
     ] {
         assert!(value[key].is_number(), "{key} missing");
     }
+    // Every dimensional field states its dimension, and only those that are there.
+    let units = value["units"].as_object().expect("units");
+    for (key, unit) in granular_sim::measure::summary::UNITS {
+        assert_eq!(units[key], unit, "{key}");
+        assert!(
+            value[key].is_number(),
+            "units names {key}, which is not in the summary"
+        );
+    }
+    assert_eq!(value["law"], "hertz + viscoelastic + history, clamped");
 }
 
 #[test]

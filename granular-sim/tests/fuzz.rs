@@ -84,10 +84,28 @@ fn value() -> impl Strategy<Value = String> {
 }
 
 /// The tables' keys, as the errors name them (`material.kn` ...).
-const TABLES: [(&str, &[&str]); 3] = [
+const TABLES: [(&str, &[&str]); 5] = [
     (
         "material",
-        &["kn", "kt", "gamma_n", "gamma_t", "mu_p", "density"],
+        &[
+            "kn",
+            "kt",
+            "gamma_n",
+            "gamma_t",
+            "mu_p",
+            "density",
+            "normal",
+            "damping",
+            "tangential",
+            "attraction",
+            "frame",
+            "youngs_modulus",
+            "poisson_ratio",
+            "alpha",
+            "restitution",
+            "restitution_speed",
+            "name",
+        ],
     ),
     (
         "grains",
@@ -104,6 +122,11 @@ const TABLES: [(&str, &[&str]); 3] = [
         ],
     ),
     ("cell", &["pressure"]),
+    (
+        "protocol",
+        &["kind", "inertial", "replicas", "from", "to", "windows"],
+    ),
+    ("output", &["ledger"]),
 ];
 
 /// Values a table's key may be given: numbers, lists of them, and the names of distributions and
@@ -115,7 +138,9 @@ fn table_value() -> impl Strategy<Value = String> {
             .prop_map(|v| format!("[{}]", v.join(", "))),
         1 => proptest::sample::select(vec![
             "\"one\"", "\"mixture\"", "\"uniform\"", "\"log-normal\"", "\"gaussian\"",
-            "\"number\"", "\"volume\"", "[0.5, 0.5]", "[1.0, 1.2]",
+            "\"number\"", "\"volume\"", "[0.5, 0.5]", "[1.0, 1.2]", "\"hooke\"", "\"hertz\"",
+            "\"tsuji\"", "\"none\"", "\"mindlin\"", "\"rotate\"", "\"allow\"", "\"sweep\"",
+            "\"transient\"", "\"shear\"", "false", "[0.1, 0.3]",
         ])
         .prop_map(str::to_string),
     ]
@@ -193,6 +218,10 @@ proptest! {
             Err(e) => {
                 let message = e.to_string();
                 prop_assert!(names_a_key(&message), "{text}\n=> {message}");
+            }
+            Ok(()) if !scene.protocol.is_shear() => {
+                // A sweep's points and a transient were each checked against the budget.
+                prop_assert!(scene.setup().is_ok());
             }
             Ok(()) => {
                 let run = scene.run();

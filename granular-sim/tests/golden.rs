@@ -189,6 +189,7 @@ const SHEAR_RUN: granular_sim::protocol::shear::ShearRun =
         seed: 3,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
 
 /// Writes the fixtures; run once, by hand, on the code whose format they pin.

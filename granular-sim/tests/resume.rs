@@ -75,6 +75,7 @@ fn a_shear_between_walls_resumed_in_its_settling_or_its_blocks_is_bit_identical(
         seed: 2,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let dir = std::env::temp_dir().join(format!("granular-resume-walls-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -163,6 +163,7 @@ const RUN: ShearRun = ShearRun {
     seed: 5,
     dt_fraction: 0.02,
     max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+    ledger: true,
 };
 
 /// A steady shear of `preset`'s grains made of its own law.
@@ -383,5 +384,49 @@ fn two_names_for_one_material_run_the_one_material_run() {
     assert!(
         materials.contains(&0) && materials.contains(&1),
         "{materials:?}"
+    );
+}
+
+/// `[output] ledger = false` evaluates forces only: the same forces to the bit
+/// (`ContactLaw::forces`), so the same run, with Eq. 7, phi and Z to the bit, and nothing the
+/// ledger gives reported (NaN: Eq. 5, Eq. 8's parts, the residual). Runs between walls, which
+/// measure their layer's dissipation, refuse it.
+#[test]
+fn a_run_without_the_ledger_is_the_same_run_reporting_no_eq5() {
+    let ds1 = Preset::named("ds1").unwrap();
+    let run = ShearRun {
+        particles: 60,
+        strain: 0.5,
+        transient_strain: 0.3,
+        ..RUN
+    };
+    let summary = |ledger: bool| {
+        let mut sim =
+            prepare_with(ds1.law().unwrap(), &ds1, run.particles, run.seed, 0.02).unwrap();
+        shear(&mut sim, &ShearRun { ledger, ..run }, &ds1).unwrap()
+    };
+    let (on, off) = (summary(true), summary(false));
+    assert_eq!(off.mu_eq7_total, on.mu_eq7_total);
+    assert_eq!(off.solid_fraction, on.solid_fraction);
+    assert_eq!(off.coordination, on.coordination);
+    assert!(on.mu_eq5.mean.is_finite() && on.energy_residual_fraction.is_finite());
+    for (what, e) in [
+        ("mu_eq5", off.mu_eq5),
+        ("mu_n", off.mu_n),
+        ("mu_s", off.mu_s),
+        ("mu_eq5_minus_eq7", off.mu_eq5_minus_eq7),
+        ("mu_pressure_control", off.mu_pressure_control),
+    ] {
+        assert!(e.mean.is_nan(), "{what} = {e:?} without the ledger");
+    }
+    assert!(off.energy_residual_fraction.is_nan());
+    let walls = Scene::parse("boundary = \"walls\"\n[output]\nledger = false\n", "s.toml")
+        .unwrap()
+        .validate()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        walls.contains("output.ledger = false") && walls.contains("walls"),
+        "{walls}"
     );
 }

@@ -33,6 +33,7 @@ const RUN: ShearRun = ShearRun {
     seed: 3,
     dt_fraction: 0.02,
     max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+    ledger: true,
 };
 
 /// `(positions, velocities, stress, dt)` of a 60-grain packing of `preset` prepared and

@@ -25,6 +25,7 @@ fn steady_shear_eq5_matches_eq7_and_the_profile_is_linear() {
         seed: 1,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let mut state = ShearState::begin(&mut sim, &run, &preset).unwrap();
     while state.stage != Stage::Done {

@@ -17,6 +17,7 @@ fn a_sweep_resumes_from_its_checkpoint() {
         seed: 4,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let path = std::env::temp_dir().join(format!(
         "granular-sweep-checkpoint-{}.json",
@@ -99,6 +100,7 @@ fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
         seed: 7,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let inertial = [0.3, 0.6];
     let single = |seed: u64| {

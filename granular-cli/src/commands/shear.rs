@@ -485,14 +485,22 @@ fn run_replicas<N: Normal, D: Damping, T: Tangential>(
 /// A flat summary as a table: each value, `+-` its block error, and `+-` its error across
 /// replicas where there is one.
 fn print_table(object: &serde_json::Map<String, serde_json::Value>) {
-    for (key, v) in object.iter().filter(|(k, _)| !k.ends_with("_err")) {
+    let units = object.get("units");
+    for (key, v) in object
+        .iter()
+        .filter(|(k, _)| !k.ends_with("_err") && *k != "units")
+    {
+        let unit = units
+            .and_then(|u| u.get(key))
+            .and_then(|u| u.as_str())
+            .map_or(String::new(), |u| format!("  [{u}]"));
         match (
             object.get(&format!("{key}_err")),
             object.get(&format!("{key}_replica_err")),
         ) {
-            (Some(e), Some(r)) => println!("{key:<28} {v:<24} +- {e:<24} +- {r}"),
-            (Some(e), None) => println!("{key:<28} {v:<24} +- {e}"),
-            _ => println!("{key:<28} {v}"),
+            (Some(e), Some(r)) => println!("{key:<28} {v:<24} +- {e:<24} +- {r}{unit}"),
+            (Some(e), None) => println!("{key:<28} {v:<24} +- {e}{unit}"),
+            _ => println!("{key:<28} {v}{unit}"),
         }
     }
 }
@@ -512,13 +520,15 @@ fn describe(scene: &Scene, preset: &Preset) -> String {
 
 /// The summary labelled with the scene it is of: `scene` (its identity, [`Scene::identity`]),
 /// `preset` (the preset's name, or `scene` for a scene's own grains and material) and `law`
-/// (the contact law in words, [`Preset::law_name`]).
+/// (the contact law in words, [`Preset::law_name`]) and `units` (the dimension of each
+/// dimensional field in the scene's units, [`granular_sim::measure::summary::UNITS`]).
 fn label_with_scene(summary: &mut serde_json::Value, scene: &Scene) -> Result<(), Error> {
     if let Some(object) = summary.as_object_mut() {
         object.insert("scene".into(), scene.identity()?.into());
         let setup = scene.setup()?;
         object.insert("preset".into(), setup.label().into());
         object.insert("law".into(), setup.law_name().into());
+        object.insert("units".into(), granular_sim::measure::summary::units_json());
     }
     Ok(())
 }

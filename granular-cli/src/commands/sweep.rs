@@ -59,6 +59,7 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
         seed: args.common.seed,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let out = args.common.folder("sweep", preset.label());
     granular_sim::io::files::check_writable_folder(&out)?;

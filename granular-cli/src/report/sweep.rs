@@ -171,7 +171,8 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
         "diameters": [preset.small_diameter, preset.large_diameter], "density": preset.density, "pressure": preset.pressure,
         "particles": template.particles, "inertial": inertial, "transient_strain": template.transient_strain,
         "strain": template.strain, "blocks": template.blocks, "seed": template.seed, "replicas": replicas, "dt_fraction": template.dt_fraction,
-        "boundary": "lees-edwards",
+        "boundary": "lees-edwards", "ledger": template.ledger,
+        "units": granular_sim::measure::summary::units_json(),
     });
     write("run.json", &format!("{configuration:#}\n"))?;
     let mut summaries: Vec<ShearSummary> = Vec::new();

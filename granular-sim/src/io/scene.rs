@@ -58,6 +58,33 @@ pub struct Scene {
     /// table), a sweep or the transient.
     #[serde(skip_serializing_if = "Protocol::is_shear")]
     pub protocol: Protocol,
+    /// What the run keeps and reports ([`Output`]).
+    #[serde(skip_serializing_if = "Output::is_default")]
+    pub output: Output,
+}
+
+/// The `[output]` table. Unknown keys are refused.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Whether the contacts book the energy ledger (default true). `false` evaluates forces
+    /// only (about a tenth faster, `benches/RESULTS.md`): the shear summary's Eq. 5, its
+    /// parts, the dissipation and stored energy per contact and the residual are then `null`;
+    /// the transient and runs between walls, which report nothing without it, refuse it.
+    pub ledger: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Self { ledger: true }
+    }
+}
+
+impl Output {
+    /// Whether this is the default (written in no table).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 impl Default for Scene {
@@ -78,6 +105,7 @@ impl Default for Scene {
             boundary: BoundaryKind::LeesEdwards,
             max_steps: crate::limits::DEFAULT_MAX_STEPS,
             protocol: Protocol::Shear,
+            output: Output::default(),
         }
     }
 }
@@ -126,6 +154,20 @@ impl Scene {
             ));
         }
         self.protocol.validate()?;
+        if !self.output.ledger
+            && (self.boundary == BoundaryKind::Walls
+                || matches!(self.protocol, Protocol::Transient { .. }))
+        {
+            return Err(SimError::Invalid(format!(
+                "output.ledger = false with {}: its measurement in the middle layer needs the \
+                 ledger (Lees-Edwards shear runs and sweeps report without it)",
+                if self.boundary == BoundaryKind::Walls {
+                    "boundary = \"walls\""
+                } else {
+                    "[protocol] kind = \"transient\""
+                }
+            )));
+        }
         let setup = self.setup()?;
         let run = self.run();
         match &self.protocol {
@@ -205,6 +247,11 @@ impl Scene {
             mine.max_steps.to_string(),
             theirs.max_steps.to_string(),
         );
+        compare(
+            "output.ledger",
+            mine.ledger.to_string(),
+            theirs.ledger.to_string(),
+        );
         if differ.is_empty() {
             Ok(())
         } else {
@@ -226,6 +273,7 @@ impl Scene {
             seed: self.seed,
             dt_fraction: self.dt_fraction,
             max_steps: self.max_steps,
+            ledger: self.output.ledger,
         }
     }
 

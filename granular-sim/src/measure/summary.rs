@@ -398,6 +398,34 @@ pub fn summary_from_blocks(
     }
 }
 
+/// The dimensional fields of a summary and their dimensions, in the scene's own consistent
+/// units of mass `M`, length `L` and time `T` (the units its `[material]`, `[grains]` and
+/// `[cell]` are written in); every other field is dimensionless (I, mu, phi, Z, the strains,
+/// beta and the fractions) or a count, but `particle_steps_per_second` (per second of wall
+/// time).
+pub const UNITS: [(&str, &str); 10] = [
+    ("pressure", "M L^-1 T^-2 (stress, as cell.pressure)"),
+    ("mean_stress", "M L^-1 T^-2 (stress, as cell.pressure)"),
+    ("shear_rate", "T^-1"),
+    ("velocity_profile_slope", "T^-1"),
+    ("elastic_per_contact", "M L^2 T^-2 (energy)"),
+    ("kinetic_per_grain", "M L^2 T^-2 (energy)"),
+    ("gamma_n_per_contact", "M L^2 T^-3 (power)"),
+    ("gamma_s_per_contact", "M L^2 T^-3 (power)"),
+    ("gamma_tilde", "M L^2 T^-3 (power)"),
+    ("particle_steps_per_second", "1/s of wall time"),
+];
+
+/// [`UNITS`] as a JSON object, field to dimension.
+pub fn units_json() -> serde_json::Value {
+    serde_json::Value::Object(
+        UNITS
+            .iter()
+            .map(|(k, v)| (k.to_string(), serde_json::Value::from(*v)))
+            .collect(),
+    )
+}
+
 /// The summary as one flat JSON object: each mean under its name with an `_err` twin.
 pub fn flat_json(summary: &ShearSummary) -> serde_json::Value {
     let mut out = serde_json::Map::new();

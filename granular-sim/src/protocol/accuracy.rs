@@ -132,6 +132,7 @@ pub fn steady(preset: &Preset, particles: usize) -> Result<PresetSimulation, Sim
         seed: 1,
         dt_fraction: DEFAULT_DT_FRACTION,
         max_steps: crate::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let mut state = ShearState::begin(&mut sim, &run, preset)?;
     while state.stage != Stage::Measuring {

@@ -35,6 +35,7 @@ pub fn steady_state(
         seed,
         dt_fraction: 0.02,
         max_steps: crate::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
     };
     let mut state = ShearState::begin(&mut sim, &run, preset)?;
     while state.stage != Stage::Measuring {

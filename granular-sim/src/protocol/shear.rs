@@ -35,10 +35,24 @@ pub struct ShearRun {
     /// that could take more is refused before it starts, and stopped if it reaches it.
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
+    /// Whether the contacts book the energy ledger (default true). Off, the run evaluates forces
+    /// only and reports none of what needs it: Eq. 5 and its parts (Eq. 8), the dissipation
+    /// per contact, the stored energy per contact, the pressure control's work, the residual
+    /// (`NaN` in the summary, `null` in its JSON).
+    #[serde(default = "on", skip_serializing_if = "is_on")]
+    pub ledger: bool,
 }
 
 fn default_max_steps() -> u64 {
     limits::DEFAULT_MAX_STEPS
+}
+
+fn on() -> bool {
+    true
+}
+
+fn is_on(ledger: &bool) -> bool {
+    *ledger
 }
 
 impl ShearRun {
@@ -326,13 +340,7 @@ impl ShearState {
         run: &ShearRun,
         preset: &Preset,
     ) -> Result<Self, SimError> {
-        if !sim.ledger_on() {
-            return Err(SimError::Invalid(
-                "the simulation books no energy ledger (set_ledger(false)): a shear run reports \
-                 Eq. 5 and its residual, which need it"
-                    .into(),
-            ));
-        }
+        sim.set_ledger(run.ledger);
         if !(run.inertial.is_finite() && run.inertial > 0.0) {
             return Err(SimError::Invalid(format!(
                 "inertial = {} (--inertial): the inertial number must be positive",
@@ -625,9 +633,11 @@ impl ShearState {
         // the dissipation is viscous. (The ledger's own channels follow LAMMPS's force split,
         // in which the Coulomb channel turns negative when the tangential dashpot alone
         // exceeds the limit: see ContactLedger::coulomb_sliding.)
-        let stiffness = (l.stiffness_change - start.ledger.stiffness_change) / duration;
-        let total = (l.dissipated() - start.ledger.dissipated()) / duration - stiffness;
-        let sliding = (sim.sliding_dissipation() - start.sliding) / duration;
+        // Without the ledger nothing it gives is reported: NaN.
+        let booked = |x: f64| if sim.ledger_on() { x } else { f64::NAN };
+        let stiffness = booked((l.stiffness_change - start.ledger.stiffness_change) / duration);
+        let total = booked((l.dissipated() - start.ledger.dissipated()) / duration - stiffness);
+        let sliding = booked((sim.sliding_dissipation() - start.sliding) / duration);
         let viscous = total - sliding;
         let (sums, n) = (&self.sums, self.samples);
         let mean = |sum: f64| sum / n;
@@ -636,7 +646,7 @@ impl ShearState {
             mean(sums.coordination),
             mean(sums.solid_fraction),
         );
-        let control = -(sim.pressure_work() - start.pressure_work)
+        let control = -booked(sim.pressure_work() - start.pressure_work)
             / duration
             / (self.shear_rate * p * sim.grains().solid_volume() / phi);
         let (d, rho, shear_rate) = (self.diameter, self.density, self.shear_rate);
@@ -658,7 +668,7 @@ impl ShearState {
             gamma_n_per_contact: viscous / contacts,
             gamma_s_per_contact: sliding / contacts,
             kinetic_per_grain: mean(sums.kinetic_per_grain),
-            elastic_per_contact: mean(sums.elastic_per_contact),
+            elastic_per_contact: booked(mean(sums.elastic_per_contact)),
             coordination_nonrattler: mean(sums.coordination_nonrattler),
             beta: (sim.cell().length.y / start.height).ln() / (duration * shear_rate),
             velocity_profile_slope: mean(sums.profile_slope),
@@ -694,7 +704,11 @@ impl ShearState {
             sim.steps(),
             self.measured_steps as f64 * sim.grains().len() as f64
                 / self.measuring_seconds.max(1e-9),
-            sim.residual_fraction(),
+            if sim.ledger_on() {
+                sim.residual_fraction()
+            } else {
+                f64::NAN
+            },
         ))
     }
 }
