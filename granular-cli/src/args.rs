@@ -60,6 +60,9 @@ pub(crate) struct RunArgs {
     /// Threads for the force loop (results do not depend on it).
     #[arg(long, default_value_t = 1)]
     pub(crate) threads: usize,
+    /// Write into a run folder that already holds another run (sweep, transient).
+    #[arg(long)]
+    pub(crate) overwrite: bool,
 }
 
 impl RunArgs {
@@ -131,4 +134,31 @@ impl StateArgs {
         sim.save(path)?;
         Ok(sim)
     }
+}
+
+/// Files that make a folder a run folder.
+const RUN_FILES: [&str; 6] = [
+    "scene.toml",
+    "checkpoint.json",
+    "summary.json",
+    "run.json",
+    "sweep.csv",
+    "transient.json",
+];
+
+/// Refuse an `--out` folder that holds another run, unless asked to overwrite it.
+pub(crate) fn refuse_a_run_folder(
+    dir: &std::path::Path,
+    overwrite: bool,
+) -> Result<(), crate::error::Error> {
+    if let Some(file) = RUN_FILES.iter().find(|f| dir.join(f).exists())
+        && !overwrite
+    {
+        return Err(crate::error::invalid(format!(
+            "{}: the run folder holds another run ({file}); choose another folder (--out), or \
+             --overwrite",
+            dir.display()
+        )));
+    }
+    Ok(())
 }

@@ -280,6 +280,33 @@ fn an_out_folder_holding_another_run_is_refused() {
         std::fs::read_to_string(dir.join("summary.json")).unwrap(),
         "{}\n"
     );
+    // A sweep's and a transient's folders alike, before anything runs.
+    let swept = scratch("swept");
+    std::fs::create_dir_all(&swept).unwrap();
+    std::fs::write(swept.join("sweep.csv"), "I\n").unwrap();
+    let out = swept.to_str().unwrap();
+    refused(
+        &[
+            "sweep",
+            "--particles",
+            "60",
+            "--inertial",
+            "0.3",
+            "--out",
+            out,
+        ],
+        &["holds another run (sweep.csv)", "--overwrite"],
+        10,
+    );
+    refused(
+        &["transient", "--quick", "--out", out],
+        &["holds another run (sweep.csv)", "--overwrite"],
+        10,
+    );
+    assert_eq!(
+        std::fs::read_to_string(swept.join("sweep.csv")).unwrap(),
+        "I\n"
+    );
 }
 
 /// A checkpoint whose run the flags contradict: the run would continue the checkpoint's run

@@ -1,7 +1,8 @@
 //! `granular run SCENE`: whatever the scene's `[protocol]` says, with its grains, material and
 //! run keys: one shear run (as `granular shear --scene SCENE`), a sweep in I, or the transient.
 
-use crate::commands::shear::{ShearArgs, refuse_a_run_folder, run_shear, write_file};
+use crate::args::refuse_a_run_folder;
+use crate::commands::shear::{ShearArgs, run_shear, write_file};
 use crate::error::Error;
 use crate::with_threads;
 use granular_core::ContactLaw;

@@ -113,23 +113,6 @@ pub(crate) fn write_profile(
     Ok(())
 }
 
-/// Files that make a folder a run folder.
-const RUN_FILES: [&str; 3] = ["scene.toml", "checkpoint.json", "summary.json"];
-
-/// Refuse an `--out` folder that holds another run, unless asked to overwrite it.
-pub(crate) fn refuse_a_run_folder(dir: &Path, overwrite: bool) -> Result<(), Error> {
-    if let Some(file) = RUN_FILES.iter().find(|f| dir.join(f).exists())
-        && !overwrite
-    {
-        return Err(invalid(format!(
-            "--out {}: the folder holds another run ({file}); choose another folder, or \
-             --overwrite",
-            dir.display()
-        )));
-    }
-    Ok(())
-}
-
 /// The scene of a run: the file's (or the resumed run's), the flags over it, validated.
 fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     let mut scene = match (&args.scene, &args.resume) {

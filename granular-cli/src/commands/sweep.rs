@@ -62,6 +62,7 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
         ledger: true,
     };
     let out = args.common.folder("sweep", preset.label());
+    refuse_a_run_folder(&out, args.common.overwrite)?;
     granular_sim::io::files::check_writable_folder(&out)?;
     let table = with_threads(args.common.threads, || {
         preset.visit_law(crate::commands::run::Sweep {

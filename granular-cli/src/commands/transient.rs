@@ -109,6 +109,9 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
         granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
     }
     let out = args.common.folder("transient", preset.label());
+    if !args.resume {
+        refuse_a_run_folder(&out, args.common.overwrite)?;
+    }
     let mut monitor = Monitor::quiet();
     monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
     monitor.halt_after = args.halt_after;
