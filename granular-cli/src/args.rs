@@ -51,15 +51,15 @@ impl<T: Named + Send + Sync + Clone> clap::builder::TypedValueParser for NamedPa
 /// Seed, run folder and threads, shared by the long-running commands.
 #[derive(clap::Args)]
 pub(crate) struct RunArgs {
-    /// Packing seed.
-    #[arg(long, default_value_t = 1)]
-    pub(crate) seed: u64,
+    /// Packing seed (default 1, or the scene's).
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
     /// Run folder (default runs/COMMAND-PRESET).
     #[arg(long)]
     pub(crate) out: Option<std::path::PathBuf>,
-    /// Threads for the force loop (results do not depend on it).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) threads: usize,
+    /// Threads for the force loop (default 1, or the scene's; results do not depend on it).
+    #[arg(long)]
+    pub(crate) threads: Option<usize>,
     /// Write into a run folder that already holds another run (sweep, transient).
     #[arg(long)]
     pub(crate) overwrite: bool,

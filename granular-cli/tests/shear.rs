@@ -627,3 +627,40 @@ fn a_replicated_sweep_writes_both_errors() {
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("--replicas 0"));
 }
+
+/// `granular sweep --scene` takes the scene's grains, material, run keys and its sweep's points;
+/// the flags override the run keys; the resolved scene goes into the folder.
+#[test]
+fn a_sweep_runs_from_a_scene_with_flags_over_it() {
+    let scene = scratch(
+        "sweep-scene.toml",
+        "particles = 500\nstrain = 9.0\nblocks = 2\n[material]\ntangential = \"none\"\nkn = 1e5\n\
+         gamma_n = 2000\ndensity = 1\n[protocol]\nkind = \"sweep\"\ninertial = [0.1, 0.3]\n",
+    );
+    let out = scene.with_file_name("sweep-scene-run");
+    let _ = std::fs::remove_dir_all(&out);
+    let output = granular()
+        .args(["sweep", "--scene"])
+        .arg(&scene)
+        .args(["--particles", "60", "--strain", "0.3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        assert_eq!(row["particles"], 60);
+        assert_eq!(row["mu_s"].as_f64(), Some(0.0), "frictionless: {row}");
+    }
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["law"], "hertz + viscoelastic + none, clamped");
+    assert_eq!(run["strain"], 0.3);
+    assert!(out.join("scene.toml").exists());
+}

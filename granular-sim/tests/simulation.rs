@@ -373,7 +373,7 @@ fn a_contact_open_for_one_step_conserves_momentum_and_closes_its_ledger() {
 
 /// Model only what a run needs: a simulation that books no ledger (`set_ledger(false)`, what
 /// `granular bench` runs by default, as LAMMPS computes none) steps the same trajectory bit for
-/// bit, under Lees-Edwards shear and pressure control, and a shear run refuses it, naming why.
+/// bit, under Lees-Edwards shear and pressure control; a shear run books it or not as it says.
 #[test]
 fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
     use granular_sim::simulation::{Confinement, PressureControl, Velocities};
@@ -411,9 +411,16 @@ fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
     assert_eq!(g.0.velocity, g.1.velocity);
     assert_eq!(g.0.angular_velocity, g.1.angular_velocity);
     assert_eq!(booked.cell().length, bare.cell().length);
-    // Refused before anything of the run is read: the scene's defaults will do.
-    let run = granular_sim::io::scene::Scene::default().run();
-    let refused = granular_sim::protocol::shear::ShearState::begin(&mut bare, &run, &preset)
-        .expect_err("a shear run without the ledger");
-    assert!(refused.to_string().contains("ledger"), "{refused}");
+    // A shear run says whether it books the ledger (ShearRun::ledger): beginning one switches
+    // the simulation to the run's choice.
+    let run = granular_sim::protocol::shear::ShearRun {
+        particles: bare.grains().len(),
+        ..granular_sim::io::scene::Scene::default().run()
+    };
+    for ledger in [true, false] {
+        let mut sim = bare.clone();
+        let run = granular_sim::protocol::shear::ShearRun { ledger, ..run };
+        granular_sim::protocol::shear::ShearState::begin(&mut sim, &run, &preset).unwrap();
+        assert_eq!(sim.ledger_on(), ledger);
+    }
 }

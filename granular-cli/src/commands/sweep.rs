@@ -7,9 +7,13 @@ use granular_sim::presets::{Preset, PresetName};
 
 #[derive(clap::Args)]
 pub(crate) struct SweepArgs {
-    /// Preset (ds1, ds2, ds3).
-    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
-    pub(crate) preset: PresetName,
+    /// A TOML scene: its grains, material and run keys (and its [protocol]'s inertial numbers
+    /// and replicas, where it is a sweep); the flags override them.
+    #[arg(long, conflicts_with_all = ["preset", "quick"])]
+    pub(crate) scene: Option<std::path::PathBuf>,
+    /// Preset (ds1, ds2, ds3; default ds1).
+    #[arg(long, value_parser = named::<PresetName>())]
+    pub(crate) preset: Option<PresetName>,
     /// Inertial numbers (default log-spaced from 0.01 to 1).
     #[arg(long, value_delimiter = ',')]
     pub(crate) inertial: Option<Vec<f64>>,
@@ -25,21 +29,44 @@ pub(crate) struct SweepArgs {
     /// Independent sweeps from the packings of seeds SEED, SEED+1, ..., run in parallel on the
     /// threads and combined point by point: sweep.csv gives each mean's block error (`_err`)
     /// and the error across the replicas (`_replica_err`).
-    #[arg(long, default_value_t = 1)]
-    pub(crate) replicas: usize,
+    /// Default 1 (or the scene's).
+    #[arg(long)]
+    pub(crate) replicas: Option<usize>,
     #[command(flatten)]
     pub(crate) common: RunArgs,
 }
 
 pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
+    use granular_sim::io::protocol::Protocol;
     use granular_sim::protocol::shear::ShearRun;
-    let preset = Preset::new(args.preset)?;
-    if args.replicas == 0 {
+    let scene = args
+        .scene
+        .as_deref()
+        .map(granular_sim::io::scene::Scene::read)
+        .transpose()?;
+    if let Some(scene) = &scene
+        && scene.boundary == granular_sim::state::boundary::BoundaryKind::Walls
+    {
+        return Err(crate::error::invalid(
+            "a scene with boundary = \"walls\": sweeps run between Lees-Edwards images only \
+             (not yet between walls)",
+        ));
+    }
+    let preset = match &scene {
+        Some(scene) => scene.setup()?,
+        None => Preset::new(args.preset.unwrap_or(PresetName::Ds1))?,
+    };
+    let (scene_inertial, scene_replicas) = match scene.as_ref().map(|s| &s.protocol) {
+        Some(Protocol::Sweep { inertial, replicas }) => (Some(inertial.clone()), Some(*replicas)),
+        _ => (None, None),
+    };
+    let replicas = args.replicas.or(scene_replicas).unwrap_or(1);
+    if replicas == 0 {
         return Err(crate::error::invalid(
             "--replicas 0: at least one replica is needed",
         ));
     }
-    let inertial = args.inertial.clone().unwrap_or_else(|| {
+    let inertial = args.inertial.clone().or(scene_inertial).unwrap_or_else(|| {
         if args.quick {
             vec![0.01, 0.03, 0.1, 0.3, 1.0]
         } else {
@@ -48,28 +75,44 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
                 .collect()
         }
     });
-    let template = ShearRun {
-        particles: args
-            .particles
-            .unwrap_or(if args.quick { 300 } else { 1000 }),
-        inertial: 0.0,
-        transient_strain: 1.0,
-        strain: args.strain.unwrap_or(if args.quick { 2.0 } else { 5.0 }),
-        blocks: 5,
-        seed: args.common.seed,
-        dt_fraction: 0.02,
-        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
-        ledger: true,
+    let defaults = match &scene {
+        Some(scene) => scene.run(),
+        None => ShearRun {
+            particles: if args.quick { 300 } else { 1000 },
+            inertial: 0.0,
+            transient_strain: 1.0,
+            strain: if args.quick { 2.0 } else { 5.0 },
+            blocks: 5,
+            seed: 1,
+            dt_fraction: 0.02,
+            max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+            ledger: true,
+        },
     };
+    let template = ShearRun {
+        particles: args.particles.unwrap_or(defaults.particles),
+        inertial: 0.0,
+        strain: args.strain.unwrap_or(defaults.strain),
+        seed: args.common.seed.unwrap_or(defaults.seed),
+        ..defaults
+    };
+    let threads = args
+        .common
+        .threads
+        .or(scene.as_ref().map(|s| s.threads))
+        .unwrap_or(1);
     let out = args.common.folder("sweep", preset.label());
     refuse_a_run_folder(&out, args.common.overwrite)?;
     granular_sim::io::files::check_writable_folder(&out)?;
-    let table = with_threads(args.common.threads, || {
+    if let Some(scene) = &scene {
+        crate::commands::shear::write_file(&out, "scene.toml", &scene.to_toml()?)?;
+    }
+    let table = with_threads(threads, || {
         preset.visit_law(crate::commands::run::Sweep {
             preset: &preset,
             inertial: &inertial,
             template: &template,
-            replicas: args.replicas,
+            replicas,
             out: &out,
         })?
     })?;

@@ -69,7 +69,7 @@ impl TransientArgs {
         run.from = self.from.unwrap_or(if self.quick { 0.01 } else { 0.001 });
         run.to = self.to;
         run.strain = self.strain;
-        run.seed = self.common.seed;
+        run.seed = self.common.seed.unwrap_or(1);
         run.global_damping = self.damping;
         run.wall_drag = self.wall_drag;
         run.max_steps = self.max_steps.unwrap_or(run.max_steps);
@@ -120,7 +120,7 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
         &run,
         &out,
         args.resume,
-        args.common.threads,
+        args.common.threads.unwrap_or(1),
         monitor,
     )?;
     if !done {
