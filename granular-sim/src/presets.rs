@@ -107,6 +107,11 @@ impl Preset {
         sizes.validate()?;
         cell.validate()?;
         let list = materials.list();
+        if list.is_empty() {
+            return Err(SimError::Invalid(
+                "material = []: a scene needs at least one material".into(),
+            ));
+        }
         let laws = list
             .iter()
             .map(|m| m.law(sizes.smallest(), cell.pressure))

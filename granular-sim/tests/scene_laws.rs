@@ -339,6 +339,7 @@ fn two_materials_mix_as_lammps_pair_granular() {
         &text.replace("materials = [\"a\", \"b\"]\n", ""),
         &["grains.materials"],
     );
+    refused("material = []\n", &["material = []", "at least one"]);
 }
 
 /// Grains of two materials that are one material under two names run the one-material run to
