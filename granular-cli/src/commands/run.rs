@@ -98,9 +98,9 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
         }
         Protocol::Transient { .. } => {
             let preset = scene.setup()?;
-            let Some(run) = scene.transient()? else {
-                unreachable!("a transient protocol gives a transient")
-            };
+            let run = scene.transient()?.ok_or_else(|| {
+                crate::error::invalid("[protocol] kind = \"transient\" gave no transient run")
+            })?;
             let out = folder(args, &scene, &preset);
             refuse_a_run_folder(&out, args.overwrite)?;
             write_file(&out, "scene.toml", &scene.to_toml()?)?;

@@ -68,7 +68,7 @@ pub struct Scene {
 #[serde(deny_unknown_fields, default)]
 pub struct Output {
     /// Whether the contacts book the energy ledger (default true). `false` evaluates forces
-    /// only (about a tenth faster, `benches/RESULTS.md`): the shear summary's Eq. 5, its
+    /// only (its cost measured in `benches/RESULTS.md`): the shear summary's Eq. 5, its
     /// parts, the dissipation and stored energy per contact and the residual are then `null`;
     /// the transient and runs between walls, which report nothing without it, refuse it.
     pub ledger: bool,

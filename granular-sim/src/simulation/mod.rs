@@ -300,12 +300,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         Ok(())
     }
 
-    /// The law between the materials of grains `i` and `j`.
-    #[inline]
-    pub fn law_between(&self, i: usize, j: usize) -> &ContactLaw<N, D, T> {
-        material_law(&self.law, &self.material_laws, &self.grains, i, j)
-    }
-
     /// Book (or stop booking) the energy ledger from the next step on. Off, the contacts give
     /// their forces only ([`ContactLaw::forces`], the same forces to the bit) and nothing is
     /// booked for the pressure control or for contacts that open: [`Simulation::ledger`],
