@@ -71,6 +71,21 @@ pub struct ContactForces {
     pub tangential_force: Vector,
 }
 
+impl ContactOutcome {
+    /// These forces without the ledger (the inverse of [`ContactForces::with_ledger`]).
+    #[inline]
+    pub fn forces(&self) -> ContactForces {
+        ContactForces {
+            force: self.force,
+            torque_i: self.torque_i,
+            torque_j: self.torque_j,
+            normal_force: self.normal_force,
+            elastic_normal_force: self.elastic_normal_force,
+            tangential_force: self.tangential_force,
+        }
+    }
+}
+
 impl ContactForces {
     /// These forces with the ledger channels booked for them (all zero when nothing was).
     #[inline]

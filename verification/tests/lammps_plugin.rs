@@ -252,8 +252,9 @@ fn largest_relative_difference(
 /// styles' `single`), of the plugin and of LAMMPS's own style on the same sheared packing, at
 /// step 0 (the setup pass, histories empty) and after 50 and 100 steps in which each style
 /// built its own histories. Bound 1e-10 of the largest value in each frame (the issue's); the
-/// differences measured are rounding, 1e-16 at step 0 growing to ~4e-13 by step 100.
-fn forces_match(style: &str, arguments: &str) {
+/// differences measured are rounding, 1e-16 at step 0 growing to ~4e-13 by step 100. `extra`
+/// is appended to the plugin's arguments.
+fn forces_match(style: &str, arguments: &str, extra: &str) {
     let Some(lammps) = lammps() else { return };
     let s = state();
     let body = |name: &str| {
@@ -267,7 +268,7 @@ fn forces_match(style: &str, arguments: &str) {
              dump_modify contacts format float %.17g\nrun 100\n"
         )
     };
-    let ours = format!("r{}", style.replace('/', "-"));
+    let ours = format!("r{}{}", style.replace('/', "-"), extra.replace(' ', "-"));
     let theirs = style.replace('/', "-");
     run(
         lammps,
@@ -278,7 +279,13 @@ fn forces_match(style: &str, arguments: &str) {
     run(
         lammps,
         &ours,
-        &input(lammps, &format!("r{style}"), arguments, s.dt, &body(&ours)),
+        &input(
+            lammps,
+            &format!("r{style}"),
+            &format!("{arguments} {extra}"),
+            s.dt,
+            &body(&ours),
+        ),
         1,
     );
     for (what, keys) in [("forces", 1), ("contacts", 2)] {
@@ -303,7 +310,21 @@ fn plugin_forces_equal_lammps_hertz_history() {
     if lammps().is_none() {
         return;
     }
-    forces_match("gran/hertz/history", &state().pair_arguments.clone());
+    forces_match("gran/hertz/history", &state().pair_arguments.clone(), "");
+}
+
+/// `ledger no`: forces only, the contacts in overlap evaluated in SIMD lanes by the C ABI's
+/// batch entry; the same bound against LAMMPS's own style.
+#[test]
+fn plugin_forces_without_the_ledger_equal_lammps_hertz_history() {
+    if lammps().is_none() {
+        return;
+    }
+    forces_match(
+        "gran/hertz/history",
+        &state().pair_arguments.clone(),
+        "ledger no",
+    );
 }
 
 /// Hooke with a spring stiff enough for this packing's overlaps at this dt (kn = 2000, kt =
@@ -313,7 +334,7 @@ fn plugin_forces_equal_lammps_hooke_history() {
     if lammps().is_none() {
         return;
     }
-    forces_match("gran/hooke/history", "2000 NULL 50 NULL 0.4 1");
+    forces_match("gran/hooke/history", "2000 NULL 50 NULL 0.4 1", "");
 }
 
 /// The same 200 steps on one rank and on two (`mpirun -np 2`, newton off: pairs across ranks

@@ -83,6 +83,20 @@ int32_t granular_contact_evaluate(const granular_law *law, const granular_body *
                                   const granular_body *j, double dt, double *history,
                                   granular_outcome *out);
 
+/* Evaluate n contacts in one call: contact k between i[k] and j[k], its history at history[k]
+ * (granular_law_history_doubles doubles, no two contacts sharing one), its outcome into out[k];
+ * each contact gets what granular_contact_evaluate gives it alone, bit for bit. book_ledger == 0
+ * evaluates forces only (the outcome's ledger and released are zero), several contacts at a
+ * time in SIMD lanes; book_ledger != 0 books the ledger, one contact at a time. The bodies, the
+ * histories and dt are checked before anything is evaluated: a refusal names the contact and
+ * nothing is written. A contact refused in its evaluation (coincident centres, too deep an
+ * overlap, a force out of range) keeps its history and gets a zero outcome, the others are
+ * evaluated, and the status and message are those of the first contact refused. n == 0 reads
+ * nothing. */
+int32_t granular_contacts_evaluate(const granular_law *law, size_t n, const granular_body *i,
+                                   const granular_body *j, double dt, double *const *history,
+                                   int32_t book_ledger, granular_outcome *out);
+
 /* The message of this thread's last error: copies at most len - 1 bytes and a NUL into buffer
  * (when buffer is not NULL) and returns the message's full length. */
 size_t granular_last_error(char *buffer, size_t len);

@@ -2,11 +2,13 @@
 #include "pair_rgran.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "fix_neigh_history.h"
 #include "force.h"
 #include "neigh_list.h"
 #include "update.h"
+#include "utils.h"
 
 #include "granular.h"
 
@@ -17,7 +19,7 @@
 using namespace LAMMPS_NS;
 
 PairRGran::PairRGran(LAMMPS *lmp, int normal) :
-    PairGranHookeHistory(lmp), normal_model(normal), law(nullptr)
+    PairGranHookeHistory(lmp), normal_model(normal), law(nullptr), book_ledger(1), pending(0)
 {
   // Our history: the spring xi (3 doubles, antisymmetric in i, j) and its force scale (1,
   // symmetric). Set before init_style creates fix neigh/history with size_history values.
@@ -55,15 +57,35 @@ void PairRGran::make_law()
     error->all(FLERR, "granular law needs a history size the pair style does not hold");
 }
 
+// gran/hertz/history's arguments, then optionally `ledger yes|no`.
 void PairRGran::settings(int narg, char **arg)
 {
+  book_ledger = 1;
+  if (narg >= 2 && strcmp(arg[narg - 2], "ledger") == 0) {
+    const std::string value = arg[narg - 1];
+    if (value == "yes")
+      book_ledger = 1;
+    else if (value == "no")
+      book_ledger = 0;
+    else
+      error->all(FLERR, "Illegal pair_style rgran ledger value " + value + " (yes or no)");
+    narg -= 2;
+  }
   PairGranHookeHistory::settings(narg, arg);
   make_law();
+}
+
+void PairRGran::write_restart_settings(FILE *fp)
+{
+  PairGranHookeHistory::write_restart_settings(fp);
+  fwrite(&book_ledger, sizeof(int), 1, fp);
 }
 
 void PairRGran::read_restart_settings(FILE *fp)
 {
   PairGranHookeHistory::read_restart_settings(fp);
+  if (comm->me == 0) utils::sfread(FLERR, &book_ledger, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&book_ledger, 1, MPI_INT, 0, world);
   make_law();
 }
 
@@ -94,6 +116,9 @@ static void fill(granular_body &b, const double *x, const double *v, const doubl
   b.mass = mass;
 }
 
+// Contacts handed to granular per call.
+static const size_t BATCH = 256;
+
 void PairRGran::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -104,9 +129,7 @@ void PairRGran::compute(int eflag, int vflag)
 
   double **x = atom->x;
   double **v = atom->v;
-  double **f = atom->f;
   double **omega = atom->omega;
-  double **torque = atom->torque;
   double *radius = atom->radius;
   double *rmass = atom->rmass;
   int *mask = atom->mask;
@@ -121,8 +144,13 @@ void PairRGran::compute(int eflag, int vflag)
   double **firsthistory = fix_history->firstvalue;
 
   double ledger[LEDGER_CHANNELS] = {0.0};
-  granular_body bi, bj;
-  granular_outcome out;
+  granular_body bi;
+  batch_i.resize(BATCH);
+  batch_j.resize(BATCH);
+  batch_history.resize(BATCH);
+  batch_pairs.resize(BATCH);
+  batch_out.resize(BATCH);
+  pending = 0;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -141,58 +169,36 @@ void PairRGran::compute(int eflag, int vflag)
       const double delz = x[i][2] - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double radsum = radius[i] + radius[j];
-      // A pair across ranks with newton off is computed on both: half its energy on each.
-      const double weight = (newton_pair || j < nlocal) ? 1.0 : 0.5;
 
       if (rsq >= radsum * radsum) {
-        if (touch[jj]) {
-          // The contact opened: book the energy of the spring it discards, then zero it.
-          const double mass_j = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
-          fill(bj, x[j], v[j], omega[j], radius[j], mass_j);
-          const int status = granular_contact_evaluate(law, &bi, &bj, step, history, &out);
-          if (status != GRANULAR_OK) fail(status);
-          ledger[LEDGER_HISTORY_DISCARDED] += weight * out.released;
-        }
+        // A contact that opened releases the energy of the spring it discards (booked from
+        // the batch's outcome); its history is zeroed either way.
+        const bool release = touch[jj] && book_ledger;
         touch[jj] = 0;
-        for (int m = 0; m < size_history; m++) history[m] = 0.0;
-        continue;
+        if (!release) {
+          for (int m = 0; m < size_history; m++) history[m] = 0.0;
+          continue;
+        }
+      } else {
+        touch[jj] = 1;
       }
-
       const double mass_j = (mask[j] & freeze_group_bit) ? INFINITY : rmass[j];
-      fill(bj, x[j], v[j], omega[j], radius[j], mass_j);
-      const int status = granular_contact_evaluate(law, &bi, &bj, step, history, &out);
-      if (status != GRANULAR_OK) fail(status);
-      touch[jj] = 1;
-
-      f[i][0] += out.force[0];
-      f[i][1] += out.force[1];
-      f[i][2] += out.force[2];
-      torque[i][0] += out.torque_i[0];
-      torque[i][1] += out.torque_i[1];
-      torque[i][2] += out.torque_i[2];
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= out.force[0];
-        f[j][1] -= out.force[1];
-        f[j][2] -= out.force[2];
-        torque[j][0] += out.torque_j[0];
-        torque[j][1] += out.torque_j[1];
-        torque[j][2] += out.torque_j[2];
-      }
-
-      const granular_ledger &l = out.ledger;
-      ledger[LEDGER_NORMAL_VISCOUS] += weight * l.normal_viscous_power * step;
-      ledger[LEDGER_TANGENTIAL_VISCOUS] += weight * l.tangential_viscous_power * step;
-      ledger[LEDGER_COULOMB_SLIDING] += weight * l.coulomb_sliding;
-      ledger[LEDGER_HISTORY_PROJECTION] += weight * l.history_projection;
-      ledger[LEDGER_STIFFNESS_WORK] += weight * l.stiffness_change;
-      const double elastic = l.normal_elastic + l.tangential_elastic;
-      ledger[LEDGER_ELASTIC] += weight * elastic;
-
-      if (evflag)
-        ev_tally_xyz(i, j, nlocal, newton_pair, elastic, 0.0, out.force[0], out.force[1],
-                     out.force[2], delx, dely, delz);
+      batch_i[pending] = bi;
+      fill(batch_j[pending], x[j], v[j], omega[j], radius[j], mass_j);
+      batch_history[pending] = history;
+      // A pair across ranks with newton off is computed on both: half its energy on each.
+      const double weight = (newton_pair || j < nlocal) ? 1.0 : 0.5;
+      BatchPair &pair = batch_pairs[pending];
+      pair.i = i;
+      pair.j = j;
+      pair.weight = weight;
+      pair.del[0] = delx;
+      pair.del[1] = dely;
+      pair.del[2] = delz;
+      if (++pending == BATCH) flush(step, ledger, evflag);
     }
   }
+  flush(step, ledger, evflag);
 
   for (int m = LEDGER_NORMAL_VISCOUS; m <= LEDGER_STIFFNESS_WORK; m++) pvector[m] += ledger[m];
   pvector[LEDGER_DISSIPATION] += ledger[LEDGER_NORMAL_VISCOUS] +
@@ -200,6 +206,59 @@ void PairRGran::compute(int eflag, int vflag)
       ledger[LEDGER_HISTORY_PROJECTION] + ledger[LEDGER_HISTORY_DISCARDED] -
       ledger[LEDGER_STIFFNESS_WORK];
   pvector[LEDGER_ELASTIC] = ledger[LEDGER_ELASTIC];
+}
+
+// Evaluate the gathered batch and add its forces, torques and ledger in pair order.
+void PairRGran::flush(double step, double *ledger, int tally)
+{
+  const size_t n = pending;
+  if (n == 0) return;
+  const int status = granular_contacts_evaluate(law, n, batch_i.data(), batch_j.data(), step,
+                                                batch_history.data(), book_ledger,
+                                                batch_out.data());
+  if (status != GRANULAR_OK) fail(status);
+
+  double **f = atom->f;
+  double **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  for (size_t k = 0; k < n; k++) {
+    const BatchPair &p = batch_pairs[k];
+    const granular_outcome &out = batch_out[k];
+    const int i = p.i, j = p.j;
+    if (!out.in_contact) {
+      ledger[LEDGER_HISTORY_DISCARDED] += p.weight * out.released;
+      continue;
+    }
+    f[i][0] += out.force[0];
+    f[i][1] += out.force[1];
+    f[i][2] += out.force[2];
+    torque[i][0] += out.torque_i[0];
+    torque[i][1] += out.torque_i[1];
+    torque[i][2] += out.torque_i[2];
+    if (newton_pair || j < nlocal) {
+      f[j][0] -= out.force[0];
+      f[j][1] -= out.force[1];
+      f[j][2] -= out.force[2];
+      torque[j][0] += out.torque_j[0];
+      torque[j][1] += out.torque_j[1];
+      torque[j][2] += out.torque_j[2];
+    }
+
+    const granular_ledger &l = out.ledger;
+    ledger[LEDGER_NORMAL_VISCOUS] += p.weight * l.normal_viscous_power * step;
+    ledger[LEDGER_TANGENTIAL_VISCOUS] += p.weight * l.tangential_viscous_power * step;
+    ledger[LEDGER_COULOMB_SLIDING] += p.weight * l.coulomb_sliding;
+    ledger[LEDGER_HISTORY_PROJECTION] += p.weight * l.history_projection;
+    ledger[LEDGER_STIFFNESS_WORK] += p.weight * l.stiffness_change;
+    const double elastic = l.normal_elastic + l.tangential_elastic;
+    ledger[LEDGER_ELASTIC] += p.weight * elastic;
+
+    if (tally)
+      ev_tally_xyz(i, j, nlocal, newton_pair, elastic, 0.0, out.force[0], out.force[1],
+                   out.force[2], p.del[0], p.del[1], p.del[2]);
+  }
+  pending = 0;
 }
 
 // For compute pair/local: the force of the held history without changing it (as

@@ -7,13 +7,21 @@
  * ledger is accumulated per rank in pvector and read in an input with
  *   compute ledger all pair rgran/hertz/history
  * (c_ledger[1..8], summed over ranks; see LEDGER_* below). The stored elastic energy of the
- * contacts is also tallied as the pair energy, so thermo's pe is it. */
+ * contacts is also tallied as the pair energy, so thermo's pe is it.
+ *
+ * A last keyword pair `ledger no` (after gran/hertz/history's own arguments) computes forces
+ * only, as gran/hertz/history does: no ledger channel is booked (c_ledger stays 0, the pair
+ * energy too), and the contacts in overlap are evaluated several at a time in SIMD lanes.
+ * `ledger yes` is the default. Contacts are handed to granular in batches
+ * (granular_contacts_evaluate), and their forces added in pair order. */
 #ifndef LMP_PAIR_RGRAN_H
 #define LMP_PAIR_RGRAN_H
 
 #include "pair_gran_hooke_history.h"
 
-struct granular_law;
+#include <vector>
+
+#include "granular.h"
 
 namespace LAMMPS_NS {
 
@@ -38,14 +46,29 @@ class PairRGran : public PairGranHookeHistory {
   void settings(int, char **) override;
   void init_style() override;
   void read_restart_settings(FILE *) override;
+  void write_restart_settings(FILE *) override;
   double single(int, int, int, int, double, double, double, double &) override;
   void transfer_history(double *, double *) override;
 
  private:
   int normal_model;
   granular_law *law;
+  int book_ledger;
   void make_law();
   void fail(int status);
+
+  // The batch being gathered: bodies, history slots and what the scatter needs of each pair.
+  struct BatchPair {
+    int i, j;
+    double weight;
+    double del[3];
+  };
+  std::vector<granular_body> batch_i, batch_j;
+  std::vector<double *> batch_history;
+  std::vector<granular_outcome> batch_out;
+  std::vector<BatchPair> batch_pairs;
+  size_t pending;    // contacts gathered in the batch so far
+  void flush(double step, double *ledger, int eflag_or_vflag);
 };
 
 }    // namespace LAMMPS_NS

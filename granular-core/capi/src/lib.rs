@@ -4,9 +4,13 @@
 //! caught at the boundary and reported as [`GRANULAR_PANIC`].
 
 use granular_core::{
-    Attraction, Body, ContactKinematics, ContactLaw, ContactLedger, Hertz, HistorySpring, Hooke,
-    LammpsParameters, ParameterError, SpringHistory, Vector, Viscoelastic,
+    Attraction, Body, ContactForces, ContactKinematics, ContactLaw, ContactLedger, Hertz,
+    HistorySpring, Hooke, LammpsParameters, NormalModel, ParameterError, SpringHistory, Vector,
+    Viscoelastic, positive,
 };
+
+mod batch;
+pub use batch::evaluate_many;
 use std::cell::RefCell;
 use std::ffi::c_char;
 
@@ -163,16 +167,22 @@ fn body(b: &GranularBody) -> Body {
     }
 }
 
-/// Evaluate one contact (the Rust side of `granular_contact_evaluate`).
-pub fn evaluate(
-    law: &GranularLaw,
-    i: &GranularBody,
-    j: &GranularBody,
-    dt: f64,
-    history: &mut [f64; HISTORY_DOUBLES],
-) -> Result<GranularOutcome, (i32, String)> {
-    let (bi, bj) = (body(i), body(j));
-    for (name, b) in [("i", &bi), ("j", &bj)] {
+/// Whether an evaluation books the energy ledger.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ledger {
+    /// Every channel, and the spring energy a contact that opened releases.
+    Booked,
+    /// Forces only ([`ContactLaw::forces`]): the outcome's ledger and `released` are zero.
+    Unbooked,
+}
+
+/// Refuse a pair of bodies the law cannot evaluate: a radius not positive, a mass NaN or not
+/// positive, a non-finite position or velocity, two bodies of infinite mass.
+fn check_bodies(i: &GranularBody, j: &GranularBody) -> Result<(), (i32, String)> {
+    if sound(i) && sound(j) && !(i.mass.is_infinite() && j.mass.is_infinite()) {
+        return Ok(());
+    }
+    for (name, b) in [("i", i), ("j", j)] {
         if !(b.radius.is_finite() && b.radius > 0.0) {
             return Err((
                 GRANULAR_INVALID_STATE,
@@ -190,7 +200,7 @@ pub fn evaluate(
             ("velocity", b.velocity),
             ("angular velocity", b.angular_velocity),
         ] {
-            if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
+            if !v.iter().all(|x| x.is_finite()) {
                 return Err((
                     GRANULAR_INVALID_STATE,
                     format!("{what} of body {name} = {v:?} is not finite"),
@@ -198,57 +208,79 @@ pub fn evaluate(
             }
         }
     }
-    let mut spring = SpringHistory {
-        displacement: Vector::new(history[0], history[1], history[2]),
-        scale: history[3],
-    };
+    if i.mass.is_infinite() && j.mass.is_infinite() {
+        return Err((
+            GRANULAR_INVALID_STATE,
+            ParameterError::BothFixed.to_string(),
+        ));
+    }
+    Ok(())
+}
+
+/// Whether a body passes [`check_bodies`]'s tests of one body, branch-free.
+#[inline]
+fn sound(b: &GranularBody) -> bool {
+    let kinematics = b
+        .position
+        .iter()
+        .chain(&b.velocity)
+        .chain(&b.angular_velocity);
+    all_finite(kinematics.copied()) & (b.radius.is_finite() & (b.radius > 0.0)) & (b.mass > 0.0)
+}
+
+/// Whether every value is finite: the tests and-ed without a branch per value, each one
+/// independent of the last.
+#[inline]
+fn all_finite(values: impl IntoIterator<Item = f64>) -> bool {
+    values.into_iter().fold(true, |all, x| all & x.is_finite())
+}
+
+/// The spring a history slot holds, refused when a value is not finite.
+fn spring(history: &[f64; HISTORY_DOUBLES]) -> Result<SpringHistory, (i32, String)> {
     if history.iter().any(|h| !h.is_finite()) {
         return Err((
             GRANULAR_INVALID_STATE,
             format!("history {history:?} holds a non-finite value"),
         ));
     }
-    let distance = (bi.position - bj.position).norm();
-    if distance >= bi.radius + bj.radius {
-        let released = match law {
-            GranularLaw::Hooke(l) => l.release(&spring),
-            GranularLaw::Hertz(l) => l.release(&spring),
-        };
-        if !released.is_finite() {
-            return Err((
-                GRANULAR_INVALID_STATE,
-                format!(
-                    "history {history:?} holds a spring energy that is not finite ({released})"
-                ),
-            ));
-        }
-        *history = [0.0; HISTORY_DOUBLES];
-        return Ok(GranularOutcome {
-            released,
-            ..GranularOutcome::default()
-        });
+    Ok(SpringHistory {
+        displacement: Vector::new(history[0], history[1], history[2]),
+        scale: history[3],
+    })
+}
+
+/// Refuse a time step that is neither positive nor zero (a pass in which no time passes).
+fn check_dt(dt: f64) -> Result<(), (i32, String)> {
+    if dt == 0.0 || positive("dt", dt).is_ok() {
+        Ok(())
+    } else {
+        Err((
+            GRANULAR_INVALID_STATE,
+            format!("dt = {dt} must be positive, or 0 for a pass in which no time passes"),
+        ))
     }
-    // dt = 0: a pass in which no time passes (LAMMPS's setup pass, `shearupdate = 0`): the
-    // forces of the held spring, which is not advanced; the Coulomb limit still truncates it.
-    let setup = dt == 0.0;
-    let mut kinematics = ContactKinematics::between(&bi, &bj, if setup { 1.0 } else { dt })
-        .map_err(|e| (GRANULAR_INVALID_STATE, e.to_string()))?;
-    if setup {
-        kinematics.tangential_increment = Vector::zeros();
-        kinematics.dt = 0.0;
-    }
-    let out = match law {
-        GranularLaw::Hooke(l) => l.evaluate(&kinematics, &mut spring),
-        GranularLaw::Hertz(l) => l.evaluate(&kinematics, &mut spring),
-    };
-    let l = &out.ledger;
-    let outputs = [
-        out.force.norm(),
-        out.torque_i.norm(),
-        out.torque_j.norm(),
-        out.normal_force,
-        spring.displacement.norm(),
-        spring.scale,
+}
+
+/// The outcome of a contact in overlap written to `out`, and its spring to `history`;
+/// refused, both left as they were, when a force, torque, the spring or a ledger channel is not
+/// finite.
+fn in_contact(
+    forces: &ContactForces,
+    ledger: ContactLedger,
+    advanced: &SpringHistory,
+    history: &mut [f64; HISTORY_DOUBLES],
+    out: &mut GranularOutcome,
+) -> Result<(), (i32, String)> {
+    let l = &ledger;
+    let vectors = [
+        forces.force,
+        forces.torque_i,
+        forces.torque_j,
+        advanced.displacement,
+    ];
+    let scalars = [
+        forces.normal_force,
+        advanced.scale,
         l.normal_elastic,
         l.tangential_elastic,
         l.normal_viscous_power,
@@ -257,32 +289,126 @@ pub fn evaluate(
         l.stiffness_change,
         l.history_projection,
     ];
-    if outputs.iter().any(|v| !v.is_finite()) {
+    if !all_finite(
+        vectors
+            .iter()
+            .flat_map(|v| v.iter().copied())
+            .chain(scalars),
+    ) {
         // The history is left as it was: the caller may retry with a smaller step.
         return Err((
             GRANULAR_INVALID_STATE,
             format!(
                 "the contact's force or ledger overflowed (force {:?}, normal force {}): the \
                  state or the parameters are out of f64's range",
-                out.force, out.normal_force
+                forces.force, forces.normal_force
             ),
         ));
     }
     *history = [
-        spring.displacement.x,
-        spring.displacement.y,
-        spring.displacement.z,
-        spring.scale,
+        advanced.displacement.x,
+        advanced.displacement.y,
+        advanced.displacement.z,
+        advanced.scale,
     ];
-    Ok(GranularOutcome {
-        force: out.force.into(),
-        torque_i: out.torque_i.into(),
-        torque_j: out.torque_j.into(),
-        normal_force: out.normal_force,
-        ledger: out.ledger.into(),
+    *out = GranularOutcome {
+        force: forces.force.into(),
+        torque_i: forces.torque_i.into(),
+        torque_j: forces.torque_j.into(),
+        normal_force: forces.normal_force,
+        ledger: ledger.into(),
         released: 0.0,
         in_contact: 1,
-    })
+    };
+    Ok(())
+}
+
+/// The outcome of a pair not in overlap: no force, the history zeroed, the spring energy it
+/// held released (booked only).
+fn apart<N: NormalModel>(
+    law: &ContactLaw<N, Viscoelastic, HistorySpring>,
+    held: &SpringHistory,
+    history: &mut [f64; HISTORY_DOUBLES],
+    ledger: Ledger,
+    out: &mut GranularOutcome,
+) -> Result<(), (i32, String)> {
+    let released = match ledger {
+        Ledger::Booked => law.release(held),
+        Ledger::Unbooked => 0.0,
+    };
+    if !released.is_finite() {
+        return Err((
+            GRANULAR_INVALID_STATE,
+            format!("history {history:?} holds a spring energy that is not finite ({released})"),
+        ));
+    }
+    *history = [0.0; HISTORY_DOUBLES];
+    *out = GranularOutcome {
+        released,
+        ..GranularOutcome::default()
+    };
+    Ok(())
+}
+
+/// One contact of checked bodies and history into `out` (see [`evaluate`]); on a refusal
+/// `out` and `history` are left as they were.
+pub(crate) fn evaluate_checked<N: NormalModel>(
+    law: &ContactLaw<N, Viscoelastic, HistorySpring>,
+    bi: &Body,
+    bj: &Body,
+    dt: f64,
+    history: &mut [f64; HISTORY_DOUBLES],
+    ledger: Ledger,
+    out: &mut GranularOutcome,
+) -> Result<(), (i32, String)> {
+    let mut spring = spring(history)?;
+    let distance = (bi.position - bj.position).norm();
+    if distance >= bi.radius + bj.radius {
+        return apart(law, &spring, history, ledger, out);
+    }
+    // dt = 0: a pass in which no time passes (LAMMPS's setup pass, `shearupdate = 0`): the
+    // forces of the held spring, which is not advanced; the Coulomb limit still truncates it.
+    let setup = dt == 0.0;
+    let mut kinematics = ContactKinematics::between_finite(bi, bj, if setup { 1.0 } else { dt })
+        .map_err(|e| (GRANULAR_INVALID_STATE, e.to_string()))?;
+    if setup {
+        kinematics.tangential_increment = Vector::zeros();
+        kinematics.dt = 0.0;
+    }
+    let (forces, booked) = match ledger {
+        Ledger::Booked => {
+            let out = law.evaluate(&kinematics, &mut spring);
+            (out.forces(), out.ledger)
+        }
+        Ledger::Unbooked => (
+            law.forces(&kinematics, &mut spring),
+            ContactLedger::default(),
+        ),
+    };
+    in_contact(&forces, booked, &spring, history, out)
+}
+
+/// Evaluate one contact (the Rust side of `granular_contact_evaluate`), booking the ledger.
+pub fn evaluate(
+    law: &GranularLaw,
+    i: &GranularBody,
+    j: &GranularBody,
+    dt: f64,
+    history: &mut [f64; HISTORY_DOUBLES],
+) -> Result<GranularOutcome, (i32, String)> {
+    check_bodies(i, j)?;
+    check_dt(dt)?;
+    let (bi, bj) = (body(i), body(j));
+    let mut out = GranularOutcome::default();
+    match law {
+        GranularLaw::Hooke(l) => {
+            evaluate_checked(l, &bi, &bj, dt, history, Ledger::Booked, &mut out)
+        }
+        GranularLaw::Hertz(l) => {
+            evaluate_checked(l, &bi, &bj, dt, history, Ledger::Booked, &mut out)
+        }
+    }?;
+    Ok(out)
 }
 
 /// Run `work` with panics caught; its error becomes this thread's message.
@@ -387,6 +513,73 @@ pub unsafe extern "C" fn granular_contact_evaluate(
         // SAFETY: non-null and writable by the contract.
         unsafe { *out = outcome };
         Ok(())
+    })
+}
+
+/// See `granular.h`.
+///
+/// # Safety
+/// `law` a live law; `i`, `j` and `out` each `n` readable (`out` writable) elements; `history`
+/// `n` readable pointers, each to `granular_law_history_doubles` writable doubles that no
+/// other contact of the call points into. With `n == 0` nothing is read.
+#[allow(unsafe_code)] // C ABI: reads and writes through the caller's arrays.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn granular_contacts_evaluate(
+    law: *const GranularLaw,
+    n: usize,
+    i: *const GranularBody,
+    j: *const GranularBody,
+    dt: f64,
+    history: *const *mut f64,
+    book_ledger: i32,
+    out: *mut GranularOutcome,
+) -> i32 {
+    guarded(|| {
+        // SAFETY: each pointer is checked for null; the contract makes them valid for n.
+        let law = unsafe { law.as_ref() }.ok_or_else(|| null("law"))?;
+        if n == 0 {
+            return Ok(());
+        }
+        for (what, missing) in [
+            ("bodies i", i.is_null()),
+            ("bodies j", j.is_null()),
+            ("history", history.is_null()),
+            ("outcomes", out.is_null()),
+        ] {
+            if missing {
+                return Err(null(what));
+            }
+        }
+        // SAFETY: non-null, and by the contract n elements each.
+        let (i, j, slots, out) = unsafe {
+            (
+                std::slice::from_raw_parts(i, n),
+                std::slice::from_raw_parts(j, n),
+                std::slice::from_raw_parts(history, n),
+                std::slice::from_raw_parts_mut(out, n),
+            )
+        };
+        // The histories are copied in and out, so that two slots the caller made overlap
+        // cannot alias a Rust reference.
+        let mut histories = Vec::with_capacity(n);
+        for (k, slot) in slots.iter().enumerate() {
+            if slot.is_null() {
+                return Err(null(&format!("history of contact {k}")));
+            }
+            // SAFETY: non-null, and by the contract HISTORY_DOUBLES readable doubles.
+            histories.push(unsafe { slot.cast::<[f64; HISTORY_DOUBLES]>().read_unaligned() });
+        }
+        let ledger = if book_ledger != 0 {
+            Ledger::Booked
+        } else {
+            Ledger::Unbooked
+        };
+        let evaluated = evaluate_many(law, i, j, dt, &mut histories, out, ledger);
+        for (slot, h) in slots.iter().zip(&histories) {
+            // SAFETY: as read above, and writable by the contract.
+            unsafe { slot.cast::<[f64; HISTORY_DOUBLES]>().write_unaligned(*h) };
+        }
+        evaluated
     })
 }
 

@@ -102,6 +102,7 @@ fn c_program_collides_like_rust() {
         "{stdout}"
     );
     assert!(stdout.contains("error position"), "{stdout}");
+    assert!(stdout.contains("batch agrees"), "{stdout}");
     // The core's RK4 reference at the same speed.
     let reference = granular_core::LammpsParameters::new(1e5, 1e5 * 2.0 / 7.0, 2000.0, 1000.0, 0.4)
         .unwrap()

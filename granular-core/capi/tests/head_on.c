@@ -56,6 +56,35 @@ int main(int argc, char **argv) {
     double e = (b.velocity[0] - a.velocity[0]) / speed;
     printf("slots %zu\nrestitution %.17g\ndissipated %.17g\nsteps %d\n", slots, e, dissipated,
            steps);
+    /* A batch of two contacts in overlap gives each what one call gives it, bit for bit. */
+    granular_body pair_i[2] = {a, a}, pair_j[2] = {b, b};
+    pair_i[0].position[0] = pair_i[1].position[0] = -0.499;
+    pair_j[0].position[0] = pair_j[1].position[0] = 0.499;
+    pair_i[1].velocity[1] = 0.01;
+    double springs[2][4] = {{1e-4, 0, 0, 1}, {1e-4, 0, 0, 1}}, alone[2][4];
+    memcpy(alone, springs, sizeof alone);
+    double *slot_of[2] = {springs[0], springs[1]};
+    granular_outcome batch[2], single;
+    for (int book = 0; book < 2; ++book) {
+        memcpy(springs, alone, sizeof alone);
+        if (granular_contacts_evaluate(law, 2, pair_i, pair_j, dt, slot_of, book, batch) !=
+            GRANULAR_OK) {
+            granular_last_error(message, sizeof message);
+            fprintf(stderr, "batch: %s\n", message);
+            return 1;
+        }
+        for (int k = 0; k < 2; ++k) {
+            double h[4];
+            memcpy(h, alone[k], sizeof h);
+            granular_contact_evaluate(law, &pair_i[k], &pair_j[k], dt, h, &single);
+            if (memcmp(batch[k].force, single.force, sizeof single.force) != 0 ||
+                memcmp(h, springs[k], sizeof h) != 0) {
+                fprintf(stderr, "batch contact %d (ledger %d) differs from one call\n", k, book);
+                return 1;
+            }
+        }
+    }
+    printf("batch agrees\n");
     /* NaN state is refused. */
     a.position[0] = NAN;
     if (granular_contact_evaluate(law, &a, &b, dt, history, &out) != GRANULAR_INVALID_STATE) {
