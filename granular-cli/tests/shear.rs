@@ -429,6 +429,12 @@ fn every_example_scene_runs() {
         let started = std::time::Instant::now();
         let mut scene = granular_sim::io::scene::Scene::read(&example).unwrap();
         scene.particles = 150;
+        // 150 grains make a cell 5.7 high: too low for walls of two layers (each must stay
+        // under a quarter of it), so the walls example runs here with the default one layer
+        // (granular-sim's scenes.rs tests the thickness key on its own).
+        if let Some(cell) = &mut scene.cell {
+            cell.wall_thickness = None;
+        }
         scene.strain = 0.3;
         scene.blocks = 2;
         if let Protocol::Sweep { inertial, .. } = &mut scene.protocol {
@@ -662,5 +668,16 @@ fn a_sweep_runs_from_a_scene_with_flags_over_it() {
         serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["law"], "hertz + viscoelastic + none, clamped");
     assert_eq!(run["strain"], 0.3);
-    assert!(out.join("scene.toml").exists());
+    // The folder's scene is the sweep as it ran, flags included; run.json and every row of
+    // sweep.csv carry its identity.
+    let resolved = granular_sim::io::scene::Scene::read(&out.join("scene.toml")).unwrap();
+    assert_eq!((resolved.particles, resolved.strain), (60, 0.3));
+    let identity = resolved.identity().unwrap();
+    assert_eq!(run["scene"], identity.as_str());
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next().unwrap().rsplit(',').next(), Some("scene"));
+    for line in lines {
+        assert_eq!(line.rsplit(',').next(), Some(identity.as_str()), "{line}");
+    }
 }

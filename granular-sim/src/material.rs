@@ -360,19 +360,48 @@ pub struct CellSpec {
     /// The confining pressure (compression positive): the target of the pressure control, or
     /// the load on the top wall. Required, positive.
     pub pressure: f64,
+    /// Between rough walls: the thickness of the layer of grains glued into each wall (grains
+    /// whose centres lie within it of the cell's bottom or top). Default: the largest grain
+    /// diameter (one layer); at least that, and under a quarter of the prepared cell's height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_thickness: Option<f64>,
+    /// Between rough walls: the top wall's mass over that of its grains. Default 10 (the
+    /// paper's); positive.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_mass_ratio: Option<f64>,
 }
 
+/// The top wall's mass over that of its grains where a scene does not say (the paper's ten).
+pub const WALL_MASS_RATIO: f64 = 10.0;
+
 impl CellSpec {
-    /// Check the pressure: finite, positive, normal.
-    pub fn validate(&self) -> Result<(), SimError> {
+    /// Check the pressure (finite, positive, normal), the wall thickness (at least the largest
+    /// diameter `largest`; the cell's height is checked when the walls are attached) and the
+    /// mass ratio (finite, positive).
+    pub fn validate(&self, largest: f64) -> Result<(), SimError> {
         let p = self.pressure;
-        if p.is_finite() && p >= f64::MIN_POSITIVE {
-            Ok(())
-        } else {
-            Err(SimError::Invalid(format!(
+        if !(p.is_finite() && p >= f64::MIN_POSITIVE) {
+            return Err(SimError::Invalid(format!(
                 "cell.pressure = {p}: the confining pressure must be finite and positive"
-            )))
+            )));
         }
+        if let Some(t) = self.wall_thickness
+            && !(t.is_finite() && t >= largest)
+        {
+            return Err(SimError::Invalid(format!(
+                "cell.wall_thickness = {t}: must be finite and at least the largest grain \
+                 diameter, {largest}"
+            )));
+        }
+        if let Some(r) = self.wall_mass_ratio
+            && !(r.is_finite() && r >= f64::MIN_POSITIVE)
+        {
+            return Err(SimError::Invalid(format!(
+                "cell.wall_mass_ratio = {r}: the top wall's mass over its grains' must be \
+                 finite and positive"
+            )));
+        }
+        Ok(())
     }
 }
 

@@ -64,12 +64,18 @@ pub struct Preset {
     pub sizes: Sizes,
     /// Smallest diameter (the length the time step and the skin are scaled by).
     pub small_diameter: f64,
-    /// Largest diameter (the walls' thickness, the neighbour bins).
+    /// Largest diameter (the neighbour bins).
     pub large_diameter: f64,
     /// Grain density.
     pub density: f64,
     /// Confining pressure.
     pub pressure: f64,
+    /// Between rough walls: the thickness of each wall's layer of glued grains (`cell.wall_thickness`;
+    /// the largest diameter by default).
+    pub wall_thickness: f64,
+    /// Between rough walls: the top wall's mass over its grains' (`cell.wall_mass_ratio`; 10 by
+    /// default).
+    pub wall_mass_ratio: f64,
 }
 
 impl Preset {
@@ -105,7 +111,7 @@ impl Preset {
         cell: &CellSpec,
     ) -> Result<Self, SimError> {
         sizes.validate()?;
-        cell.validate()?;
+        cell.validate(sizes.largest())?;
         let list = materials.list();
         if list.is_empty() {
             return Err(SimError::Invalid(
@@ -139,7 +145,25 @@ impl Preset {
             small_diameter: sizes.smallest(),
             large_diameter: sizes.largest(),
             pressure: cell.pressure,
+            wall_thickness: cell.wall_thickness.unwrap_or(sizes.largest()),
+            wall_mass_ratio: cell
+                .wall_mass_ratio
+                .unwrap_or(crate::material::WALL_MASS_RATIO),
         })
+    }
+
+    /// The walls' layer thickness for a prepared cell `height` high: refused, naming the key,
+    /// where it is not under a quarter of it.
+    pub fn wall_layer(&self, height: f64) -> Result<f64, SimError> {
+        let t = self.wall_thickness;
+        if 4.0 * t < height {
+            Ok(t)
+        } else {
+            Err(SimError::Invalid(format!(
+                "cell.wall_thickness = {t}: the walls' layers must each be under a quarter of the \
+                 prepared cell's height, {height} (more particles make the cell taller)"
+            )))
+        }
     }
 
     /// The laws between the materials compiled as `ContactLaw<N, D, T>` (the run's, whose first

@@ -121,7 +121,7 @@ const TABLES: [(&str, &[&str]); 5] = [
             "by",
         ],
     ),
-    ("cell", &["pressure"]),
+    ("cell", &["pressure", "wall_thickness", "wall_mass_ratio"]),
     (
         "protocol",
         &["kind", "inertial", "replicas", "from", "to", "windows"],

@@ -94,6 +94,47 @@ fn four_times_the_density_is_ds1_in_other_units() {
     check_scaled(&scene(1e5, 1000.0, 4.0, 1.0), 0.5, 1.0, 2.0);
 }
 
+/// `[cell] wall_thickness` and `wall_mass_ratio` make the walls: grains within the thickness of
+/// the bottom and top glued into them, the top wall that many times its grains' mass. The
+/// defaults are one largest diameter and ten.
+#[test]
+fn the_cell_table_makes_the_walls() {
+    use granular_sim::protocol::walls_shear::WallShearState;
+    let run = ShearRun {
+        particles: 150,
+        ..RUN
+    };
+    let walls = |cell: &str| {
+        let text = format!("preset = \"ds1\"\n[cell]\npressure = 1\n{cell}");
+        let preset = Scene::parse(&text, "walls.toml").unwrap().setup().unwrap();
+        let (sim, _) = WallShearState::begin(&preset, &run, 0.3, 3.0).unwrap();
+        let w = sim.boundary().walls().unwrap();
+        let top: f64 = sim.grains().mass[w.top_start..].iter().sum();
+        (w.bottom_surface, w.top_mass / top, w.top_start - w.free)
+    };
+    let (thickness, ratio, bottom) = walls("");
+    assert_eq!((thickness, ratio), (1.2, 10.0));
+    // 150 grains make a cell 5.7 high: a wall layer under a quarter of it.
+    let (thickness, ratio, thick_bottom) = walls("wall_thickness = 1.4\nwall_mass_ratio = 20\n");
+    assert_eq!(thickness, 1.4);
+    // top_mass = 20 * sum, divided by the same sum: exact to a rounding of the ratio.
+    assert!((ratio / 20.0 - 1.0).abs() < 4.0 * f64::EPSILON, "{ratio}");
+    // The thicker layer holds more grains.
+    assert!(thick_bottom > bottom, "{thick_bottom} against {bottom}");
+    // One too thick for the cell is refused naming the key.
+    let text = "preset = \"ds1\"\n[cell]\npressure = 1\nwall_thickness = 2.4\n";
+    let preset = Scene::parse(text, "walls.toml").unwrap().setup().unwrap();
+    let Err(e) = WallShearState::begin(&preset, &run, 0.3, 3.0) else {
+        panic!("a wall layer of 2.4 in a cell 5.7 high was accepted")
+    };
+    let e = e.to_string();
+    assert!(
+        e.contains("cell.wall_thickness = 2.4")
+            && e.contains("under a quarter of the prepared cell's height"),
+        "{e}"
+    );
+}
+
 /// Scene errors name the file, the key and the line; values out of their limits name the key.
 #[test]
 fn scene_tables_are_checked_by_key() {
@@ -122,6 +163,21 @@ fn scene_tables_are_checked_by_key() {
         "[cell]\npressure = -3\n",
         &["cell.pressure = -3", "positive"],
     );
+    for (key, value, limit) in [
+        (
+            "wall_thickness",
+            "0.6",
+            "at least the largest grain diameter, 1.2",
+        ),
+        ("wall_thickness", "inf", "finite"),
+        ("wall_mass_ratio", "0", "finite and positive"),
+        ("wall_mass_ratio", "-2", "finite and positive"),
+    ] {
+        refused(
+            &format!("[cell]\npressure = 1\n{key} = {value}\n"),
+            &[&format!("cell.{key} = {value}"), limit],
+        );
+    }
     refused(
         "[grains]\ndistribution = \"gaussian\"\n",
         &[

@@ -90,6 +90,7 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
                     inertial,
                     template: &template,
                     replicas: *replicas,
+                    scene: &scene.identity()?,
                     out: &out,
                 })?
             })?;
@@ -133,6 +134,8 @@ pub(crate) struct Sweep<'a> {
     pub(crate) inertial: &'a [f64],
     pub(crate) template: &'a ShearRun,
     pub(crate) replicas: usize,
+    /// The sweep's scene identity.
+    pub(crate) scene: &'a str,
     pub(crate) out: &'a std::path::Path,
 }
 
@@ -148,6 +151,7 @@ impl LawVisitor for Sweep<'_> {
             self.inertial,
             self.template,
             self.replicas,
+            self.scene,
             self.out,
         ))
     }

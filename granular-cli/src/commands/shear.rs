@@ -147,8 +147,9 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
 
 /// Refuse to continue a checkpoint made of other grains or another material than the scene's:
 /// its contact law (`law`, the scene's), its confining pressure (the control's target, or the
-/// top wall's load), and its grains' radii and masses (those the scene's size distribution and
-/// density give with `seed`) must be the scene's.
+/// top wall's load), its grains' radii and masses (those the scene's size distribution and
+/// density give with `seed`) and, between walls, their layer's thickness and the top wall's mass
+/// ratio must be the scene's.
 fn check_material<N: Normal, D: Damping, T: Tangential>(
     sim: &granular_sim::simulation::Simulation<N, D, T>,
     law: &ContactLaw<N, D, T>,
@@ -190,6 +191,21 @@ fn check_material<N: Normal, D: Damping, T: Tangential>(
             preset.pressure,
             sim.law()
         )));
+    }
+    if let Some(w) = sim.walls() {
+        let top_grains: f64 = g.mass[w.top_start..].iter().sum();
+        if w.bottom_surface != preset.wall_thickness
+            || w.top_mass != preset.wall_mass_ratio * top_grains
+        {
+            return Err(SimError::Invalid(format!(
+                "the scene's [cell] walls (wall_thickness {}, wall_mass_ratio {}) are not the \
+                 checkpoint's (thickness {}, mass ratio {})",
+                preset.wall_thickness,
+                preset.wall_mass_ratio,
+                w.bottom_surface,
+                w.top_mass / top_grains
+            )));
+        }
     }
     Ok(())
 }

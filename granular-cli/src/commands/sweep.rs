@@ -104,15 +104,22 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
     let out = args.common.folder("sweep", preset.label());
     refuse_a_run_folder(&out, args.common.overwrite)?;
     granular_sim::io::files::check_writable_folder(&out)?;
-    if let Some(scene) = &scene {
-        crate::commands::shear::write_file(&out, "scene.toml", &scene.to_toml()?)?;
-    }
+    // The resolved scene, flags included: what the folder and every row are labelled with.
+    let resolved = scene
+        .clone()
+        .unwrap_or_else(|| granular_sim::io::scene::Scene {
+            preset: args.preset.unwrap_or(PresetName::Ds1),
+            ..Default::default()
+        })
+        .as_sweep(&template, &inertial, replicas);
+    crate::commands::shear::write_file(&out, "scene.toml", &resolved.to_toml()?)?;
     let table = with_threads(threads, || {
         preset.visit_law(crate::commands::run::Sweep {
             preset: &preset,
             inertial: &inertial,
             template: &template,
             replicas,
+            scene: &resolved.identity()?,
             out: &out,
         })?
     })?;

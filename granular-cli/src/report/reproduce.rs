@@ -283,13 +283,33 @@ fn figures(dir: &Path, data: &Data) -> Result<(), Error> {
     Ok(())
 }
 
-/// Every point of every sweep, with its block errors and, with replicas, those across them.
-fn rows(data: &Data) -> impl Iterator<Item = crate::report::sweep::SweepRow<'_>> {
+/// The identity of each sweep's scene: its preset's, with the plan's run keys and points.
+fn scenes(data: &Data) -> Result<Vec<String>, SimError> {
+    data.sweeps
+        .iter()
+        .map(|(name, _)| {
+            granular_sim::io::scene::Scene {
+                preset: *name,
+                ..Default::default()
+            }
+            .as_sweep(&data.plan.template, &data.plan.inertial, data.plan.replicas)
+            .identity()
+        })
+        .collect()
+}
+
+/// Every point of every sweep, with its block errors and, with replicas, those across them;
+/// `scenes` the sweeps' scene identities.
+fn rows<'a>(
+    data: &'a Data,
+    scenes: &'a [String],
+) -> impl Iterator<Item = crate::report::sweep::SweepRow<'a>> {
     let replicas = data.plan.replicas;
     data.sweeps
         .iter()
+        .zip(scenes)
         .enumerate()
-        .flat_map(move |(k, (name, sweep))| {
+        .flat_map(move |(k, ((name, sweep), scene))| {
             // With replicas, `sweeps` holds the errors across them, `block_errors` the block ones.
             let block = data.block_errors.get(k).map(|(_, b)| b);
             sweep.iter().enumerate().map(move |(p, s)| {
@@ -299,6 +319,7 @@ fn rows(data: &Data) -> impl Iterator<Item = crate::report::sweep::SweepRow<'_>>
                 };
                 crate::report::sweep::SweepRow {
                     preset: name.name(),
+                    scene,
                     block,
                     across,
                     replicas,
@@ -309,7 +330,8 @@ fn rows(data: &Data) -> impl Iterator<Item = crate::report::sweep::SweepRow<'_>>
 
 fn csv(dir: &Path, data: &Data) -> Result<(), SimError> {
     let path = dir.join("sweep.csv");
-    let text = crate::report::sweep::csv(rows(data)).map_err(|e| output(&path, e))?;
+    let scenes = scenes(data)?;
+    let text = crate::report::sweep::csv(rows(data, &scenes)).map_err(|e| output(&path, e))?;
     std::fs::write(&path, text).map_err(|e| output(&path, e))
 }
 
@@ -602,11 +624,13 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
     csv(dir, data)?;
     let json_path = dir.join("sweep.json");
-    let rows: Vec<serde_json::Value> = rows(data)
+    let scenes = scenes(data)?;
+    let rows: Vec<serde_json::Value> = rows(data, &scenes)
         .map(|r| {
             let mut row = crate::report::sweep::replicated_row(r.block, r.across, r.replicas);
             if let Some(object) = row.as_object_mut() {
                 object.insert("preset".into(), r.preset.into());
+                object.insert("scene".into(), r.scene.into());
             }
             row
         })

@@ -89,6 +89,8 @@ pub fn row(summary: &ShearSummary) -> serde_json::Value {
 pub struct SweepRow<'a> {
     /// The preset's name.
     pub preset: &'a str,
+    /// The identity of the sweep's resolved scene ([`granular_sim::io::scene::Scene::identity`]).
+    pub scene: &'a str,
     /// Means with their block errors.
     pub block: &'a ShearSummary,
     /// With replicas, the means with the standard errors across them.
@@ -121,6 +123,7 @@ pub fn csv<'a>(points: impl IntoIterator<Item = SweepRow<'a>>) -> Result<String,
         header.push(format!("{name}_err"));
         header.push(format!("{name}_replica_err"));
     }
+    header.push("scene".to_string());
     writer.write_record(&header)?;
     for row in points {
         let mut record = vec![row.preset.to_string(), row.replicas.to_string()];
@@ -138,6 +141,7 @@ pub fn csv<'a>(points: impl IntoIterator<Item = SweepRow<'a>>) -> Result<String,
             record.push(error);
             record.push(spread);
         }
+        record.push(row.scene.to_string());
         writer.write_record(&record)?;
     }
     let bytes = writer.into_inner().map_err(|e| e.into_error())?;
@@ -152,6 +156,7 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
     inertial: &[f64],
     template: &ShearRun,
     replicas: usize,
+    scene: &str,
     out: &Path,
 ) -> Result<String, Error> {
     if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
@@ -165,7 +170,7 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
         std::fs::write(&path, text).map_err(|e| SimError::output(&path, e))
     };
     let configuration = serde_json::json!({
-        "preset": preset.name, "law": preset.law_name(),
+        "scene": scene, "preset": preset.name, "law": preset.law_name(),
         "kn": preset.law.kn, "kt": preset.law.kt, "damping_parameter": preset.law.damping_parameter,
         "gamma_t": preset.law.gamma_t, "mu_p": preset.law.friction,
         "diameters": [preset.small_diameter, preset.large_diameter], "density": preset.density, "pressure": preset.pressure,
@@ -237,6 +242,7 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
         spreads.extend(across.cloned());
         let rows = summaries.iter().enumerate().map(|(k, block)| SweepRow {
             preset: preset.label(),
+            scene,
             block,
             across: spreads.get(k),
             replicas,

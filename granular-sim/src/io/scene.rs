@@ -277,6 +277,28 @@ impl Scene {
         }
     }
 
+    /// This scene as the sweep over `inertial` with `replicas` that `template`'s run keys make
+    /// (its material, grains and cell kept): what a sweep's folder and rows are labelled with.
+    pub fn as_sweep(&self, template: &ShearRun, inertial: &[f64], replicas: usize) -> Self {
+        Self {
+            particles: template.particles,
+            transient_strain: template.transient_strain,
+            strain: template.strain,
+            blocks: template.blocks,
+            seed: template.seed,
+            dt_fraction: template.dt_fraction,
+            max_steps: template.max_steps,
+            output: Output {
+                ledger: template.ledger,
+            },
+            protocol: Protocol::Sweep {
+                inertial: inertial.to_vec(),
+                replicas,
+            },
+            ..self.clone()
+        }
+    }
+
     /// The scene's identity: FNV-1a (64 bits) of its resolved TOML ([`Scene::to_toml`]), as
     /// 16 hexadecimal digits. Two runs with one identity ran the same scene (threads aside).
     pub fn identity(&self) -> Result<String, SimError> {

@@ -387,13 +387,14 @@ impl TransientState {
     ) -> Result<(Simulation<N, D, T>, Self), SimError> {
         run.validate()?;
         let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
-        let thickness = preset.large_diameter;
+        let thickness = preset.wall_layer(sim.cell().length.y)?;
         let d = equivalent_diameter(&sim);
         let rho = preset.density;
         // Wall speed for a nominal I across the gap: V = I H sqrt(P / rho) / d.
         let gap = sim.cell().length.y - 2.0 * thickness;
         let speed = |inertial: f64| inertial * gap / d / (rho / preset.pressure).sqrt();
         sim.attach_walls(thickness, speed(run.from), preset.pressure)?;
+        sim.set_wall_mass_ratio(preset.wall_mass_ratio)?;
         sim.set_global_damping(run.global_damping / preset.time_scale())?;
         sim.set_wall_drag(run.wall_drag / preset.time_scale())?;
         let settling = WallSettling::new(

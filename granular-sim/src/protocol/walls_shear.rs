@@ -73,7 +73,7 @@ impl WallShearState {
     ) -> Result<(Simulation<N, D, T>, Self), SimError> {
         run.check(run.steps_per_strain(preset))?;
         let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
-        let thickness = preset.large_diameter;
+        let thickness = preset.wall_layer(sim.cell().length.y)?;
         let d = equivalent_diameter(&sim);
         let rho = preset.density;
         let gap = sim.cell().length.y - 2.0 * thickness;
@@ -82,6 +82,7 @@ impl WallShearState {
             run.inertial * gap / d / (rho / preset.pressure).sqrt(),
             preset.pressure,
         )?;
+        sim.set_wall_mass_ratio(preset.wall_mass_ratio)?;
         sim.set_wall_drag(wall_drag / preset.time_scale())?;
         let settling = WallSettling::new(
             &sim,

@@ -218,7 +218,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 .count()
         };
         let (free, bottom) = (count(0), count(1));
-        let top_mass = 10.0 * self.grains.mass[free + bottom..].iter().sum::<f64>();
+        let top_mass = crate::material::WALL_MASS_RATIO
+            * self.grains.mass[free + bottom..].iter().sum::<f64>();
         let walls = Walls {
             free,
             top_start: free + bottom,
@@ -269,6 +270,21 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             &mut self.grains.angular_velocity,
         );
         self.boundary_power = self.boundary_power_now();
+        Ok(())
+    }
+
+    /// Make the top wall `ratio` times as heavy as its grains ([`Simulation::attach_walls`]
+    /// makes it the paper's ten).
+    pub fn set_wall_mass_ratio(&mut self, ratio: f64) -> Result<(), SimError> {
+        let Boundary::Walls(walls) = &mut self.boundary else {
+            return Err(SimError::Invalid("no walls to weigh".into()));
+        };
+        if !(ratio.is_finite() && ratio >= f64::MIN_POSITIVE) {
+            return Err(SimError::Invalid(format!(
+                "wall mass ratio {ratio} must be finite and positive"
+            )));
+        }
+        walls.top_mass = ratio * self.grains.mass[walls.top_start..].iter().sum::<f64>();
         Ok(())
     }
 
