@@ -280,6 +280,22 @@ fn resume_is_bit_identical_and_dumps_are_lammps_frames() {
         "{profile}"
     );
     assert_eq!(profile.lines().count(), 11, "a header and ten layers");
+    // Every row carries the scene's identity, the summary's.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(straight.join("summary.json")).unwrap())
+            .unwrap();
+    let identity = summary["scene"].as_str().unwrap();
+    assert!(
+        profile.lines().next().unwrap().ends_with(",scene"),
+        "{profile}"
+    );
+    assert!(
+        profile
+            .lines()
+            .skip(1)
+            .all(|l| l.ends_with(&format!(",{identity}"))),
+        "{profile}"
+    );
 }
 
 #[test]

@@ -113,11 +113,12 @@ fn the_cell_table_makes_the_walls() {
         (w.bottom_surface, w.top_mass / top, w.top_start - w.free)
     };
     let (thickness, ratio, bottom) = walls("");
-    assert_eq!((thickness, ratio), (1.2, 10.0));
+    assert_eq!(thickness, 1.2);
+    // top_mass = ratio * sum, divided by the same sum: the ratio to within two roundings.
+    assert!((ratio / 10.0 - 1.0).abs() < 4.0 * f64::EPSILON, "{ratio}");
     // 150 grains make a cell 5.7 high: a wall layer under a quarter of it.
     let (thickness, ratio, thick_bottom) = walls("wall_thickness = 1.4\nwall_mass_ratio = 20\n");
     assert_eq!(thickness, 1.4);
-    // top_mass = 20 * sum, divided by the same sum: exact to a rounding of the ratio.
     assert!((ratio / 20.0 - 1.0).abs() < 4.0 * f64::EPSILON, "{ratio}");
     // The thicker layer holds more grains.
     assert!(thick_bottom > bottom, "{thick_bottom} against {bottom}");

@@ -100,16 +100,31 @@ pub(crate) fn write_file(dir: &std::path::Path, name: &str, text: &str) -> Resul
     Ok(())
 }
 
+/// Write `profile.csv`: one row a layer, and a last column `scene` with the run's scene
+/// identity on every row.
 pub(crate) fn write_profile(
     dir: &std::path::Path,
     profile: &[granular_sim::measure::summary::ProfileRow],
+    scene: &str,
 ) -> Result<(), Error> {
     let path = dir.join("profile.csv");
-    let mut writer = csv::Writer::from_path(&path).map_err(|e| output_error(&path, e))?;
+    let mut writer = csv::Writer::from_writer(Vec::new());
     for row in profile {
         writer.serialize(row).map_err(|e| output_error(&path, e))?;
     }
-    writer.flush().map_err(|e| output_error(&path, e))?;
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| output_error(&path, e.into_error()))?;
+    // Every field is a number or a name without commas: the column is appended to each line.
+    let text: String = String::from_utf8_lossy(&bytes)
+        .lines()
+        .enumerate()
+        .map(|(k, line)| {
+            let last = if k == 0 { "scene" } else { scene };
+            format!("{line},{last}\n")
+        })
+        .collect();
+    std::fs::write(&path, text).map_err(|e| output_error(&path, e))?;
     Ok(())
 }
 
@@ -424,7 +439,7 @@ fn shear_once<N: Normal, D: Damping, T: Tangential>(
     label_with_scene(&mut value, &scene)?;
     if let Some(dir) = &out {
         write_file(dir, "summary.json", &format!("{value:#}\n"))?;
-        write_profile(dir, &profile)?;
+        write_profile(dir, &profile, &scene.identity()?)?;
     }
     if args.json {
         println!("{value}");
