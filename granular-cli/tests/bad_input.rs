@@ -240,14 +240,22 @@ fn a_negative_damping_is_refused() {
     );
 }
 
-/// A pre-shear at I = 1e-300 would never end: refused with its estimate.
+/// A pre-shear at I = 1e-300 would never end: refused with its estimate, before anything is
+/// written to its folder (a second try would otherwise find the folder taken).
 #[test]
 fn a_transient_over_its_step_budget_is_refused() {
-    refused(
-        &["transient", "--quick", "--from", "1e-300"],
-        &["--from 1e-300", "max_steps = 100000000 (--max-steps)"],
-        10,
-    );
+    let out = scratch("transient-over-budget");
+    let _ = std::fs::remove_dir_all(&out);
+    for _ in 0..2 {
+        let mut args = vec!["transient", "--quick", "--from", "1e-300", "--out"];
+        args.push(out.to_str().unwrap());
+        refused(
+            &args,
+            &["--from 1e-300", "max_steps = 100000000 (--max-steps)"],
+            10,
+        );
+    }
+    assert!(!out.join("scene.toml").exists());
 }
 
 #[test]

@@ -104,13 +104,13 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
             })?;
             let out = folder(args, &scene, &preset);
             refuse_a_run_folder(&out, args.overwrite)?;
-            write_file(&out, "scene.toml", &scene.to_toml()?)?;
             granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
             let mut monitor = Monitor::quiet();
             monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
             crate::commands::transient::transient(
                 &preset,
                 &run,
+                &scene,
                 &out,
                 false,
                 scene.threads,

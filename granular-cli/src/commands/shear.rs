@@ -115,15 +115,7 @@ pub(crate) fn write_profile(
     let bytes = writer
         .into_inner()
         .map_err(|e| output_error(&path, e.into_error()))?;
-    // Every field is a number or a name without commas: the column is appended to each line.
-    let text: String = String::from_utf8_lossy(&bytes)
-        .lines()
-        .enumerate()
-        .map(|(k, line)| {
-            let last = if k == 0 { "scene" } else { scene };
-            format!("{line},{last}\n")
-        })
-        .collect();
+    let text = crate::report::with_scene_column(&String::from_utf8_lossy(&bytes), scene);
     std::fs::write(&path, text).map_err(|e| output_error(&path, e))?;
     Ok(())
 }

@@ -115,9 +115,16 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     let mut monitor = Monitor::quiet();
     monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
     monitor.halt_after = args.halt_after;
+    // The run as a scene, flags included.
+    let scene = granular_sim::io::scene::Scene {
+        preset: args.preset,
+        ..Default::default()
+    }
+    .as_transient(&run);
     let done = transient(
         &preset,
         &run,
+        &scene,
         &out,
         args.resume,
         args.common.threads.unwrap_or(1),
@@ -138,6 +145,7 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
 pub(crate) fn transient(
     preset: &Preset,
     run: &TransientRun,
+    scene: &granular_sim::io::scene::Scene,
     out: &Path,
     resume: bool,
     threads: usize,
@@ -146,6 +154,11 @@ pub(crate) fn transient(
     run.validate()?;
     run.check_steps(preset)?;
     granular_sim::io::files::check_writable_folder(out)?;
+    // The folder's scene.toml, written once the run is known to be valid, by the invocation
+    // that begins it (a resumption's flags must be the checkpoint's).
+    if !resume {
+        crate::commands::shear::write_file(out, "scene.toml", &scene.to_toml()?)?;
+    }
     monitor.checkpoint = Some(out.join("checkpoint.json"));
     let record = with_threads(threads, || {
         preset.visit_law(Transient {
@@ -159,7 +172,10 @@ pub(crate) fn transient(
         return Ok(false);
     };
     let report = verification::transient::analyse(&record)?;
-    print!("{}", crate::report::transient::write(&report, out)?);
+    print!(
+        "{}",
+        crate::report::transient::write(&report, &scene.identity()?, out)?
+    );
     Ok(true)
 }
 

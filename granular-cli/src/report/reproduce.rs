@@ -653,7 +653,14 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     std::fs::write(&findings_path, format!("{findings:#}\n"))
         .map_err(|e| output(&findings_path, e))?;
     figures(dir, data)?;
-    crate::report::transient::write(&data.transient, dir)?;
+    // The transient is DS1's (verification::plan).
+    let transient_scene = granular_sim::io::scene::Scene {
+        preset: PresetName::Ds1,
+        ..Default::default()
+    }
+    .as_transient(&data.plan.transient)
+    .identity()?;
+    crate::report::transient::write(&data.transient, &transient_scene, dir)?;
     let md = findings_markdown(data, seconds)?;
     let md_path = dir.join("REPRODUCTION.md");
     std::fs::write(&md_path, &md).map_err(|e| output(&md_path, e))?;

@@ -8,25 +8,31 @@ use std::fmt::Write as _;
 use std::path::Path;
 use verification::transient::{TransientReport, Window};
 
-/// Write `transient.csv`, `transient.json`, `fig4b.png` and `fig4c.png` into `out`; returns a
-/// short table for the terminal.
-pub fn write(report: &TransientReport, out: &Path) -> Result<String, SimError> {
+/// Write `transient.csv` (a last column `scene`, the run's scene identity, on every row),
+/// `transient.json` (with `scene`), `fig4b.png` and `fig4c.png` into `out`; returns a short
+/// table for the terminal.
+pub fn write(report: &TransientReport, scene: &str, out: &Path) -> Result<String, SimError> {
     let output = |path: &Path, message: String| SimError::output(path, message);
     std::fs::create_dir_all(out).map_err(|e| output(out, e.to_string()))?;
     let csv_path = out.join("transient.csv");
-    let mut writer =
-        csv::Writer::from_path(&csv_path).map_err(|e| output(&csv_path, e.to_string()))?;
+    let mut writer = csv::Writer::from_writer(Vec::new());
     for w in &report.windows {
         writer
             .serialize(w)
             .map_err(|e| output(&csv_path, e.to_string()))?;
     }
-    writer
-        .flush()
-        .map_err(|e| output(&csv_path, e.to_string()))?;
+    let bytes = writer
+        .into_inner()
+        .map_err(|e| output(&csv_path, e.into_error().to_string()))?;
+    let text = crate::report::with_scene_column(&String::from_utf8_lossy(&bytes), scene);
+    std::fs::write(&csv_path, text).map_err(|e| output(&csv_path, e.to_string()))?;
     let json_path = out.join("transient.json");
+    let mut value = serde_json::to_value(report).map_err(|e| output(&json_path, e.to_string()))?;
+    if let Some(object) = value.as_object_mut() {
+        object.insert("scene".into(), scene.into());
+    }
     let json =
-        serde_json::to_string_pretty(report).map_err(|e| output(&json_path, e.to_string()))?;
+        serde_json::to_string_pretty(&value).map_err(|e| output(&json_path, e.to_string()))?;
     std::fs::write(&json_path, json + "\n").map_err(|e| output(&json_path, e.to_string()))?;
     let series = |label: &str, mark: Mark, k: usize, value: fn(&Window) -> f64| Series {
         label: label.into(),

@@ -299,6 +299,29 @@ impl Scene {
         }
     }
 
+    /// This scene as the transient `run` between rough walls (its material, grains and cell
+    /// kept): what a transient's folder and rows are labelled with.
+    pub fn as_transient(&self, run: &TransientRun) -> Self {
+        Self {
+            particles: run.particles,
+            seed: run.seed,
+            dt_fraction: run.dt_fraction,
+            max_steps: run.max_steps,
+            boundary: BoundaryKind::Walls,
+            protocol: Protocol::Transient {
+                from: run.from,
+                to: run.to,
+                preshear_strain: run.preshear_strain,
+                strain: run.strain,
+                windows: run.windows,
+                layer_fraction: run.layer_fraction,
+                global_damping: run.global_damping,
+                wall_drag: run.wall_drag,
+            },
+            ..self.clone()
+        }
+    }
+
     /// The scene's identity: FNV-1a (64 bits) of its resolved TOML ([`Scene::to_toml`]), as
     /// 16 hexadecimal digits. Two runs with one identity ran the same scene (threads aside).
     pub fn identity(&self) -> Result<String, SimError> {
