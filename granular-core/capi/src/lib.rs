@@ -1,7 +1,8 @@
 //! C ABI over granular-core (`include/granular.h`): create a LAMMPS-family contact law with the
 //! same validation as the Rust API, evaluate one contact into forces, torques, the updated
-//! history and the ledger. Errors are status codes with a thread-local message; panics are
-//! caught at the boundary and reported as [`GRANULAR_PANIC`].
+//! history and the ledger, or many contacts in one call ([`evaluate_many`], forces-only ones in
+//! SIMD lanes). Errors are status codes with a thread-local message; panics are caught at the
+//! boundary and reported as [`GRANULAR_PANIC`].
 
 use granular_core::{
     Attraction, Body, ContactForces, ContactKinematics, ContactLaw, ContactLedger, Hertz,
