@@ -1,7 +1,7 @@
 //! # verification
 //!
 //! The paper's reproduction as a library, and `cargo test` as physics verification:
-//! - [`plan`]: what to run (the quick, full and suite-sized plans) and the [`plan::Data`] it
+//! - [`plan`]: what to run (the quick, paper-sized and suite-sized plans) and the [`plan::Data`] it
 //!   collects;
 //! - [`transient`]: the transient's analysis (the fits of Eqs. 10 and 11, Eq. 6);
 //! - [`findings`]: each of the paper's seven findings judged once, by one `check`;

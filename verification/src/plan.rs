@@ -54,28 +54,19 @@ impl Plan {
         }
     }
 
-    /// `--full`: the paper's 10,000 grains, 13 I log-spaced from 0.001 to 1, strain 5 per
-    /// point; the transient from I = 0.001 to 0.5.
-    pub fn full() -> Self {
-        Self {
-            presets: vec![PresetName::Ds1, PresetName::Ds2, PresetName::Ds3],
-            inertial: (0..13)
-                .map(|k| 10f64.powf(-3.0 + 0.25 * f64::from(k)))
-                .collect(),
-            template: ShearRun {
-                particles: 10_000,
-                inertial: 0.0,
-                transient_strain: 1.0,
-                strain: 5.0,
-                blocks: 5,
-                seed: 1,
-                dt_fraction: 0.02,
-                max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
-                ledger: true,
-            },
-            transient: TransientRun::paper(10_000),
-            replicas: 1,
-        }
+    /// `--paper`: the paper's 10,000 grains in every sweep and in the transient, everything
+    /// else as [`Plan::quick`] (the same nine I from 0.01 to 1, strain 2 a point, the transient
+    /// from I = 0.01 to 0.5), so that the two differ in size alone.
+    pub fn paper() -> Self {
+        Self::quick().with_particles(PAPER_PARTICLES)
+    }
+
+    /// The same plan with `particles` grains in every sweep and in the transient (a size
+    /// series: `granular reproduce --particles N`).
+    pub fn with_particles(mut self, particles: usize) -> Self {
+        self.template.particles = particles;
+        self.transient.particles = particles;
+        self
     }
 
     /// How many independent values each point's error comes from, `n` in Student's t with
@@ -99,6 +90,9 @@ impl Plan {
         plan
     }
 }
+
+/// The paper's system size: grains of each sweep and of the transient.
+pub const PAPER_PARTICLES: usize = 10_000;
 
 /// The runs of a plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -246,6 +240,22 @@ mod tests {
 
     /// A point's error comes from its run's blocks, or from the replicas where there are several:
     /// finding 1's Student-t takes one fewer degrees of freedom than these.
+    #[test]
+    fn the_paper_plan_is_the_quick_one_at_the_papers_size() {
+        let paper = Plan::paper();
+        assert_eq!(paper.template.particles, super::PAPER_PARTICLES);
+        assert_eq!(paper.transient.particles, super::PAPER_PARTICLES);
+        // Everything else as the quick plan: a size series differs in size alone.
+        assert_eq!(
+            paper.clone().with_particles(500).template,
+            Plan::quick().template
+        );
+        let mut quick = Plan::quick().with_particles(super::PAPER_PARTICLES);
+        assert_eq!(quick, paper);
+        quick.transient.particles = 1000;
+        assert_eq!(quick.transient, Plan::quick().transient);
+    }
+
     #[test]
     fn errors_come_from_the_blocks_or_the_replicas() {
         let mut plan = Plan::quick();

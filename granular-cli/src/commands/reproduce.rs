@@ -5,14 +5,19 @@ use crate::with_threads;
 
 #[derive(clap::Args)]
 pub(crate) struct ReproduceArgs {
-    /// Quick (the default): 500 grains, I from 0.01 to 1, about 6 minutes on 2 cores.
-    #[arg(long, conflicts_with = "full")]
+    /// Quick (the default): 500 grains a sweep and 1000 in the transient, I from 0.01 to 1.
+    #[arg(long, conflicts_with = "paper")]
     pub(crate) quick: bool,
-    /// Full: 10,000 grains, I from 0.001 to 1; a day or more on 2 cores (README); resumes
-    /// from the checkpoints in the run folder.
+    /// The paper's size: 10,000 grains in every sweep and in the transient, the quick plan
+    /// otherwise; hours on 2 cores (docs/usage.md). Resumes from the run folder's checkpoints.
     #[arg(long)]
-    pub(crate) full: bool,
-    /// Run folder (default runs/reproduce-quick or runs/reproduce-full).
+    pub(crate) paper: bool,
+    /// Grains of every sweep and of the transient, the plan otherwise unchanged (a size
+    /// series).
+    #[arg(long)]
+    pub(crate) particles: Option<usize>,
+    /// Run folder (default runs/reproduce-quick or runs/reproduce-paper, with -nN after it
+    /// when --particles N is given).
     #[arg(long)]
     pub(crate) out: Option<std::path::PathBuf>,
     /// Threads (the presets and the transient run side by side on them).
@@ -29,11 +34,15 @@ pub(crate) struct ReproduceArgs {
 
 pub(crate) fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
     use verification::{Plan, collect};
-    let (mut plan, name) = if args.full {
-        (Plan::full(), "full")
+    let (mut plan, mut name) = if args.paper {
+        (Plan::paper(), "paper".to_string())
     } else {
-        (Plan::quick(), "quick")
+        (Plan::quick(), "quick".to_string())
     };
+    if let Some(particles) = args.particles {
+        plan = plan.with_particles(particles);
+        name = format!("{name}-n{particles}");
+    }
     if args.replicas == 0 {
         return Err(crate::error::invalid(
             "--replicas 0: at least one replica is needed",
