@@ -124,3 +124,47 @@ fn a_shear_between_walls_resumed_in_its_settling_or_its_blocks_is_bit_identical(
         assert_eq!(resumed_profile, profile);
     }
 }
+
+/// The reproduction's transient (`resumable_transient`): stopped after its second checkpoint
+/// (one after every unit) and called again, it finishes with the uninterrupted record to the
+/// bit; called once more, it reads that record back from the finished run's checkpoint; a
+/// checkpoint of another transient is refused naming the file.
+#[test]
+fn a_transient_resumes_from_its_file() {
+    use granular_sim::protocol::runner::resumable_transient;
+    let preset = Preset::named("ds1").unwrap();
+    let dir = std::env::temp_dir().join(format!("granular-resumable-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("transient.json");
+    let _ = std::fs::remove_file(&file);
+    let (mut sim, mut state) = TransientState::begin(&preset, &small()).unwrap();
+    let whole = drive_transient(&mut sim, &mut state, &mut Monitor::quiet())
+        .unwrap()
+        .unwrap();
+    let monitor = |halt_after| Monitor {
+        checkpoint: Some(file.clone()),
+        checkpoint_every: std::time::Duration::ZERO,
+        halt_after,
+        ..Monitor::quiet()
+    };
+    let halted = resumable_transient(&preset, &small(), &mut monitor(Some(2))).unwrap();
+    assert!(halted.is_none(), "the transient did not halt");
+    let resumed = resumable_transient(&preset, &small(), &mut monitor(None)).unwrap();
+    assert_eq!(resumed.as_ref(), Some(&whole));
+    let written = std::fs::metadata(&file).unwrap().modified().unwrap();
+    let read_back = resumable_transient(&preset, &small(), &mut monitor(None)).unwrap();
+    assert_eq!(read_back.as_ref(), Some(&whole));
+    assert_eq!(
+        std::fs::metadata(&file).unwrap().modified().unwrap(),
+        written,
+        "the finished transient ran again"
+    );
+    let other = TransientRun { to: 0.4, ..small() };
+    let error = resumable_transient(&preset, &other, &mut monitor(None)).unwrap_err();
+    let message = error.to_string();
+    assert!(
+        message.contains("transient.json") && message.contains("another transient"),
+        "{message}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,24 +1,29 @@
-//! A sweep interrupted between points resumes from its checkpoint with the same results; a
-//! checkpoint made for other runs is refused with a message naming the file.
+//! A sweep interrupted between points or within one resumes from its checkpoints with the same
+//! results; a checkpoint made for other runs is refused with a message naming the file.
 
 use granular_sim::presets::Preset;
 use granular_sim::protocol::shear::ShearRun;
 use granular_sim::protocol::sweep::resumable_points;
 
-#[test]
-fn a_sweep_resumes_from_its_checkpoint() {
-    let preset = Preset::named("ds1").unwrap();
-    let template = ShearRun {
+/// Two short points of 80 grains from the packing of `seed`.
+fn small(seed: u64) -> ShearRun {
+    ShearRun {
         particles: 80,
         inertial: 0.0,
         transient_strain: 0.25,
         strain: 0.3,
         blocks: 2,
-        seed: 4,
+        seed,
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
         ledger: true,
-    };
+    }
+}
+
+#[test]
+fn a_sweep_resumes_from_its_checkpoint() {
+    let preset = Preset::named("ds1").unwrap();
+    let template = small(4);
     let path = std::env::temp_dir().join(format!(
         "granular-sweep-checkpoint-{}.json",
         std::process::id()
@@ -81,6 +86,83 @@ fn a_sweep_resumes_from_its_checkpoint() {
         b.particle_steps_per_second = a.particle_steps_per_second;
         assert_eq!(*a, b, "the resumed sweep differs");
     }
+}
+
+/// A sweep stopped within its second point (after the running point's third checkpoint, one
+/// after every unit of the run) and started again resumes that point from its checkpoint: the
+/// summaries are the uninterrupted sweep's to the bit (but the throughput, a wall-clock figure),
+/// the point's checkpoint is gone once the point is done, and a stale one (of the first point,
+/// left as if the run had been stopped between its two writes) is ignored.
+#[test]
+fn a_sweep_resumes_within_a_point() {
+    use granular_sim::protocol::sweep::{PointCheckpoints, halting_points, point_checkpoint};
+    let preset = Preset::named("ds1").unwrap();
+    let template = small(5);
+    let inertial = [0.3, 0.6];
+    let path = std::env::temp_dir().join(format!(
+        "granular-sweep-point-checkpoint-{}.json",
+        std::process::id()
+    ));
+    let point = point_checkpoint(&path);
+    let _ = std::fs::remove_file(&path);
+    let _ = std::fs::remove_file(&point);
+    let sweep = |halt_after| {
+        halting_points(
+            preset.law().unwrap(),
+            &preset,
+            &inertial,
+            &template,
+            Some(&path),
+            PointCheckpoints {
+                every: std::time::Duration::ZERO,
+                halt_after,
+            },
+            |_| Ok(()),
+        )
+        .unwrap()
+    };
+    let whole = resumable_points(
+        preset.law().unwrap(),
+        &preset,
+        &inertial,
+        &template,
+        None,
+        |_| Ok(()),
+    )
+    .unwrap();
+    // Stopped in the first point, its checkpoint kept aside as a stale one for later.
+    assert!(sweep(Some((0, 2))).is_none());
+    let stale = std::fs::read(&point).unwrap();
+    std::fs::remove_file(&point).unwrap();
+    assert!(sweep(Some((1, 3))).is_none(), "the sweep did not halt");
+    assert!(point.exists(), "no checkpoint of the running point");
+    let after_first = std::fs::read(&path).unwrap();
+    let same_as_whole = |resumed: &[granular_sim::measure::summary::ShearSummary]| {
+        assert_eq!(resumed.len(), whole.len());
+        for (a, b) in whole.iter().zip(resumed) {
+            let mut b = b.clone();
+            b.particle_steps_per_second = a.particle_steps_per_second;
+            assert_eq!(*a, b, "the resumed sweep differs");
+        }
+    };
+    // The point resumes from its checkpoint, not from the start: a step count 1000 ahead in
+    // the checkpoint comes out in the summary.
+    let halted = std::fs::read(&point).unwrap();
+    let mut ahead: serde_json::Value = serde_json::from_slice(&halted).unwrap();
+    let steps = ahead["sim"]["steps"].as_u64().unwrap();
+    ahead["sim"]["steps"] = (steps + 1000).into();
+    std::fs::write(&point, serde_json::to_vec(&ahead).unwrap()).unwrap();
+    let from_ahead = sweep(None).expect("the resumed sweep halted");
+    assert_eq!(from_ahead[1].steps, whole[1].steps + 1000);
+    std::fs::write(&path, &after_first).unwrap();
+    std::fs::write(&point, halted).unwrap();
+    same_as_whole(&sweep(None).expect("the resumed sweep halted"));
+    assert!(!point.exists(), "the finished point's checkpoint is left");
+    // The first point done and a stale checkpoint of it beside: point 1 runs from the start.
+    std::fs::write(&path, after_first).unwrap();
+    std::fs::write(&point, stale).unwrap();
+    same_as_whole(&sweep(None).expect("the sweep halted"));
+    std::fs::remove_file(&path).unwrap();
 }
 
 /// Replicated sweeps are the single sweeps from consecutive seeds, combined point by point:

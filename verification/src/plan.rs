@@ -122,8 +122,10 @@ impl Data {
 
 /// Run the sweeps (presets and their replicas in parallel) and the transient; `progress` is
 /// told each point. With `checkpoints`, each sweep saves its state after every point into that
-/// folder (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...) and
-/// resumes from it.
+/// folder (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...) and its
+/// running point beside it (`sweep-ds1.point.json`) every
+/// [`granular_sim::protocol::sweep::POINT_CHECKPOINT_EVERY`], the transient into
+/// `transient.json` as often and once finished, and each resumes from its file.
 pub fn collect(
     plan: &Plan,
     checkpoints: Option<&std::path::Path>,
@@ -192,7 +194,22 @@ pub fn collect(
                 Ok((Some((*name, points)), None))
             }
             Job::Transient => {
-                let report = transient(&Preset::new(PresetName::Ds1)?, &plan.transient)?;
+                let preset = Preset::new(PresetName::Ds1)?;
+                let report = match checkpoints {
+                    None => transient(&preset, &plan.transient)?,
+                    Some(dir) => {
+                        use granular_sim::protocol::runner::{Monitor, resumable_transient};
+                        let mut monitor = Monitor {
+                            checkpoint: Some(dir.join("transient.json")),
+                            checkpoint_every: granular_sim::protocol::sweep::POINT_CHECKPOINT_EVERY,
+                            ..Monitor::quiet()
+                        };
+                        let record =
+                            resumable_transient(&preset, &plan.transient, &mut monitor)?
+                                .ok_or_else(|| Error::Invalid("the transient halted".into()))?;
+                        crate::transient::analyse(&record)?
+                    }
+                };
                 progress("transient done");
                 Ok((None, Some(report)))
             }

@@ -159,6 +159,49 @@ pub fn drive_transient<N: Normal, D: Damping, T: Tangential>(
     }
 }
 
+/// The presets' transient with its checkpoint in `monitor.checkpoint` (required), resumed from
+/// it where the file exists: its record, or `None` where it halted as `monitor` asks. A
+/// checkpoint of another run is refused naming the file. The finished run is checkpointed too,
+/// so that calling again reads the record back without running it.
+pub fn resumable_transient(
+    preset: &crate::presets::Preset,
+    run: &crate::protocol::transient::TransientRun,
+    monitor: &mut Monitor,
+) -> Result<Option<TransientRecord>, SimError> {
+    let file = monitor
+        .checkpoint
+        .clone()
+        .ok_or_else(|| SimError::Invalid("a resumable transient needs a checkpoint file".into()))?;
+    let (mut sim, mut state) = if file.exists() {
+        let TransientCheckpoint { sim, state, .. } = load_transient_checkpoint(&file)?;
+        if state.run != *run || *sim.law() != preset.law()? {
+            return Err(SimError::input(
+                &file,
+                "the checkpoint was made for another transient (grains, law, rates or strains); \
+                 remove it or choose another folder",
+            ));
+        }
+        (sim, state)
+    } else {
+        TransientState::begin(preset, run)?
+    };
+    let begun_finished = state.finished();
+    let Some(record) = drive_transient(&mut sim, &mut state, monitor)? else {
+        return Ok(None);
+    };
+    if !begun_finished {
+        save_json(
+            &file,
+            &UnitRef {
+                format: CHECKPOINT_FORMAT,
+                sim: &sim,
+                state: &state,
+            },
+        )?;
+    }
+    Ok(Some(record))
+}
+
 #[derive(serde::Serialize)]
 #[serde(bound(serialize = "S: serde::Serialize, N: Normal, D: Damping, T: Tangential"))]
 struct UnitRef<'a, S, N, D, T: Tangential> {

@@ -1,5 +1,6 @@
 //! A sweep in inertial number: one preparation, then steady shear at each I in turn, each
-//! started from the previous state, resumable from a checkpoint after each point.
+//! started from the previous state, resumable from a checkpoint after each point and from one
+//! of the running point.
 
 use crate::SimError;
 use crate::law_choice::{Damping, Normal, Tangential};
@@ -7,10 +8,12 @@ use crate::measure::replicas::{Replicated, replicated_sweeps};
 use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
 use crate::protocol::prepare::prepare_with;
-use crate::protocol::shear::{ShearRun, shear};
+use crate::protocol::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
+use crate::protocol::shear::{ShearRun, ShearState, shear};
 use crate::simulation::Simulation;
 use granular_core::{ContactLaw, Hertz, HistorySpring, Viscoelastic};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 /// One preparation of `preset`'s grains made of `law`, then steady shear at each I of
 /// `inertial` in turn, each started from the previous state; `each` sees every summary as it
@@ -41,17 +44,72 @@ pub struct SweepCheckpoint<N = Hertz, D = Viscoelastic, T: Tangential = HistoryS
     pub summaries: Vec<ShearSummary>,
 }
 
+/// Wall time between checkpoints of a sweep's running point ([`resumable_points`]).
+pub const POINT_CHECKPOINT_EVERY: Duration = Duration::from_secs(300);
+
+/// How a resumable sweep checkpoints its running point: every `every` of wall time, and, to
+/// test resuming, a stop as if the run were interrupted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointCheckpoints {
+    /// Wall time between checkpoints of the running point.
+    pub every: Duration,
+    /// `(p, k)`: stop after the k-th checkpoint of point p (the index into the sweep's I) that
+    /// this call runs (`None`: run to the end).
+    pub halt_after: Option<(usize, usize)>,
+}
+
+impl Default for PointCheckpoints {
+    fn default() -> Self {
+        Self {
+            every: POINT_CHECKPOINT_EVERY,
+            halt_after: None,
+        }
+    }
+}
+
+/// The running point's checkpoint beside the sweep's `checkpoint`: `sweep-ds1.json` keeps
+/// its running point in `sweep-ds1.point.json`.
+pub fn point_checkpoint(checkpoint: &Path) -> PathBuf {
+    checkpoint.with_extension("point.json")
+}
+
 /// [`points`], with a checkpoint written after each point to `checkpoint` (when given) and
-/// read back at the start, so that an interrupted sweep loses at most the point it was on.
-/// A checkpoint made for other runs is an error naming the file.
+/// read back at the start, and the running point checkpointed beside it every
+/// [`POINT_CHECKPOINT_EVERY`] ([`point_checkpoint`]), so that an interrupted sweep loses at most
+/// that much of the point it was on. A sweep checkpoint made for other runs is an error naming
+/// the file; a point checkpoint of another point (left by an interruption between the two
+/// writes) is ignored and overwritten.
 pub fn resumable_points<N: Normal, D: Damping, T: Tangential>(
     law: ContactLaw<N, D, T>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
     checkpoint: Option<&Path>,
-    mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
+    each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Vec<ShearSummary>, SimError> {
+    halting_points(
+        law,
+        preset,
+        inertial,
+        template,
+        checkpoint,
+        PointCheckpoints::default(),
+        each,
+    )?
+    .ok_or_else(|| SimError::Invalid("the sweep halted without a halt asked for".into()))
+}
+
+/// [`resumable_points`] with the running point's checkpoints as `points` says: the summaries,
+/// or `None` where it halted as asked.
+pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
+    law: ContactLaw<N, D, T>,
+    preset: &Preset,
+    inertial: &[f64],
+    template: &ShearRun,
+    checkpoint: Option<&Path>,
+    point_checkpoints: PointCheckpoints,
+    mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
+) -> Result<Option<Vec<ShearSummary>>, SimError> {
     if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
         return Err(SimError::Invalid(format!(
             "inertial number I = {i} must be positive"
@@ -89,12 +147,36 @@ pub fn resumable_points<N: Normal, D: Damping, T: Tangential>(
     for summary in &summaries {
         each(summary)?;
     }
-    for &target in &inertial[summaries.len()..] {
+    for (index, &target) in inertial.iter().enumerate().skip(summaries.len()) {
         let run = ShearRun {
             inertial: target,
             ..*template
         };
-        let summary = shear(&mut sim, &run, preset)?;
+        let summary = match checkpoint {
+            None => shear(&mut sim, &run, preset)?,
+            Some(path) => {
+                let file = point_checkpoint(path);
+                let mut state = match running_point(&file, &run, &law)? {
+                    Some(resumed) => {
+                        sim = resumed.sim;
+                        resumed.state
+                    }
+                    None => ShearState::begin(&mut sim, &run, preset)?,
+                };
+                let mut monitor = Monitor {
+                    checkpoint: Some(file.clone()),
+                    checkpoint_every: point_checkpoints.every,
+                    halt_after: point_checkpoints
+                        .halt_after
+                        .and_then(|(p, k)| (p == index).then_some(k)),
+                    ..Monitor::quiet()
+                };
+                match drive(&mut sim, &mut state, &mut monitor)? {
+                    Outcome::Finished(summary) => *summary,
+                    Outcome::Halted => return Ok(None),
+                }
+            }
+        };
         each(&summary)?;
         summaries.push(summary);
         if let Some(path) = checkpoint {
@@ -107,9 +189,26 @@ pub fn resumable_points<N: Normal, D: Damping, T: Tangential>(
                     summaries: summaries.clone(),
                 },
             )?;
+            let file = point_checkpoint(path);
+            if file.exists() {
+                std::fs::remove_file(&file).map_err(|e| SimError::output(&file, e))?;
+            }
         }
     }
-    Ok(summaries)
+    Ok(Some(summaries))
+}
+
+/// The running point's checkpoint in `file`, if there is one of the point `run` with `law`.
+fn running_point<N: Normal, D: Damping, T: Tangential>(
+    file: &Path,
+    run: &ShearRun,
+    law: &ContactLaw<N, D, T>,
+) -> Result<Option<ShearCheckpoint<N, D, T>>, SimError> {
+    if !file.exists() {
+        return Ok(None);
+    }
+    let saved = load_checkpoint::<N, D, T>(file)?;
+    Ok((saved.state.run == *run && saved.sim.law() == law).then_some(saved))
 }
 
 /// `replicas` independent sweeps of the same points (packings from the seeds `template.seed`,
