@@ -3,6 +3,7 @@
 //! The paper's reproduction as a library, and `cargo test` as physics verification:
 //! - [`plan`]: what to run (the quick, paper-sized and suite-sized plans) and the [`plan::Data`] it
 //!   collects;
+//! - [`series`]: the size and parameter series of the paper-scale reproduction;
 //! - [`transient`]: the transient's analysis (the fits of Eqs. 10 and 11, Eq. 6);
 //! - [`findings`]: each of the paper's seven findings judged once, by one `check`;
 //! - [`collisions`]: helpers the collision tests share.
@@ -15,6 +16,7 @@
 pub mod collisions;
 pub mod findings;
 pub mod plan;
+pub mod series;
 pub mod transient;
 
 pub use plan::{Data, Plan, collect};

@@ -4,6 +4,7 @@
 //! ([`crate::findings`]).
 
 use crate::Error;
+use crate::series::SeriesSweep;
 use crate::transient::{TransientReport, transient};
 use granular_sim::SimError;
 use granular_sim::measure::summary::ShearSummary;
@@ -27,6 +28,10 @@ pub struct Plan {
     /// Independent sweeps of each preset (packings from consecutive seeds), combined point by
     /// point; 1 unless asked for.
     pub replicas: usize,
+    /// The size and parameter series: further sweeps of the same I, each from one packing
+    /// (empty but at the paper's size; not written where empty).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub series: Vec<SeriesSweep>,
 }
 
 impl Plan {
@@ -51,14 +56,19 @@ impl Plan {
             },
             transient,
             replicas: 1,
+            series: Vec::new(),
         }
     }
 
     /// `--paper`: the paper's 10,000 grains in every sweep and in the transient, everything
     /// else as [`Plan::quick`] (the same nine I from 0.01 to 1, strain 2 a point, the transient
-    /// from I = 0.01 to 0.5), so that the two differ in size alone.
+    /// from I = 0.01 to 0.5), so that the two differ in size alone; and the size and parameter
+    /// series ([`crate::series::paper_series`]).
     pub fn paper() -> Self {
-        Self::quick().with_particles(PAPER_PARTICLES)
+        Self {
+            series: crate::series::paper_series(),
+            ..Self::quick().with_particles(PAPER_PARTICLES)
+        }
     }
 
     /// The same plan with `particles` grains in every sweep and in the transient (a size
@@ -108,6 +118,8 @@ pub struct Data {
     pub block_errors: Vec<(PresetName, Vec<ShearSummary>)>,
     /// The transient.
     pub transient: TransientReport,
+    /// Each sweep of the plan's series with its points (block errors), in the plan's order.
+    pub series: Vec<(SeriesSweep, Vec<ShearSummary>)>,
 }
 
 impl Data {
@@ -143,12 +155,15 @@ pub fn collect(
         /// A preset's sweep from the packing of this seed.
         Sweep(PresetName, u64),
         Transient,
+        /// The series' sweep of this index.
+        Series(usize),
     }
-    /// A sweep or the transient.
-    type Outcome = (
-        Option<(PresetName, Vec<ShearSummary>)>,
-        Option<TransientReport>,
-    );
+    /// A sweep, the transient or a series' sweep.
+    enum Outcome {
+        Sweep(PresetName, Vec<ShearSummary>),
+        Transient(Box<TransientReport>),
+        Series(usize, Vec<ShearSummary>),
+    }
     let seed = plan.template.seed;
     let last = seed.checked_add(plan.replicas as u64 - 1).ok_or_else(|| {
         Error::Invalid(format!(
@@ -156,12 +171,33 @@ pub fn collect(
             plan.replicas
         ))
     })?;
-    let jobs: Vec<Job> = plan
-        .presets
-        .iter()
-        .flat_map(|p| (seed..=last).map(|s| Job::Sweep(*p, s)))
+    // The series first: their sweeps are small, so that an invocation stopped early has them.
+    let jobs: Vec<Job> = (0..plan.series.len())
+        .map(Job::Series)
+        .chain(
+            plan.presets
+                .iter()
+                .flat_map(|p| (seed..=last).map(|s| Job::Sweep(*p, s))),
+        )
         .chain(std::iter::once(Job::Transient))
         .collect();
+    // One sweep of the plan's I, checkpointed in `file` of the folder, each point told.
+    let sweep_points = |preset: &Preset, template: &ShearRun, file: &str, label: &str| {
+        granular_sim::protocol::sweep::resumable_points(
+            preset.law()?,
+            preset,
+            &plan.inertial,
+            template,
+            checkpoints.map(|d| d.join(file)).as_deref(),
+            |s| {
+                progress(&format!(
+                    "{label}: I = {:.4}, mu_eq7 = {:.4}",
+                    s.inertial_number.mean, s.mu_eq7_total.mean
+                ));
+                Ok(())
+            },
+        )
+    };
     let results: Vec<Result<Outcome, Error>> = jobs
         .par_iter()
         .map(|job| match job {
@@ -172,26 +208,25 @@ pub fn collect(
                 } else {
                     format!("sweep-{name}-seed{replica_seed}.json")
                 };
-                let checkpoint = checkpoints.map(|d| d.join(file));
                 let template = ShearRun {
                     seed: *replica_seed,
                     ..plan.template
                 };
-                let points = granular_sim::protocol::sweep::resumable_points(
-                    preset.law()?,
-                    &preset,
-                    &plan.inertial,
-                    &template,
-                    checkpoint.as_deref(),
-                    |s| {
-                        progress(&format!(
-                            "{name} (seed {replica_seed}): I = {:.4}, mu_eq7 = {:.4}",
-                            s.inertial_number.mean, s.mu_eq7_total.mean
-                        ));
-                        Ok(())
-                    },
-                )?;
-                Ok((Some((*name, points)), None))
+                let label = format!("{name} (seed {replica_seed})");
+                let points = sweep_points(&preset, &template, &file, &label)?;
+                Ok(Outcome::Sweep(*name, points))
+            }
+            Job::Series(k) => {
+                let sweep = &plan.series[*k];
+                let label = sweep.label();
+                let preset = sweep.preset()?;
+                let template = ShearRun {
+                    particles: sweep.particles,
+                    ..plan.template
+                };
+                let file = format!("series-{label}.json");
+                let points = sweep_points(&preset, &template, &file, &format!("series {label}"))?;
+                Ok(Outcome::Series(*k, points))
             }
             Job::Transient => {
                 let preset = Preset::new(PresetName::Ds1)?;
@@ -211,17 +246,18 @@ pub fn collect(
                     }
                 };
                 progress("transient done");
-                Ok((None, Some(report)))
+                Ok(Outcome::Transient(Box::new(report)))
             }
         })
         .collect();
     let mut runs: Vec<(PresetName, Vec<ShearSummary>)> = Vec::new();
     let mut report = None;
+    let mut series = Vec::new();
     for result in results {
-        let (sweep, transient) = result?;
-        runs.extend(sweep);
-        if transient.is_some() {
-            report = transient;
+        match result? {
+            Outcome::Sweep(name, points) => runs.push((name, points)),
+            Outcome::Transient(transient) => report = Some(*transient),
+            Outcome::Series(k, points) => series.push((plan.series[k].clone(), points)),
         }
     }
     let (sweeps, block_errors) = if plan.replicas == 1 {
@@ -248,6 +284,7 @@ pub fn collect(
         sweeps,
         block_errors,
         transient: report.ok_or_else(|| Error::Invalid("the transient did not run".into()))?,
+        series,
     })
 }
 
@@ -267,7 +304,9 @@ mod tests {
             paper.clone().with_particles(500).template,
             Plan::quick().template
         );
+        assert_eq!(paper.series, crate::series::paper_series());
         let mut quick = Plan::quick().with_particles(super::PAPER_PARTICLES);
+        quick.series = paper.series.clone();
         assert_eq!(quick, paper);
         quick.transient.particles = 1000;
         assert_eq!(quick.transient, Plan::quick().transient);

@@ -213,3 +213,38 @@ fn finding_7_transient_eq6_tracks_eq7() {
     println!("max |mu_t| over the second half {:.4}", v.late_mu_t);
     judge(7, &v.claims());
 }
+
+/// A series row judges a sweep as the findings do: its exponents, slope and crossover are
+/// those of findings 2 to 5 on the same points (the series table of the paper-scale
+/// reproduction is made of these rows), and the table has one line per row.
+#[test]
+fn series_rows_are_the_findings_on_one_sweep() {
+    use granular_sim::names::Named;
+    use granular_sim::presets::{Preset, PresetName};
+    use verification::series::{row, table};
+    let data = data();
+    let mut rows = Vec::new();
+    for name in [PresetName::Ds1, PresetName::Ds2, PresetName::Ds3] {
+        let points = data.sweep(name).expect("the sweep");
+        let r = row(name.name(), &Preset::new(name).unwrap(), points).unwrap();
+        assert_eq!(r.coordination, f3::coordination_scaling(points).unwrap());
+        assert_eq!(r.dissipation, f4::dissipation_scaling(points).unwrap());
+        assert_eq!(r.crossover, f5::crossover(points));
+        let fits = f2::rate_strengthening(points).unwrap();
+        let b = fits
+            .log_linear
+            .parameters
+            .iter()
+            .find(|p| p.name == "b")
+            .unwrap();
+        assert_eq!(r.slope, (b.value, b.lower, b.upper));
+        assert_eq!(r.particles, Plan::verification().template.particles);
+        rows.push(r);
+    }
+    let text = table(&rows);
+    println!("{text}");
+    assert_eq!(text.lines().count(), 2 + rows.len());
+    for name in ["ds1", "ds2", "ds3"] {
+        assert!(text.contains(&format!("| {name} | 300 |")), "{text}");
+    }
+}

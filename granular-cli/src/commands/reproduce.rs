@@ -56,7 +56,7 @@ pub(crate) fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
     granular_sim::io::files::check_writable_folder(&out)?;
     let bar = crate::progress::bar(
         "reproduce",
-        (plan.presets.len() * plan.replicas * plan.inertial.len() + 1) as u64,
+        ((plan.presets.len() * plan.replicas + plan.series.len()) * plan.inertial.len() + 1) as u64,
         args.quiet,
     );
     let started = std::time::Instant::now();

@@ -7,7 +7,7 @@ use crate::report::plot::{Axes, Mark, Marker, PALETTE, REFERENCE, RGBColor, Seri
 use granular_sim::SimError;
 use granular_sim::measure::summary::{Estimate, ShearSummary};
 use granular_sim::names::Named;
-use granular_sim::presets::PresetName;
+use granular_sim::presets::{Preset, PresetName};
 use std::fmt::Write as _;
 use std::path::Path;
 use verification::Data;
@@ -378,6 +378,9 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
     finding_4(&mut md, &f4::check(data)?);
     finding_5(&mut md, &f5::check(data)?);
     finding_7(&mut md, data, &f7::check(data)?);
+    if !data.series.is_empty() {
+        series_markdown(&mut md, data)?;
+    }
     let _ = writeln!(
         md,
         "Figures: fig2a.png (and fig2a_log.png, the inset on log I), fig2b.png, fig3a.png, \
@@ -385,6 +388,68 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
          transient.json, findings.json."
     );
     Ok(md)
+}
+
+/// The size and parameter series beside the plan's own sweeps, each judged on findings 2 to 5
+/// ([`verification::series`]).
+fn series_markdown(md: &mut String, data: &Data) -> Result<(), Error> {
+    use verification::series::row;
+    let _ = writeln!(
+        md,
+        "## Size and parameter series (findings 2 to 5 on each sweep)\n\n\
+         The plan's sweeps at {} grains, then each preset at other sizes, then DS1 with one \
+         parameter of its material changed (`gamma_t` = `gamma_n` / 2 throughout). Block errors; \
+         intervals 95%; data in series.json.\n",
+        data.plan.template.particles
+    );
+    let mut rows = Vec::new();
+    let mut failed = Vec::new();
+    let own = data.sweeps.iter().map(|(name, points)| {
+        let label = format!("{name}-n{}", data.plan.template.particles);
+        (label, Preset::new(*name), points)
+    });
+    let series = data.series.iter().map(|(sweep, points)| {
+        (
+            sweep.label(),
+            sweep.preset().map_err(|e| e.to_string()),
+            points,
+        )
+    });
+    for (label, preset, points) in own
+        .map(|(l, p, s)| (l, p.map_err(|e| e.to_string()), s))
+        .chain(series)
+    {
+        match preset.and_then(|p| row(&label, &p, points).map_err(|e| e.to_string())) {
+            Ok(r) => rows.push(r),
+            Err(e) => failed.push(format!("{label}: {e}")),
+        }
+    }
+    let _ = writeln!(md, "{}", verification::series::table(&rows));
+    for f in failed {
+        let _ = writeln!(md, "Not judged: {f}.\n");
+    }
+    Ok(())
+}
+
+/// series.json: each series sweep, what it changes and its points as sweep.json writes them.
+fn series_json(dir: &Path, data: &Data) -> Result<(), SimError> {
+    let path = dir.join("series.json");
+    let sweeps: Vec<serde_json::Value> = data
+        .series
+        .iter()
+        .map(|(sweep, points)| {
+            serde_json::json!({
+                "label": sweep.label(),
+                "sweep": sweep,
+                "points": points
+                    .iter()
+                    .map(|s| crate::report::sweep::replicated_row(s, None, 1))
+                    .collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    std::fs::write(&path, format!("{:#}\n", serde_json::Value::Array(sweeps)))
+        .map_err(|e| output(&path, e))
 }
 
 fn yes_no(holds: bool) -> &'static str {
@@ -653,6 +718,9 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     std::fs::write(&findings_path, format!("{findings:#}\n"))
         .map_err(|e| output(&findings_path, e))?;
     figures(dir, data)?;
+    if !data.series.is_empty() {
+        series_json(dir, data)?;
+    }
     // The transient is DS1's (verification::plan).
     let transient_scene = granular_sim::io::scene::Scene {
         preset: PresetName::Ds1,

@@ -1,0 +1,84 @@
+//! The paper-scale plan's series run beside its sweeps: each series sweep is the sweep of its
+//! changed preset at its size, checkpointed under its label and read back from there.
+
+use granular_sim::presets::PresetName;
+use granular_sim::protocol::shear::ShearRun;
+use granular_sim::protocol::sweep::resumable_points;
+use granular_sim::protocol::transient::TransientRun;
+use verification::series::SeriesSweep;
+use verification::{Plan, collect};
+
+/// A plan of no preset sweeps, a small transient and two series sweeps (DS1 at 80 grains, DS1
+/// at 60 with mu_p 0.6): each series sweep's points are those of `resumable_points` on its
+/// preset and size to the bit (but the throughput, a wall-clock figure), each has its
+/// checkpoint `series-LABEL.json`, and a second collection reads them back unchanged.
+#[test]
+fn series_sweeps_are_their_presets_sweeps_and_resume() {
+    let mut plan = Plan::quick();
+    plan.presets = Vec::new();
+    plan.inertial = vec![0.3, 0.6];
+    plan.template.particles = 60;
+    plan.template.transient_strain = 0.25;
+    plan.template.strain = 0.3;
+    plan.template.blocks = 2;
+    plan.transient = TransientRun {
+        from: 0.1,
+        to: 0.5,
+        preshear_strain: 0.5,
+        strain: 0.5,
+        windows: 8,
+        ..TransientRun::paper(200)
+    };
+    plan.series = vec![
+        SeriesSweep::size(PresetName::Ds1, 80),
+        SeriesSweep {
+            mu_p: Some(0.6),
+            ..SeriesSweep::size(PresetName::Ds1, 60)
+        },
+    ];
+    let dir = std::env::temp_dir().join(format!("granular-series-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let data = collect(&plan, Some(&dir), &|_| {}).unwrap();
+    assert_eq!(data.series.len(), 2);
+    let same = |a: &[granular_sim::measure::summary::ShearSummary],
+                b: &[granular_sim::measure::summary::ShearSummary]| {
+        assert_eq!(a.len(), b.len());
+        for (a, b) in a.iter().zip(b) {
+            let mut b = b.clone();
+            b.particle_steps_per_second = a.particle_steps_per_second;
+            assert_eq!(*a, b);
+        }
+    };
+    for ((sweep, points), planned) in data.series.iter().zip(&plan.series) {
+        assert_eq!(sweep, planned);
+        let preset = sweep.preset().unwrap();
+        let direct = resumable_points(
+            preset.law().unwrap(),
+            &preset,
+            &plan.inertial,
+            &ShearRun {
+                particles: sweep.particles,
+                ..plan.template
+            },
+            None,
+            |_| Ok(()),
+        )
+        .unwrap();
+        same(points, &direct);
+        assert_eq!(points[0].particles, sweep.particles);
+        let file = dir.join(format!("series-{}.json", sweep.label()));
+        assert!(file.exists(), "{}", file.display());
+    }
+    assert_eq!(data.series[1].0.label(), "ds1-n60-mu_p0.6");
+    let again = collect(&plan, Some(&dir), &|_| {}).unwrap();
+    for ((_, a), (_, b)) in data.series.iter().zip(&again.series) {
+        same(a, b);
+    }
+    // The transient read back from its checkpoint (compared as printed: its unfitted terms
+    // are NaN, which equals nothing).
+    assert_eq!(
+        format!("{:?}", again.transient),
+        format!("{:?}", data.transient)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
