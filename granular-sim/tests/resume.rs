@@ -128,7 +128,7 @@ fn a_shear_between_walls_resumed_in_its_settling_or_its_blocks_is_bit_identical(
 /// The reproduction's transient (`resumable_transient`): stopped after its second checkpoint
 /// (one after every unit) and called again, it finishes with the uninterrupted record to the
 /// bit; called once more, it reads that record back from the finished run's checkpoint; a
-/// checkpoint of another transient is refused naming the file.
+/// checkpoint of another transient (another run, or other walls) is refused naming the file.
 #[test]
 fn a_transient_resumes_from_its_file() {
     use granular_sim::protocol::runner::resumable_transient;
@@ -166,5 +166,12 @@ fn a_transient_resumes_from_its_file() {
         message.contains("transient.json") && message.contains("another transient"),
         "{message}"
     );
+    // The same run between thicker walls is another transient too.
+    let thicker = Preset {
+        wall_thickness: 1.3,
+        ..preset.clone()
+    };
+    let error = resumable_transient(&thicker, &small(), &mut monitor(None)).unwrap_err();
+    assert!(error.to_string().contains("another transient"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

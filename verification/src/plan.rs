@@ -28,6 +28,11 @@ pub struct Plan {
     /// Independent sweeps of each preset (packings from consecutive seeds), combined point by
     /// point; 1 unless asked for.
     pub replicas: usize,
+    /// The thickness of the transient's wall layers where not the preset's (one largest grain):
+    /// two of DS1's largest grains at the paper's size, where a grain squeezed through a
+    /// one-grain wall at 2000 grains (not written where `None`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub transient_wall_thickness: Option<f64>,
     /// The size and parameter series: further sweeps of the same I, each from one packing
     /// (empty but at the paper's size; not written where empty).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -56,6 +61,7 @@ impl Plan {
             },
             transient,
             replicas: 1,
+            transient_wall_thickness: None,
             series: Vec::new(),
         }
     }
@@ -67,6 +73,7 @@ impl Plan {
     pub fn paper() -> Self {
         Self {
             series: crate::series::paper_series(),
+            transient_wall_thickness: Some(PAPER_WALL_THICKNESS),
             ..Self::quick().with_particles(PAPER_PARTICLES)
         }
     }
@@ -103,6 +110,9 @@ impl Plan {
 
 /// The paper's system size: grains of each sweep and of the transient.
 pub const PAPER_PARTICLES: usize = 10_000;
+
+/// The paper-size transient's wall layers: two of DS1's largest grains (1.2).
+pub const PAPER_WALL_THICKNESS: f64 = 2.4;
 
 /// The runs of a plan.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -229,7 +239,10 @@ pub fn collect(
                 Ok(Outcome::Series(*k, points))
             }
             Job::Transient => {
-                let preset = Preset::new(PresetName::Ds1)?;
+                let mut preset = Preset::new(PresetName::Ds1)?;
+                if let Some(thickness) = plan.transient_wall_thickness {
+                    preset.wall_thickness = thickness;
+                }
                 let report = match checkpoints {
                     None => transient(&preset, &plan.transient)?,
                     Some(dir) => {
@@ -307,6 +320,7 @@ mod tests {
         assert_eq!(paper.series, crate::series::paper_series());
         let mut quick = Plan::quick().with_particles(super::PAPER_PARTICLES);
         quick.series = paper.series.clone();
+        quick.transient_wall_thickness = Some(super::PAPER_WALL_THICKNESS);
         assert_eq!(quick, paper);
         quick.transient.particles = 1000;
         assert_eq!(quick.transient, Plan::quick().transient);

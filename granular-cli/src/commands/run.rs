@@ -105,6 +105,8 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
             let out = folder(args, &scene, &preset);
             refuse_a_run_folder(&out, args.overwrite)?;
             granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
+            // Labelled as `granular transient` labels it: the scene resolved as its run.
+            let scene = scene.as_transient(&run);
             let mut monitor = Monitor::quiet();
             monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
             crate::commands::transient::transient(

@@ -16,30 +16,36 @@ use std::path::Path;
 
 #[derive(clap::Args)]
 pub(crate) struct TransientArgs {
-    /// Preset (ds1, ds2, ds3; the paper used ds1).
-    #[arg(long, value_parser = named::<PresetName>(), default_value = "ds1")]
-    pub(crate) preset: PresetName,
+    /// A scene file (TOML): its grains, material and run keys, and its transient where its
+    /// [protocol] is one (kind = "transient"); the flags given override it.
+    #[arg(long, conflicts_with_all = ["preset", "quick"])]
+    pub(crate) scene: Option<std::path::PathBuf>,
+    /// Preset (ds1, ds2, ds3; default ds1, the paper's).
+    #[arg(long, value_parser = named::<PresetName>())]
+    pub(crate) preset: Option<PresetName>,
     /// Inertial number of the pre-shear (default 0.001; 0.01 with --quick).
     #[arg(long)]
     pub(crate) from: Option<f64>,
-    /// Inertial number after the step.
-    #[arg(long, default_value_t = 0.5)]
-    pub(crate) to: f64,
+    /// Inertial number after the step (default 0.5).
+    #[arg(long)]
+    pub(crate) to: Option<f64>,
     /// Quick: 1000 grains, from I = 0.01.
     #[arg(long)]
     pub(crate) quick: bool,
     /// Number of grains, walls included (default 1000 quick, 4000 otherwise).
     #[arg(long)]
     pub(crate) particles: Option<usize>,
-    /// Strain recorded after the step.
-    #[arg(long, default_value_t = 4.0)]
-    pub(crate) strain: f64,
-    /// Global damping rate (1/time) on the grains and the top wall.
-    #[arg(long, default_value_t = 0.05)]
-    pub(crate) damping: f64,
-    /// Drag rate (1/time) on the top wall's vertical motion.
-    #[arg(long, default_value_t = 1.0)]
-    pub(crate) wall_drag: f64,
+    /// Strain recorded after the step (default 4).
+    #[arg(long)]
+    pub(crate) strain: Option<f64>,
+    /// Global damping rate on the grains and the top wall, in units of the inverse time scale
+    /// (default 0.05).
+    #[arg(long)]
+    pub(crate) damping: Option<f64>,
+    /// Drag rate on the top wall's vertical motion, in units of the inverse time scale
+    /// (default 1).
+    #[arg(long)]
+    pub(crate) wall_drag: Option<f64>,
     /// The most steps the run may take; a run that could take more is refused before it starts
     /// (default 1e8).
     #[arg(long)]
@@ -59,21 +65,29 @@ pub(crate) struct TransientArgs {
 }
 
 impl TransientArgs {
-    /// The run the flags describe.
-    fn run(&self) -> TransientRun {
-        let mut run =
-            TransientRun::paper(
-                self.particles
-                    .unwrap_or(if self.quick { 1000 } else { 4000 }),
-            );
-        run.from = self.from.unwrap_or(if self.quick { 0.01 } else { 0.001 });
-        run.to = self.to;
-        run.strain = self.strain;
-        run.seed = self.common.seed.unwrap_or(1);
-        run.global_damping = self.damping;
-        run.wall_drag = self.wall_drag;
-        run.max_steps = self.max_steps.unwrap_or(run.max_steps);
+    /// The run without a scene: the paper's at 4000 grains from I = 0.001 (1000 grains from
+    /// 0.01 with --quick).
+    fn default_run(&self) -> TransientRun {
+        let mut run = TransientRun::paper(if self.quick { 1000 } else { 4000 });
+        if self.quick {
+            run.from = 0.01;
+        }
         run
+    }
+
+    /// `base` with the flags given put over it.
+    fn run(&self, base: TransientRun) -> TransientRun {
+        TransientRun {
+            particles: self.particles.unwrap_or(base.particles),
+            from: self.from.unwrap_or(base.from),
+            to: self.to.unwrap_or(base.to),
+            strain: self.strain.unwrap_or(base.strain),
+            seed: self.common.seed.unwrap_or(base.seed),
+            global_damping: self.damping.unwrap_or(base.global_damping),
+            wall_drag: self.wall_drag.unwrap_or(base.wall_drag),
+            max_steps: self.max_steps.unwrap_or(base.max_steps),
+            ..base
+        }
     }
 }
 
@@ -102,8 +116,35 @@ fn check_resumes(mine: &TransientRun, theirs: &TransientRun) -> Result<(), Error
 }
 
 pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
-    let preset = Preset::new(args.preset)?;
-    let run = args.run();
+    use granular_sim::io::scene::Scene;
+    let scene = args.scene.as_deref().map(Scene::read).transpose()?;
+    let (preset, base, scene) = match scene {
+        Some(scene) => {
+            // The scene's transient, or its run keys with the transient's defaults.
+            let base = match scene.transient()? {
+                Some(run) => run,
+                None => TransientRun {
+                    seed: scene.seed,
+                    dt_fraction: scene.dt_fraction,
+                    max_steps: scene.max_steps,
+                    ..TransientRun::paper(scene.particles)
+                },
+            };
+            (scene.setup()?, base, scene)
+        }
+        None => {
+            let name = args.preset.unwrap_or(PresetName::Ds1);
+            let scene = Scene {
+                preset: name,
+                ..Default::default()
+            };
+            (Preset::new(name)?, args.default_run(), scene)
+        }
+    };
+    let run = args.run(base);
+    // The run as a scene, flags included, checked whole (a scene without the ledger is refused).
+    let scene = scene.as_transient(&run);
+    scene.validate()?;
     // The hidden --halt-after, which tests resuming, may checkpoint after every window.
     if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
         granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
@@ -115,21 +156,8 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     let mut monitor = Monitor::quiet();
     monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
     monitor.halt_after = args.halt_after;
-    // The run as a scene, flags included.
-    let scene = granular_sim::io::scene::Scene {
-        preset: args.preset,
-        ..Default::default()
-    }
-    .as_transient(&run);
-    let done = transient(
-        &preset,
-        &run,
-        &scene,
-        &out,
-        args.resume,
-        args.common.threads.unwrap_or(1),
-        monitor,
-    )?;
+    let threads = args.common.threads.unwrap_or(scene.threads);
+    let done = transient(&preset, &run, &scene, &out, args.resume, threads, monitor)?;
     if !done {
         eprintln!(
             "granular transient: halted after {} checkpoint(s); continue with the same flags and --resume",

@@ -353,7 +353,7 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         "Presets {:?} (docs/physics.md §6: Hertz + viscoelastic damping + history, Kn = 1e5, \
          Kt = 2/7 Kn), {} grains per sweep, I = {:?}, strain {} per point after the steady-state \
          test, Lees-Edwards at constant sigma_yy = 1. Transient: {} grains between rough walls, \
-         I = {} to {}, wall drag {}, global damping {}. Wall time of this invocation {:.0} s \
+         I = {} to {}, wall drag {}, global damping {}{}. Wall time of this invocation {:.0} s \
          (sweep points found in the run folder's checkpoints are not run again).\n",
         plan.presets.iter().map(|p| p.name()).collect::<Vec<_>>(),
         plan.template.particles,
@@ -364,6 +364,8 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         plan.transient.to,
         plan.transient.wall_drag,
         plan.transient.global_damping,
+        plan.transient_wall_thickness
+            .map_or(String::new(), |t| format!(", wall layers {t} thick")),
         seconds
     );
     let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
@@ -721,9 +723,18 @@ pub fn write(dir: &Path, data: &Data, seconds: f64) -> Result<String, Error> {
     if !data.series.is_empty() {
         series_json(dir, data)?;
     }
-    // The transient is DS1's (verification::plan).
+    // The transient is DS1's (verification::plan), with the plan's walls where it sets them.
+    let cell = match data.plan.transient_wall_thickness {
+        Some(thickness) => {
+            let (_, _, mut cell) = Preset::tables(PresetName::Ds1)?;
+            cell.wall_thickness = Some(thickness);
+            Some(cell)
+        }
+        None => None,
+    };
     let transient_scene = granular_sim::io::scene::Scene {
         preset: PresetName::Ds1,
+        cell,
         ..Default::default()
     }
     .as_transient(&data.plan.transient)

@@ -174,11 +174,13 @@ pub fn resumable_transient(
         .ok_or_else(|| SimError::Invalid("a resumable transient needs a checkpoint file".into()))?;
     let (mut sim, mut state) = if file.exists() {
         let TransientCheckpoint { sim, state, .. } = load_transient_checkpoint(&file)?;
-        if state.run != *run || *sim.law() != preset.law()? {
+        let walls = sim.walls().map(|w| w.bottom_surface);
+        if state.run != *run || *sim.law() != preset.law()? || walls != Some(preset.wall_thickness)
+        {
             return Err(SimError::input(
                 &file,
-                "the checkpoint was made for another transient (grains, law, rates or strains); \
-                 remove it or choose another folder",
+                "the checkpoint was made for another transient (grains, law, walls, rates or \
+                 strains); remove it or choose another folder",
             ));
         }
         (sim, state)
