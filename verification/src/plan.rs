@@ -108,6 +108,21 @@ impl Plan {
     }
 }
 
+/// The checkpoint file of `name`'s sweep from the packing of `seed`, `first` the plan's seed
+/// (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...).
+pub(crate) fn sweep_file(name: PresetName, seed: u64, first: u64) -> String {
+    if seed == first {
+        format!("sweep-{name}.json")
+    } else {
+        format!("sweep-{name}-seed{seed}.json")
+    }
+}
+
+/// The checkpoint file of a series sweep (`series-ds1-n2000.json`).
+pub(crate) fn series_file(sweep: &SeriesSweep) -> String {
+    format!("series-{}.json", sweep.label())
+}
+
 /// The paper's system size: grains of each sweep and of the transient.
 pub const PAPER_PARTICLES: usize = 10_000;
 
@@ -213,11 +228,7 @@ pub fn collect(
         .map(|job| match job {
             Job::Sweep(name, replica_seed) => {
                 let preset = Preset::new(*name)?;
-                let file = if *replica_seed == seed {
-                    format!("sweep-{name}.json")
-                } else {
-                    format!("sweep-{name}-seed{replica_seed}.json")
-                };
+                let file = sweep_file(*name, *replica_seed, seed);
                 let template = ShearRun {
                     seed: *replica_seed,
                     ..plan.template
@@ -234,7 +245,7 @@ pub fn collect(
                     particles: sweep.particles,
                     ..plan.template
                 };
-                let file = format!("series-{label}.json");
+                let file = series_file(sweep);
                 let points = sweep_points(&preset, &template, &file, &format!("series {label}"))?;
                 Ok(Outcome::Series(*k, points))
             }

@@ -67,7 +67,8 @@ impl SeriesSweep {
 /// The paper-scale plan's series: the three presets at 500 and 2000 grains (the quick plan's
 /// size and four times it; the plan's own sweeps are the third size); DS1 at 500 grains with
 /// `gamma_n` 500, 1000 and 4000 (DS1's is 2000, DS2's 250: DS2 is DS1 with that alone), and
-/// with `mu_p` 0.2 and 0.6 (DS1's is 0.4, DS3's 0.8: DS3 is DS1 with that alone).
+/// with `mu_p` 0.2 and 0.6 (DS1's is 0.4, DS3's 0.8: DS3 is DS1 with that alone); and DS3 at
+/// 500 grains with `gamma_n` 500.
 pub fn paper_series() -> Vec<SeriesSweep> {
     let mut series = Vec::new();
     for base in [PresetName::Ds1, PresetName::Ds2, PresetName::Ds3] {
@@ -87,6 +88,11 @@ pub fn paper_series() -> Vec<SeriesSweep> {
             ..SeriesSweep::size(PresetName::Ds1, 500)
         });
     }
+    // DS3 at the damping with which DS1's crossover lies near the paper's 0.62.
+    series.push(SeriesSweep {
+        gamma_n: Some(500.0),
+        ..SeriesSweep::size(PresetName::Ds3, 500)
+    });
     series
 }
 

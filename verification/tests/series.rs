@@ -11,7 +11,8 @@ use verification::{Plan, collect};
 /// A plan of no preset sweeps, a small transient and two series sweeps (DS1 at 80 grains, DS1
 /// at 60 with mu_p 0.6): each series sweep's points are those of `resumable_points` on its
 /// preset and size to the bit (but the throughput, a wall-clock figure), each has its
-/// checkpoint `series-LABEL.json`, and a second collection reads them back unchanged.
+/// checkpoint `series-LABEL.json`, and a second collection reads them back unchanged, as
+/// the folder's status does.
 #[test]
 fn series_sweeps_are_their_presets_sweeps_and_resume() {
     let mut plan = Plan::quick();
@@ -80,5 +81,21 @@ fn series_sweeps_are_their_presets_sweeps_and_resume() {
         format!("{:?}", again.transient),
         format!("{:?}", data.transient)
     );
+    // The folder's status, read without running: both series sweeps done with the points
+    // collected, the transient finished.
+    let status = verification::status::status(&plan, &dir).unwrap();
+    assert_eq!(status.transient, Some(1.0));
+    for ((_, s), (_, points)) in status.series.iter().zip(&data.series) {
+        assert_eq!(s.points, 2);
+        assert_eq!(s.running, None);
+        same(&s.done, points);
+    }
+    let text = status.markdown();
+    assert!(
+        text.contains("series-ds1-n60-mu_p0.6.json: 2 of 2 points"),
+        "{text}"
+    );
+    // Two points fit no exponent: each sweep named with why, the status still given.
+    assert!(text.contains("Not judged: ds1-n60-mu_p0.6:"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

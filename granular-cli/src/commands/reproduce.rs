@@ -26,6 +26,10 @@ pub(crate) struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     pub(crate) quiet: bool,
+    /// Say how far the run folder's checkpoints are, with the series table of the finished
+    /// series sweeps, and run nothing.
+    #[arg(long)]
+    pub(crate) status: bool,
     /// Independent sweeps of each preset (packings from seeds 1, 2, ...), combined point by
     /// point: the findings then judge by the error across the replicas.
     #[arg(long, default_value_t = 1)]
@@ -53,6 +57,11 @@ pub(crate) fn run_reproduce(args: &ReproduceArgs) -> Result<(), Error> {
         .out
         .clone()
         .unwrap_or_else(|| std::path::PathBuf::from(format!("runs/reproduce-{name}")));
+    if args.status {
+        let status = verification::status::status(&plan, &out.join("checkpoints"))?;
+        print!("{}", status.markdown());
+        return Ok(());
+    }
     granular_sim::io::files::check_writable_folder(&out)?;
     let bar = crate::progress::bar(
         "reproduce",
