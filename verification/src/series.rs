@@ -183,6 +183,22 @@ pub fn table(rows: &[SeriesRow]) -> String {
     text
 }
 
+/// The table of `sweeps` (a label, the grains and material, the points), each judged by
+/// [`row`]; a sweep that cannot be judged (a fit that fails) is named below the table with why.
+pub fn judged_table<'a>(
+    sweeps: impl IntoIterator<Item = (String, Result<Preset, Error>, &'a [ShearSummary])>,
+) -> String {
+    let mut rows = Vec::new();
+    let mut failed = String::new();
+    for (label, preset, points) in sweeps {
+        match preset.and_then(|p| row(&label, &p, points)) {
+            Ok(r) => rows.push(r),
+            Err(e) => failed += &format!("\nNot judged: {label}: {e}.\n"),
+        }
+    }
+    table(&rows) + &failed
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

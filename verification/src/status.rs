@@ -2,7 +2,7 @@
 //! (`granular reproduce --status`): the points each sweep has finished, how far its running
 //! point and the transient are, and the series table of the series sweeps that are done.
 
-use crate::series::{SeriesRow, SeriesSweep, row, table};
+use crate::series::{SeriesSweep, judged_table};
 use crate::{Error, Plan};
 use granular_sim::measure::summary::ShearSummary;
 use granular_sim::protocol::shear::{ShearRun, ShearState};
@@ -152,21 +152,15 @@ impl Status {
                 100.0 * f
             ))
         );
-        let mut rows: Vec<SeriesRow> = Vec::new();
-        let mut failed = String::new();
-        for (sweep, s) in self.series.iter().filter(|(_, s)| s.done.len() == s.points) {
-            match sweep
-                .preset()
-                .and_then(|preset| row(&sweep.label(), &preset, &s.done))
-            {
-                Ok(r) => rows.push(r),
-                Err(e) => failed += &format!("\nNot judged: {}: {e}.\n", sweep.label()),
-            }
-        }
-        if !rows.is_empty() || !failed.is_empty() {
+        let finished: Vec<_> = self
+            .series
+            .iter()
+            .filter(|(_, s)| s.done.len() == s.points)
+            .map(|(sweep, s)| (sweep.label(), sweep.preset(), s.done.as_slice()))
+            .collect();
+        if !finished.is_empty() {
             text += "\n## The finished series sweeps (findings 2 to 5; block errors, 95% intervals)\n\n";
-            text += &table(&rows);
-            text += &failed;
+            text += &judged_table(finished);
         }
         text
     }

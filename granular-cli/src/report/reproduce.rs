@@ -395,7 +395,6 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
 /// The size and parameter series beside the plan's own sweeps, each judged on findings 2 to 5
 /// ([`verification::series`]).
 fn series_markdown(md: &mut String, data: &Data) -> Result<(), Error> {
-    use verification::series::row;
     let _ = writeln!(
         md,
         "## Size and parameter series (findings 2 to 5 on each sweep)\n\n\
@@ -404,32 +403,20 @@ fn series_markdown(md: &mut String, data: &Data) -> Result<(), Error> {
          intervals 95%; data in series.json.\n",
         data.plan.template.particles
     );
-    let mut rows = Vec::new();
-    let mut failed = Vec::new();
     let own = data.sweeps.iter().map(|(name, points)| {
         let label = format!("{name}-n{}", data.plan.template.particles);
-        (label, Preset::new(*name), points)
+        let preset = Preset::new(*name).map_err(verification::Error::from);
+        (label, preset, points.as_slice())
     });
-    let series = data.series.iter().map(|(sweep, points)| {
-        (
-            sweep.label(),
-            sweep.preset().map_err(|e| e.to_string()),
-            points,
-        )
-    });
-    for (label, preset, points) in own
-        .map(|(l, p, s)| (l, p.map_err(|e| e.to_string()), s))
-        .chain(series)
-    {
-        match preset.and_then(|p| row(&label, &p, points).map_err(|e| e.to_string())) {
-            Ok(r) => rows.push(r),
-            Err(e) => failed.push(format!("{label}: {e}")),
-        }
-    }
-    let _ = writeln!(md, "{}", verification::series::table(&rows));
-    for f in failed {
-        let _ = writeln!(md, "Not judged: {f}.\n");
-    }
+    let series = data
+        .series
+        .iter()
+        .map(|(sweep, points)| (sweep.label(), sweep.preset(), points.as_slice()));
+    let _ = writeln!(
+        md,
+        "{}",
+        verification::series::judged_table(own.chain(series))
+    );
     Ok(())
 }
 
