@@ -89,7 +89,12 @@ pub fn status(plan: &Plan, dir: &Path) -> Result<Status, Error> {
     let mut sweeps = Vec::new();
     for name in &plan.presets {
         for k in 0..plan.replicas as u64 {
-            let seed = plan.template.seed + k;
+            let seed = plan.template.seed.checked_add(k).ok_or_else(|| {
+                Error::Invalid(format!(
+                    "seed = {} with replicas = {}: the replicas' seeds pass 2^64",
+                    plan.template.seed, plan.replicas
+                ))
+            })?;
             let file = crate::plan::sweep_file(*name, seed, plan.template.seed);
             let template = ShearRun {
                 seed,
