@@ -253,3 +253,59 @@ fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
     );
     assert!(refused.unwrap_err().to_string().contains("replicas = 0"));
 }
+
+/// A sweep that visits one I twice: a stale checkpoint of its first point (left as if the run
+/// had been stopped between the sweep's write and the point file's removal) has the second
+/// point's run, and is still not taken for it (it is from before the second point began); the
+/// resumed sweep is the uninterrupted one to the bit (but the throughput).
+#[test]
+fn a_stale_point_checkpoint_of_the_same_i_is_not_resumed() {
+    use granular_sim::protocol::sweep::{PointCheckpoints, halting_points, point_checkpoint};
+    let preset = Preset::named("ds1").unwrap();
+    let template = ShearRun {
+        particles: 60,
+        ..small(6)
+    };
+    let inertial = [0.3, 0.3];
+    let path =
+        std::env::temp_dir().join(format!("granular-sweep-same-i-{}.json", std::process::id()));
+    let point = point_checkpoint(&path);
+    let _ = std::fs::remove_file(&path);
+    let _ = std::fs::remove_file(&point);
+    let sweep = |halt_after| {
+        halting_points(
+            preset.law().unwrap(),
+            &preset,
+            &inertial,
+            &template,
+            Some(&path),
+            PointCheckpoints {
+                every: std::time::Duration::ZERO,
+                halt_after,
+            },
+            |_| Ok(()),
+        )
+        .unwrap()
+    };
+    let whole = resumable_points(
+        preset.law().unwrap(),
+        &preset,
+        &inertial,
+        &template,
+        None,
+        |_| Ok(()),
+    )
+    .unwrap();
+    assert!(sweep(Some((0, 2))).is_none());
+    let stale = std::fs::read(&point).unwrap();
+    std::fs::remove_file(&point).unwrap();
+    assert!(sweep(Some((1, 1))).is_none());
+    std::fs::write(&point, stale).unwrap();
+    let resumed = sweep(None).expect("the sweep halted");
+    for (a, b) in whole.iter().zip(&resumed) {
+        let mut b = b.clone();
+        b.particle_steps_per_second = a.particle_steps_per_second;
+        assert_eq!(*a, b, "the stale checkpoint was resumed");
+    }
+    std::fs::remove_file(&path).unwrap();
+}

@@ -156,7 +156,7 @@ pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
             None => shear(&mut sim, &run, preset)?,
             Some(path) => {
                 let file = point_checkpoint(path);
-                let mut state = match running_point(&file, &run, &law)? {
+                let mut state = match running_point(&file, &run, &law, sim.steps())? {
                     Some(resumed) => {
                         sim = resumed.sim;
                         resumed.state
@@ -198,17 +198,21 @@ pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
     Ok(Some(summaries))
 }
 
-/// The running point's checkpoint in `file`, if there is one of the point `run` with `law`.
+/// The running point's checkpoint in `file`, if there is one of the point `run` with `law`
+/// written after `begun` (the step count the point starts from: a checkpoint from before it
+/// is of an earlier point, though its run may be the same).
 fn running_point<N: Normal, D: Damping, T: Tangential>(
     file: &Path,
     run: &ShearRun,
     law: &ContactLaw<N, D, T>,
+    begun: u64,
 ) -> Result<Option<ShearCheckpoint<N, D, T>>, SimError> {
     if !file.exists() {
         return Ok(None);
     }
     let saved = load_checkpoint::<N, D, T>(file)?;
-    Ok((saved.state.run == *run && saved.sim.law() == law).then_some(saved))
+    let current = saved.state.run == *run && saved.sim.law() == law && saved.sim.steps() >= begun;
+    Ok(current.then_some(saved))
 }
 
 /// `replicas` independent sweeps of the same points (packings from the seeds `template.seed`,
