@@ -1,6 +1,7 @@
 //! A sweep interrupted between points or within one resumes from its checkpoints with the same
 //! results; a checkpoint made for other runs is refused with a message naming the file.
 
+use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::Preset;
 use granular_sim::protocol::shear::ShearRun;
 use granular_sim::protocol::sweep::resumable_points;
@@ -17,6 +18,74 @@ fn small(seed: u64) -> ShearRun {
         dt_fraction: 0.02,
         max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
         ledger: true,
+    }
+}
+
+/// A DS1 sweep of `template` over `inertial` checkpointed into `name` in the temporary folder,
+/// its running point after every unit of the run; the files start absent.
+struct Checkpointed {
+    preset: Preset,
+    template: ShearRun,
+    inertial: Vec<f64>,
+    path: std::path::PathBuf,
+    point: std::path::PathBuf,
+}
+
+impl Checkpointed {
+    fn new(name: &str, template: ShearRun, inertial: &[f64]) -> Self {
+        let path =
+            std::env::temp_dir().join(format!("granular-{name}-{}.json", std::process::id()));
+        let point = granular_sim::protocol::sweep::point_checkpoint(&path);
+        let _ = std::fs::remove_file(&path);
+        let _ = std::fs::remove_file(&point);
+        Self {
+            preset: Preset::named("ds1").unwrap(),
+            template,
+            inertial: inertial.to_vec(),
+            path,
+            point,
+        }
+    }
+
+    /// The sweep from its files, halted as `halt_after` asks (`None` where it halted).
+    fn sweep(&self, halt_after: Option<(usize, usize)>) -> Option<Vec<ShearSummary>> {
+        use granular_sim::protocol::sweep::{PointCheckpoints, halting_points};
+        halting_points(
+            self.preset.law().unwrap(),
+            &self.preset,
+            &self.inertial,
+            &self.template,
+            Some(&self.path),
+            PointCheckpoints {
+                every: std::time::Duration::ZERO,
+                halt_after,
+            },
+            |_| Ok(()),
+        )
+        .unwrap()
+    }
+
+    /// The same sweep uninterrupted, without checkpoints.
+    fn whole(&self) -> Vec<ShearSummary> {
+        resumable_points(
+            self.preset.law().unwrap(),
+            &self.preset,
+            &self.inertial,
+            &self.template,
+            None,
+            |_| Ok(()),
+        )
+        .unwrap()
+    }
+}
+
+/// `resumed` is `whole` to the bit, but the throughput (a wall-clock figure).
+fn same_points(whole: &[ShearSummary], resumed: &[ShearSummary], what: &str) {
+    assert_eq!(resumed.len(), whole.len());
+    for (a, b) in whole.iter().zip(resumed) {
+        let mut b = b.clone();
+        b.particle_steps_per_second = a.particle_steps_per_second;
+        assert_eq!(*a, b, "{what}");
     }
 }
 
@@ -95,74 +164,40 @@ fn a_sweep_resumes_from_its_checkpoint() {
 /// left as if the run had been stopped between its two writes) is ignored.
 #[test]
 fn a_sweep_resumes_within_a_point() {
-    use granular_sim::protocol::sweep::{PointCheckpoints, halting_points, point_checkpoint};
-    let preset = Preset::named("ds1").unwrap();
-    let template = small(5);
-    let inertial = [0.3, 0.6];
-    let path = std::env::temp_dir().join(format!(
-        "granular-sweep-point-checkpoint-{}.json",
-        std::process::id()
-    ));
-    let point = point_checkpoint(&path);
-    let _ = std::fs::remove_file(&path);
-    let _ = std::fs::remove_file(&point);
-    let sweep = |halt_after| {
-        halting_points(
-            preset.law().unwrap(),
-            &preset,
-            &inertial,
-            &template,
-            Some(&path),
-            PointCheckpoints {
-                every: std::time::Duration::ZERO,
-                halt_after,
-            },
-            |_| Ok(()),
-        )
-        .unwrap()
-    };
-    let whole = resumable_points(
-        preset.law().unwrap(),
-        &preset,
-        &inertial,
-        &template,
-        None,
-        |_| Ok(()),
-    )
-    .unwrap();
+    let run = Checkpointed::new("sweep-point-checkpoint", small(5), &[0.3, 0.6]);
+    let (path, point) = (&run.path, &run.point);
+    let whole = run.whole();
     // Stopped in the first point, its checkpoint kept aside as a stale one for later.
-    assert!(sweep(Some((0, 2))).is_none());
-    let stale = std::fs::read(&point).unwrap();
-    std::fs::remove_file(&point).unwrap();
-    assert!(sweep(Some((1, 3))).is_none(), "the sweep did not halt");
+    assert!(run.sweep(Some((0, 2))).is_none());
+    let stale = std::fs::read(point).unwrap();
+    std::fs::remove_file(point).unwrap();
+    assert!(run.sweep(Some((1, 3))).is_none(), "the sweep did not halt");
     assert!(point.exists(), "no checkpoint of the running point");
-    let after_first = std::fs::read(&path).unwrap();
-    let same_as_whole = |resumed: &[granular_sim::measure::summary::ShearSummary]| {
-        assert_eq!(resumed.len(), whole.len());
-        for (a, b) in whole.iter().zip(resumed) {
-            let mut b = b.clone();
-            b.particle_steps_per_second = a.particle_steps_per_second;
-            assert_eq!(*a, b, "the resumed sweep differs");
-        }
-    };
+    let after_first = std::fs::read(path).unwrap();
     // The point resumes from its checkpoint, not from the start: a step count 1000 ahead in
     // the checkpoint comes out in the summary.
-    let halted = std::fs::read(&point).unwrap();
+    let halted = std::fs::read(point).unwrap();
     let mut ahead: serde_json::Value = serde_json::from_slice(&halted).unwrap();
     let steps = ahead["sim"]["steps"].as_u64().unwrap();
     ahead["sim"]["steps"] = (steps + 1000).into();
-    std::fs::write(&point, serde_json::to_vec(&ahead).unwrap()).unwrap();
-    let from_ahead = sweep(None).expect("the resumed sweep halted");
+    std::fs::write(point, serde_json::to_vec(&ahead).unwrap()).unwrap();
+    let from_ahead = run.sweep(None).expect("the resumed sweep halted");
     assert_eq!(from_ahead[1].steps, whole[1].steps + 1000);
-    std::fs::write(&path, &after_first).unwrap();
-    std::fs::write(&point, halted).unwrap();
-    same_as_whole(&sweep(None).expect("the resumed sweep halted"));
+    std::fs::write(path, &after_first).unwrap();
+    std::fs::write(point, halted).unwrap();
+    let resumed = run.sweep(None).expect("the resumed sweep halted");
+    same_points(&whole, &resumed, "the resumed sweep differs");
     assert!(!point.exists(), "the finished point's checkpoint is left");
     // The first point done and a stale checkpoint of it beside: point 1 runs from the start.
-    std::fs::write(&path, after_first).unwrap();
-    std::fs::write(&point, stale).unwrap();
-    same_as_whole(&sweep(None).expect("the sweep halted"));
-    std::fs::remove_file(&path).unwrap();
+    std::fs::write(path, after_first).unwrap();
+    std::fs::write(point, stale).unwrap();
+    let resumed = run.sweep(None).expect("the sweep halted");
+    same_points(
+        &whole,
+        &resumed,
+        "the sweep beside a stale checkpoint differs",
+    );
+    std::fs::remove_file(path).unwrap();
 }
 
 /// Replicated sweeps are the single sweeps from consecutive seeds, combined point by point:
@@ -260,52 +295,18 @@ fn replicated_sweeps_combine_the_single_sweeps_of_consecutive_seeds() {
 /// resumed sweep is the uninterrupted one to the bit (but the throughput).
 #[test]
 fn a_stale_point_checkpoint_of_the_same_i_is_not_resumed() {
-    use granular_sim::protocol::sweep::{PointCheckpoints, halting_points, point_checkpoint};
-    let preset = Preset::named("ds1").unwrap();
     let template = ShearRun {
         particles: 60,
         ..small(6)
     };
-    let inertial = [0.3, 0.3];
-    let path =
-        std::env::temp_dir().join(format!("granular-sweep-same-i-{}.json", std::process::id()));
-    let point = point_checkpoint(&path);
-    let _ = std::fs::remove_file(&path);
-    let _ = std::fs::remove_file(&point);
-    let sweep = |halt_after| {
-        halting_points(
-            preset.law().unwrap(),
-            &preset,
-            &inertial,
-            &template,
-            Some(&path),
-            PointCheckpoints {
-                every: std::time::Duration::ZERO,
-                halt_after,
-            },
-            |_| Ok(()),
-        )
-        .unwrap()
-    };
-    let whole = resumable_points(
-        preset.law().unwrap(),
-        &preset,
-        &inertial,
-        &template,
-        None,
-        |_| Ok(()),
-    )
-    .unwrap();
-    assert!(sweep(Some((0, 2))).is_none());
-    let stale = std::fs::read(&point).unwrap();
-    std::fs::remove_file(&point).unwrap();
-    assert!(sweep(Some((1, 1))).is_none());
-    std::fs::write(&point, stale).unwrap();
-    let resumed = sweep(None).expect("the sweep halted");
-    for (a, b) in whole.iter().zip(&resumed) {
-        let mut b = b.clone();
-        b.particle_steps_per_second = a.particle_steps_per_second;
-        assert_eq!(*a, b, "the stale checkpoint was resumed");
-    }
-    std::fs::remove_file(&path).unwrap();
+    let run = Checkpointed::new("sweep-same-i", template, &[0.3, 0.3]);
+    let whole = run.whole();
+    assert!(run.sweep(Some((0, 2))).is_none());
+    let stale = std::fs::read(&run.point).unwrap();
+    std::fs::remove_file(&run.point).unwrap();
+    assert!(run.sweep(Some((1, 1))).is_none());
+    std::fs::write(&run.point, stale).unwrap();
+    let resumed = run.sweep(None).expect("the sweep halted");
+    same_points(&whole, &resumed, "the stale checkpoint was resumed");
+    std::fs::remove_file(&run.path).unwrap();
 }
