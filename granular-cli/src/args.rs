@@ -137,8 +137,9 @@ impl StateArgs {
 }
 
 /// Files that make a folder a run folder.
-const RUN_FILES: [&str; 6] = [
+const RUN_FILES: [&str; 7] = [
     "scene.toml",
+    "collisions.csv",
     "checkpoint.json",
     "summary.json",
     "run.json",

@@ -429,7 +429,7 @@ fn check_against_scene(summary: &serde_json::Value, scene: &granular_sim::io::sc
 
 /// Every scene in scenes/examples runs under `granular run`, shrunk to 150 grains over strain
 /// 0.3 (a sweep to its points at I = 0.1 and 0.3), and gives the pressure and I it asks for; a
-/// frictionless scene reports no sliding work at all.
+/// frictionless scene reports no sliding work at all; a collision table rebounds every impact.
 #[test]
 fn every_example_scene_runs() {
     use granular_sim::io::protocol::Protocol;
@@ -475,6 +475,27 @@ fn every_example_scene_runs() {
             "{name}: {}",
             String::from_utf8_lossy(&output.stderr)
         );
+        if let Protocol::Collide { .. } = &scene.protocol {
+            // A collision table: every impact rebounds, losing energy (a table's own checks
+            // are granular-cli/tests/collide.rs's).
+            let table = std::fs::read_to_string(out.join("collisions.csv")).unwrap();
+            let mut reader = csv::Reader::from_reader(table.as_bytes());
+            let column = reader.headers().unwrap().iter().position(|h| h == "e_n");
+            let e: Vec<f64> = reader
+                .records()
+                .map(|r| r.unwrap()[column.unwrap()].parse().unwrap())
+                .collect();
+            println!(
+                "{name}: {:.1} s, {} impacts, e_n {e:?}",
+                started.elapsed().as_secs_f64(),
+                e.len()
+            );
+            assert!(
+                !e.is_empty() && e.iter().all(|e| *e > 0.0 && *e < 1.0),
+                "{name}"
+            );
+            continue;
+        }
         let summaries: Vec<serde_json::Value> = if scene.protocol.is_shear() {
             vec![json_of(&output)]
         } else {

@@ -124,7 +124,18 @@ const TABLES: [(&str, &[&str]); 5] = [
     ("cell", &["pressure", "wall_thickness", "wall_mass_ratio"]),
     (
         "protocol",
-        &["kind", "inertial", "replicas", "from", "to", "windows"],
+        &[
+            "kind",
+            "inertial",
+            "replicas",
+            "from",
+            "to",
+            "windows",
+            "normal_speeds",
+            "tangential_speeds",
+            "wall",
+            "dt_fraction",
+        ],
     ),
     ("output", &["ledger"]),
 ];
@@ -140,7 +151,8 @@ fn table_value() -> impl Strategy<Value = String> {
             "\"one\"", "\"mixture\"", "\"uniform\"", "\"log-normal\"", "\"gaussian\"",
             "\"number\"", "\"volume\"", "[0.5, 0.5]", "[1.0, 1.2]", "\"hooke\"", "\"hertz\"",
             "\"tsuji\"", "\"none\"", "\"mindlin\"", "\"rotate\"", "\"allow\"", "\"sweep\"",
-            "\"transient\"", "\"shear\"", "false", "[0.1, 0.3]",
+            "\"transient\"", "\"shear\"", "\"collide\"", "false", "true", "[0.1, 0.3]",
+            "[0.0, 0.5]",
         ])
         .prop_map(str::to_string),
     ]
@@ -218,6 +230,12 @@ proptest! {
             Err(e) => {
                 let message = e.to_string();
                 prop_assert!(names_a_key(&message), "{text}\n=> {message}");
+            }
+            Ok(()) if scene.protocol.name() == "collide" => {
+                // A valid table runs, or refuses an impact as an error (never a panic).
+                let setup = scene.setup().unwrap();
+                let spec = scene.protocol.collision_table(&setup).unwrap();
+                let _ = granular_sim::protocol::collision_table::collision_table(&setup, &spec);
             }
             Ok(()) if !scene.protocol.is_shear() => {
                 // A sweep's points and a transient were each checked against the budget.
@@ -490,4 +508,68 @@ fn mutated_transient_checkpoints_are_refused_or_step_without_a_panic() {
             Ok(())
         })
         .unwrap();
+}
+
+/// A collide scene's `[protocol]` table: its keys (or an unknown one) with random values.
+fn collide_scene() -> impl Strategy<Value = String> {
+    let key = prop_oneof![
+        10 => proptest::sample::select(vec![
+            "normal_speeds",
+            "tangential_speeds",
+            "wall",
+            "dt_fraction",
+        ])
+        .prop_map(str::to_string),
+        1 => Just("unknown_key".to_string()),
+    ];
+    let speeds =
+        proptest::collection::vec(number(), 0..4).prop_map(|v| format!("[{}]", v.join(", ")));
+    let value = prop_oneof![2 => speeds, 2 => number(), 1 => Just("true".to_string())];
+    (
+        proptest::sample::select(vec!["ds1", "ds2", "ds3"]),
+        proptest::collection::vec((key, value), 0..5),
+    )
+        .prop_map(|(preset, pairs)| {
+            format!(
+                "preset = \"{preset}\"\n[protocol]\nkind = \"collide\"\n{}",
+                assignments(pairs)
+            )
+        })
+}
+
+proptest! {
+    #![proptest_config(config(300))]
+
+    /// 300 random collision tables: refused naming their key, or run to a table or to an
+    /// impact's refusal (an error, never a panic).
+    #[test]
+    fn random_collide_tables_are_refused_with_their_key_or_run(text in collide_scene()) {
+        let scene = match toml::from_str::<Scene>(&text) {
+            Ok(scene) => scene,
+            Err(e) => {
+                let message = e.to_string();
+                prop_assert!(names_a_key(&message), "{text}\n=> {message}");
+                return Ok(());
+            }
+        };
+        if let Err(e) = scene.validate() {
+            let message = e.to_string();
+            prop_assert!(message.contains("protocol."), "{text}\n=> {message}");
+            return Ok(());
+        }
+        let setup = scene.setup().unwrap();
+        let spec = scene.protocol.collision_table(&setup).unwrap();
+        let outcome = granular_sim::protocol::collision_table::collision_table(&setup, &spec);
+        if let Err(e) = &outcome {
+            prop_assert!(e.to_string().starts_with("[protocol] kind = \"collide\", d "), "{e}");
+        }
+        if let Ok(rows) = outcome {
+            let pairs = if spec.wall { 2 } else { 3 };
+            prop_assert_eq!(
+                rows.len(),
+                pairs * spec.normal_speeds.len() * spec.tangential_speeds.len()
+            );
+            prop_assert!(rows.iter().all(|r| r.report.e_n > 0.0 && r.report.e_n <= 1.0));
+        }
+    }
 }

@@ -10,6 +10,7 @@ pub fn impact(vn: f64, vt: f64, fraction: f64) -> Collision {
         diameter_1: 1.0,
         diameter_2: 1.0,
         density: 1.0,
+        density_2: None,
         partner: Partner::Sphere,
         normal_speed: vn,
         tangential_speed: vt,

@@ -198,6 +198,7 @@ fn hard_cases_run_and_stay_physical() {
             diameter_1: d1,
             diameter_2: d2,
             density: 1.0,
+            density_2: None,
             partner,
             normal_speed: 0.1,
             tangential_speed: 0.0,

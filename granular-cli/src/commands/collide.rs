@@ -230,6 +230,7 @@ fn collisions(args: &CollideArgs, grains: PairGrains) -> Vec<Collision> {
                 diameter_1: grains.d1,
                 diameter_2: grains.d2,
                 density: grains.density,
+                density_2: None,
                 partner,
                 normal_speed: vn,
                 tangential_speed: vt,
@@ -272,34 +273,173 @@ pub(crate) fn run_preset(args: &CollideArgs, preset: Preset) -> Result<(), Error
             spec.attraction,
             if args.wall { " | against a wall" } else { "" }
         );
+        print_table(reports.iter().map(|(r, _)| r));
+    }
+    Ok(())
+}
+
+/// The impacts as a table: a header line, one line each.
+fn print_table<'a>(reports: impl Iterator<Item = &'a CollisionReport>) {
+    println!(
+        "{:>9} {:>9} {:>9} {:>9} {:>12} {:>12} {:>11} {:>11} {:>11} {:>10}",
+        "v_n",
+        "v_t",
+        "e_n",
+        "e_t",
+        "duration",
+        "max_overlap",
+        "viscous_n",
+        "viscous_t",
+        "sliding",
+        "residual%"
+    );
+    for r in reports {
         println!(
-            "{:>9} {:>9} {:>9} {:>9} {:>12} {:>12} {:>11} {:>11} {:>11} {:>10}",
+            "{:>9.4} {:>9.4} {:>9.5} {:>9} {:>12.5e} {:>12.5e} {:>11.4e} {:>11.4e} {:>11.4e} {:>10.2e}",
+            r.v_n,
+            r.v_t,
+            r.e_n,
+            r.e_t.map_or("-".to_string(), |e| format!("{e:.5}")),
+            r.contact_duration,
+            r.max_overlap,
+            r.normal_viscous,
+            r.tangential_viscous,
+            r.coulomb_sliding,
+            100.0 * r.residual_fraction
+        );
+    }
+}
+
+/// A collide scene's table ([`granular_sim::protocol::collision_table`]): printed, a table
+/// for each pair of grains (one JSON object an impact with `json`), and written into `out`
+/// beside the resolved scene as `collisions.csv` (one row an impact, the scene's identity in
+/// the last column).
+pub(crate) fn scene_table(
+    scene: &granular_sim::io::scene::Scene,
+    spec: &granular_sim::protocol::collision_table::TableSpec,
+    out: &std::path::Path,
+    json: bool,
+) -> Result<(), Error> {
+    use granular_sim::protocol::collision_table::{TableGrain, collision_table};
+    let preset = scene.setup()?;
+    let rows = collision_table(&preset, spec)?;
+    let names: Vec<String> = match &scene.material {
+        Some(materials) => materials
+            .list()
+            .iter()
+            .enumerate()
+            .map(|(k, m)| m.name.clone().unwrap_or_else(|| format!("material {k}")))
+            .collect(),
+        None => vec![preset.label().to_string()],
+    };
+    let name = |g: &TableGrain| names.get(g.material).cloned().unwrap_or_default();
+    let identity = scene.identity()?;
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    let csv_error = |e: csv::Error| SimError::Invalid(e.to_string());
+    writer
+        .write_record([
+            "d_1",
+            "material_1",
+            "density_1",
+            "d_2",
+            "material_2",
+            "density_2",
             "v_n",
             "v_t",
             "e_n",
             "e_t",
-            "duration",
+            "contact_duration",
             "max_overlap",
-            "viscous_n",
-            "viscous_t",
-            "sliding",
-            "residual%"
-        );
-        for (r, _) in &reports {
-            println!(
-                "{:>9.4} {:>9.4} {:>9.5} {:>9} {:>12.5e} {:>12.5e} {:>11.4e} {:>11.4e} {:>11.4e} {:>10.2e}",
-                r.v_n,
-                r.v_t,
-                r.e_n,
-                r.e_t.map_or("-".to_string(), |e| format!("{e:.5}")),
-                r.contact_duration,
-                r.max_overlap,
-                r.normal_viscous,
-                r.tangential_viscous,
-                r.coulomb_sliding,
-                100.0 * r.residual_fraction
-            );
+            "normal_viscous",
+            "tangential_viscous",
+            "coulomb_sliding",
+            "dissipated",
+            "kinetic_before",
+            "residual_fraction",
+            "dt",
+            "steps",
+        ])
+        .map_err(csv_error)?;
+    for row in &rows {
+        let r = &row.report;
+        let (d_2, material_2, density_2) = match &row.grain_2 {
+            Some(g) => (g.diameter.to_string(), name(g), g.density.to_string()),
+            None => (String::new(), "wall".to_string(), String::new()),
+        };
+        writer
+            .write_record([
+                row.grain_1.diameter.to_string(),
+                name(&row.grain_1),
+                row.grain_1.density.to_string(),
+                d_2,
+                material_2,
+                density_2,
+                r.v_n.to_string(),
+                r.v_t.to_string(),
+                r.e_n.to_string(),
+                r.e_t.map_or(String::new(), |e| e.to_string()),
+                r.contact_duration.to_string(),
+                r.max_overlap.to_string(),
+                r.normal_viscous.to_string(),
+                r.tangential_viscous.to_string(),
+                r.coulomb_sliding.to_string(),
+                r.dissipated.to_string(),
+                r.kinetic_before.to_string(),
+                r.residual_fraction.to_string(),
+                r.dt.to_string(),
+                r.steps.to_string(),
+            ])
+            .map_err(csv_error)?;
+    }
+    let text = String::from_utf8(
+        writer
+            .into_inner()
+            .map_err(|e| SimError::Invalid(e.to_string()))?,
+    )
+    .map_err(|e| SimError::Invalid(e.to_string()))?;
+    crate::commands::shear::write_file(
+        out,
+        "collisions.csv",
+        &crate::report::with_scene_column(&text, &identity),
+    )?;
+    if json {
+        for row in &rows {
+            let mut value =
+                serde_json::to_value(row.report).map_err(|e| SimError::Invalid(e.to_string()))?;
+            if let Some(object) = value.as_object_mut() {
+                object.insert("grain_1".into(), serde_json::json!(row.grain_1));
+                object.insert("grain_2".into(), serde_json::json!(row.grain_2));
+                object.insert("scene".into(), identity.clone().into());
+            }
+            println!("{value}");
         }
+        return Ok(());
+    }
+    println!(
+        "# scene {identity} | {} | {}",
+        preset.label(),
+        preset.law_name()
+    );
+    let mut start = 0;
+    while start < rows.len() {
+        let (g1, g2) = (rows[start].grain_1, rows[start].grain_2);
+        let end = start
+            + rows[start..]
+                .iter()
+                .take_while(|r| r.grain_1 == g1 && r.grain_2 == g2)
+                .count();
+        let partner = match &g2 {
+            Some(g) => format!("d {} ({}, density {})", g.diameter, name(g), g.density),
+            None => "a flat wall".to_string(),
+        };
+        println!(
+            "# d {} ({}, density {}) against {partner}",
+            g1.diameter,
+            name(&g1),
+            g1.density
+        );
+        print_table(rows[start..end].iter().map(|r| &r.report));
+        start = end;
     }
     Ok(())
 }

@@ -37,7 +37,7 @@ pub(crate) struct SceneRunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// One JSON summary object (shear).
+    /// One JSON summary object (shear), one JSON object an impact (collide).
     #[arg(long)]
     json: bool,
 }
@@ -74,6 +74,16 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
             replicas: 1,
         }),
         _ if args.dump.is_some() => refuse("--dump"),
+        Protocol::Collide { .. } => {
+            let preset = scene.setup()?;
+            let spec = scene.protocol.collision_table(&preset).ok_or_else(|| {
+                crate::error::invalid("[protocol] kind = \"collide\" gave no collision table")
+            })?;
+            let out = folder(args, &scene, &preset);
+            refuse_a_run_folder(&out, args.overwrite)?;
+            write_file(&out, "scene.toml", &scene.to_toml()?)?;
+            crate::commands::collide::scene_table(&scene, &spec, &out, args.json)
+        }
         _ if args.json => refuse("--json"),
         Protocol::Sweep { inertial, replicas } => {
             let preset = scene.setup()?;

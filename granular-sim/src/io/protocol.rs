@@ -29,6 +29,31 @@ fn global_damping() -> f64 {
 fn wall_drag() -> f64 {
     TransientRun::paper(0).wall_drag
 }
+fn head_on() -> Vec<f64> {
+    vec![0.0]
+}
+fn collide_dt_fraction() -> f64 {
+    COLLIDE_DT_FRACTION
+}
+
+/// A collision table's time step where the scene does not say: a hundredth of the elastic
+/// contact time, as `granular collide`'s (the restitution converges at second order in it:
+/// `verification/tests/restitution.rs`).
+pub const COLLIDE_DT_FRACTION: f64 = 0.01;
+
+/// The largest time step a collision table takes, as a fraction of the contact time: a step
+/// of a tenth already leaves a wall impact's ledger 6% unexplained (benches/RESULTS.md).
+pub const COLLIDE_DT_FRACTION_MAX: f64 = 0.1;
+
+/// The smallest time step a collision table takes, as a fraction of the contact time: a
+/// contact of 100,000 steps, a hundredth of an impact's step budget
+/// ([`crate::protocol::collide::MAX_COLLISION_STEPS`]), leaving the rest to a damped contact
+/// that outlasts the elastic one.
+pub const COLLIDE_DT_FRACTION_MIN: f64 = 1e-5;
+
+/// A collision table's normal impact speeds where the scene does not say, in units of the
+/// velocity scale `sqrt(P / rho)` (`granular collide`'s 0.01, 0.1 and 1 for the presets).
+pub const COLLIDE_SPEEDS: [f64; 3] = [0.01, 0.1, 1.0];
 
 /// The `[protocol]` table, by its `kind`. Unknown keys are refused.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -74,6 +99,27 @@ pub enum Protocol {
         #[serde(default = "wall_drag")]
         wall_drag: f64,
     },
+    /// The binary-collision table of the scene's grains
+    /// ([`crate::protocol::collision_table`]): each pair of its size classes with the law
+    /// between their materials, or each against a flat wall, at each speed. The scene's run
+    /// keys are not used.
+    Collide {
+        /// Normal impact speeds, each positive. Default [`COLLIDE_SPEEDS`] times the velocity
+        /// scale `sqrt(P / rho)` of the scene's pressure and mean density.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        normal_speeds: Option<Vec<f64>>,
+        /// Tangential speeds of the contact point, each at least zero. Default [0] (head-on).
+        #[serde(default = "head_on")]
+        tangential_speeds: Vec<f64>,
+        /// Each class against a flat wall of infinite mass. Default false (each pair).
+        #[serde(default)]
+        wall: bool,
+        /// Time step as a fraction of each impact's elastic contact time, in
+        /// [[`COLLIDE_DT_FRACTION_MIN`], [`COLLIDE_DT_FRACTION_MAX`]]. Default
+        /// [`COLLIDE_DT_FRACTION`].
+        #[serde(default = "collide_dt_fraction")]
+        dt_fraction: f64,
+    },
 }
 
 impl Protocol {
@@ -82,12 +128,13 @@ impl Protocol {
         *self == Protocol::Shear
     }
 
-    /// The protocol's name (`shear`, `sweep`, `transient`).
+    /// The protocol's name (`shear`, `sweep`, `transient`, `collide`).
     pub fn name(&self) -> &'static str {
         match self {
             Protocol::Shear => "shear",
             Protocol::Sweep { .. } => "sweep",
             Protocol::Transient { .. } => "transient",
+            Protocol::Collide { .. } => "collide",
         }
     }
 
@@ -114,7 +161,72 @@ impl Protocol {
                 Ok(())
             }
             Protocol::Transient { .. } => Ok(()),
+            Protocol::Collide {
+                normal_speeds,
+                tangential_speeds,
+                dt_fraction,
+                ..
+            } => {
+                let speeds = |key: &str, speeds: &[f64], least: &str, ok: fn(f64) -> bool| {
+                    if speeds.is_empty() {
+                        return Err(SimError::Invalid(format!(
+                            "protocol.{key} = []: the table needs at least one speed"
+                        )));
+                    }
+                    match speeds.iter().find(|v| !(v.is_finite() && ok(**v))) {
+                        Some(v) => Err(SimError::Invalid(format!(
+                            "protocol.{key}: {v} is not a finite speed {least}"
+                        ))),
+                        None => Ok(()),
+                    }
+                };
+                if let Some(normal) = normal_speeds {
+                    speeds("normal_speeds", normal, "above zero", |v| v > 0.0)?;
+                }
+                speeds(
+                    "tangential_speeds",
+                    tangential_speeds,
+                    "of at least zero",
+                    |v| v >= 0.0,
+                )?;
+                let f = *dt_fraction;
+                if !(f.is_finite()
+                    && (COLLIDE_DT_FRACTION_MIN..=COLLIDE_DT_FRACTION_MAX).contains(&f))
+                {
+                    return Err(SimError::Invalid(format!(
+                        "protocol.dt_fraction = {f}: must be in [{COLLIDE_DT_FRACTION_MIN}, \
+                         {COLLIDE_DT_FRACTION_MAX}] of the contact time"
+                    )));
+                }
+                Ok(())
+            }
         }
+    }
+
+    /// The collision table this table describes for the grains of `preset` (the default speeds
+    /// scaled by its velocity scale); `None` for another kind.
+    pub fn collision_table(
+        &self,
+        preset: &crate::presets::Preset,
+    ) -> Option<crate::protocol::collision_table::TableSpec> {
+        let Protocol::Collide {
+            normal_speeds,
+            tangential_speeds,
+            wall,
+            dt_fraction,
+        } = self
+        else {
+            return None;
+        };
+        let scale = (preset.pressure / preset.density).sqrt();
+        Some(crate::protocol::collision_table::TableSpec {
+            normal_speeds: normal_speeds
+                .clone()
+                .unwrap_or_else(|| COLLIDE_SPEEDS.iter().map(|v| v * scale).collect()),
+            tangential_speeds: tangential_speeds.clone(),
+            wall: *wall,
+            dt_fraction: *dt_fraction,
+        })
     }
 
     /// The transient this table describes for a scene of `particles` grains (walls included),

@@ -154,6 +154,13 @@ impl Scene {
             ));
         }
         self.protocol.validate()?;
+        if !self.output.ledger && matches!(self.protocol, Protocol::Collide { .. }) {
+            return Err(SimError::Invalid(
+                "output.ledger = false with [protocol] kind = \"collide\": a collision's \
+                 dissipation and its check of the energy balance are the ledger's"
+                    .into(),
+            ));
+        }
         if !self.output.ledger
             && (self.boundary == BoundaryKind::Walls
                 || matches!(self.protocol, Protocol::Transient { .. }))
@@ -190,6 +197,8 @@ impl Scene {
                 Some(transient) => transient.check_steps(&setup),
                 None => Ok(()),
             },
+            // Each impact checks its own steps and limits as it runs.
+            Protocol::Collide { .. } => Ok(()),
         }
     }
 

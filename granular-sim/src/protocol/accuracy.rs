@@ -98,6 +98,7 @@ pub fn collisions(preset: &Preset, fractions: &[f64]) -> Result<Vec<CollisionAcc
                         diameter_1: preset.small_diameter,
                         diameter_2: preset.small_diameter,
                         density: preset.density,
+                        density_2: None,
                         partner: Partner::Sphere,
                         normal_speed: speed,
                         tangential_speed,

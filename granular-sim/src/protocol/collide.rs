@@ -59,8 +59,10 @@ pub struct Collision {
     pub diameter_1: f64,
     /// Diameter of grain 2 (ignored against a wall).
     pub diameter_2: f64,
-    /// Grain density.
+    /// Density of grain 1, and of grain 2 where `density_2` is `None`.
     pub density: f64,
+    /// Density of grain 2 where its material's differs (ignored against a wall).
+    pub density_2: Option<f64>,
     /// Sphere or wall.
     pub partner: Partner,
     /// Normal approach speed (> 0).
@@ -308,15 +310,17 @@ pub fn contact_time<N: NormalModel, D: DampingModel, T: TangentialModel>(
 }
 
 fn bodies(collision: &Collision) -> Result<(Body, Body), SimError> {
-    let mass = |d: f64| collision.density * core::f64::consts::PI * d * d * d / 6.0;
+    let mass = |rho: f64, d: f64| rho * core::f64::consts::PI * d * d * d / 6.0;
     granular_core::positive("density", collision.density)?;
+    let density_2 = collision.density_2.unwrap_or(collision.density);
+    granular_core::positive("density_2", density_2)?;
     let r1 = 0.5 * collision.diameter_1;
     let r2 = 0.5 * collision.diameter_2;
-    let j = Body::sphere(Vector::zeros(), r2, mass(collision.diameter_2))?;
+    let j = Body::sphere(Vector::zeros(), r2, mass(density_2, collision.diameter_2))?;
     let i = Body::sphere(
         Vector::new(r1 + r2, 0.0, 0.0),
         r1,
-        mass(collision.diameter_1),
+        mass(collision.density, collision.diameter_1),
     )?;
     Ok((i, j))
 }

@@ -5,6 +5,7 @@
 pub mod accuracy;
 pub mod bench;
 pub mod collide;
+pub mod collision_table;
 pub mod prepare;
 pub mod runner;
 pub mod shear;
