@@ -718,3 +718,191 @@ fn a_sweep_runs_from_a_scene_with_flags_over_it() {
         assert_eq!(line.rsplit(',').next(), Some(identity.as_str()), "{line}");
     }
 }
+
+/// `[cell] wall_drag` and `layer_fraction` are the walls run's: the scene's run is the library's
+/// `shear_walls` with those two values to the bit (and not the one with the defaults, 3 and
+/// 0.3); a resume under other values is refused naming them; a transient scene given either is
+/// refused, pointing to its `[protocol]` key.
+#[test]
+fn a_walls_scene_takes_its_drag_and_layer_from_the_cell() {
+    use granular_sim::protocol::walls_shear::shear_walls;
+    let text = |cell: &str| {
+        format!(
+            "preset = \"ds1\"\nboundary = \"walls\"\nparticles = 150\ninertial = 0.1\n\
+             strain = 0.3\nblocks = 2\n[cell]\npressure = 1\n{cell}"
+        )
+    };
+    let scene = scratch(
+        "walls-cell.toml",
+        &text("wall_drag = 6\nlayer_fraction = 0.5\n"),
+    );
+    let out = scene.with_extension("run");
+    let output = granular()
+        .args(["shear", "--quiet", "--json", "--overwrite", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let summary = json_of(&output);
+    let resolved = granular_sim::io::scene::Scene::read(&scene).unwrap();
+    let preset = resolved.setup().unwrap();
+    assert_eq!((preset.wall_drag, preset.wall_layer_fraction), (6.0, 0.5));
+    let library = |layer: f64, drag: f64| {
+        let (s, _) = shear_walls(&preset, &resolved.run(), layer, drag).unwrap();
+        serde_json::to_value(s).unwrap()
+    };
+    let (own, defaults) = (library(0.5, 6.0), library(0.3, 3.0));
+    // The library's estimates are {mean, error}; the CLI's JSON prints the means.
+    let mean = |v: &serde_json::Value| v.get("mean").unwrap_or(v).clone();
+    for key in ["mu_eq7_total", "inertial_number", "solid_fraction", "steps"] {
+        assert_eq!(summary[key], mean(&own[key]), "{key}");
+    }
+    assert_ne!(summary["mu_eq7_total"], mean(&defaults["mu_eq7_total"]));
+    // Halted after 200 steps, resumed with its folder's scene given another drag: refused,
+    // naming both.
+    let halted = scene.with_extension("halted");
+    let output = granular()
+        .args(["shear", "--quiet", "--overwrite", "--checkpoint-every", "0"])
+        .args(["--halt-after", "200", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&halted)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let written = std::fs::read_to_string(halted.join("scene.toml")).unwrap();
+    assert!(written.contains("wall_drag = 6.0"), "{written}");
+    std::fs::write(
+        halted.join("scene.toml"),
+        written.replace("wall_drag = 6.0", "wall_drag = 5.0"),
+    )
+    .unwrap();
+    let output = granular()
+        .args(["shear", "--quiet"])
+        .arg("--resume")
+        .arg(&halted)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("layer_fraction 0.5, wall_drag 5") && stderr.contains("checkpoint's"),
+        "{stderr}"
+    );
+    for (cell, expected) in [
+        (
+            "wall_drag = -1\n",
+            "cell.wall_drag = -1: a damping rate must be finite and at least 0",
+        ),
+        (
+            "layer_fraction = 0\n",
+            "cell.layer_fraction = 0: the measured layer's share",
+        ),
+        ("layer_fraction = 1.5\n", "cell.layer_fraction = 1.5"),
+    ] {
+        let bad = scratch("walls-cell-bad.toml", &text(cell));
+        let output = granular()
+            .args(["shear", "--scene"])
+            .arg(&bad)
+            .output()
+            .unwrap();
+        refused(&output, &[expected], cell);
+    }
+    let transient = scratch(
+        "walls-cell-transient.toml",
+        "[cell]\npressure = 1\nwall_drag = 2\n[protocol]\nkind = \"transient\"\nfrom = 0.01\nto = 0.1\n",
+    );
+    let output = granular().arg("run").arg(&transient).output().unwrap();
+    refused(
+        &output,
+        &[
+            "cell.wall_drag with [protocol] kind = \"transient\"",
+            "protocol.wall_drag",
+        ],
+        "transient",
+    );
+}
+
+/// `[output] dump_every` and `checkpoint_every` are `--dump` and `--checkpoint-every` written in
+/// the scene: the scene's dump is the flag's frame for frame, the identity is the same with and
+/// without them (neither changes a result), and every refusal names the key.
+#[test]
+fn the_output_table_sets_the_dump_and_the_checkpoints() {
+    let text = |output: &str| {
+        format!("particles = 120\ninertial = 0.3\nstrain = 0.4\nblocks = 2\n[output]\n{output}")
+    };
+    let run = |name: &str, scene: &str, flags: &[&str]| {
+        let path = scratch(name, scene);
+        let out = path.with_extension("run");
+        let output = granular()
+            .args(["shear", "--quiet", "--json", "--overwrite", "--scene"])
+            .arg(&path)
+            .arg("--out")
+            .arg(&out)
+            .args(flags)
+            .output()
+            .unwrap();
+        (output, out)
+    };
+    let (own, own_dir) = run(
+        "output-dump.toml",
+        &text("dump_every = 300\ncheckpoint_every = 30\n"),
+        &[],
+    );
+    let (flag, flag_dir) = run(
+        "output-flag.toml",
+        &text("ledger = true\n"),
+        &["--dump", "300"],
+    );
+    let (own, flag) = (json_of(&own), json_of(&flag));
+    assert_eq!(
+        own["scene"], flag["scene"],
+        "the identity changed with the output keys"
+    );
+    assert_eq!(own["mu_eq7_total"], flag["mu_eq7_total"]);
+    let dump = |dir: &std::path::Path| std::fs::read_to_string(dir.join("dump.lammpstrj")).unwrap();
+    assert!(dump(&own_dir).matches("ITEM: TIMESTEP").count() > 1);
+    assert_eq!(dump(&own_dir), dump(&flag_dir));
+    let written = std::fs::read_to_string(own_dir.join("scene.toml")).unwrap();
+    assert!(written.contains("dump_every = 300") && written.contains("checkpoint_every = 30"));
+    for (output, extra, expected) in [
+        ("dump_every = 0\n", "", "output.dump_every = 0 (--dump)"),
+        (
+            "dump_every = 10\n",
+            "boundary = \"walls\"\n",
+            "output.dump_every (--dump) with boundary = \"walls\"",
+        ),
+        (
+            "checkpoint_every = 0.5\n",
+            "",
+            "output.checkpoint_every = 0.5: --checkpoint-every 0.5: at least 1 s",
+        ),
+    ] {
+        let (result, _) = run("output-bad.toml", &format!("{extra}{}", text(output)), &[]);
+        refused(&result, &[expected], output);
+    }
+    let sweep = scratch(
+        "output-sweep.toml",
+        "[protocol]\nkind = \"sweep\"\ninertial = [0.1]\n[output]\ncheckpoint_every = 30\n",
+    );
+    let result = granular().arg("run").arg(&sweep).output().unwrap();
+    refused(
+        &result,
+        &["output.checkpoint_every with [protocol] kind = \"sweep\""],
+        "sweep",
+    );
+}
+
+/// The command failed with every one of `expected` in its error (`what` names the case).
+fn refused(output: &std::process::Output, expected: &[&str], what: &str) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{what} was accepted");
+    for e in expected {
+        assert!(stderr.contains(e), "{what}: {stderr} lacks {e:?}");
+    }
+}

@@ -369,10 +369,29 @@ pub struct CellSpec {
     /// paper's); positive.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_mass_ratio: Option<f64>,
+    /// Between rough walls in steady shear: the drag on the top wall's vertical motion, in
+    /// units of the inverse time scale `sqrt(P / rho) / d`. Default 3; finite, at least 0.
+    /// (The transient's is its `[protocol]` table's `wall_drag`.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_drag: Option<f64>,
+    /// Between rough walls in steady shear: the measured middle layer, a fraction of the gap.
+    /// Default 0.3; in (0, 1]. (The transient's is its `[protocol]` table's
+    /// `layer_fraction`.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub layer_fraction: Option<f64>,
 }
 
 /// The top wall's mass over that of its grains where a scene does not say (the paper's ten).
 pub const WALL_MASS_RATIO: f64 = 10.0;
+
+/// The drag on the top wall's vertical motion in steady shear where a scene does not say, in
+/// units of the inverse time scale: enough to damp the wall's bouncing on its grains within
+/// a fraction of a unit strain at I = 0.1, little beside the pressure's load.
+pub const WALL_DRAG: f64 = 3.0;
+
+/// The measured middle layer of a steady shear between walls where a scene does not say, a
+/// fraction of the gap: the paper's middle 30%, clear of the layering near each wall.
+pub const WALL_LAYER_FRACTION: f64 = 0.3;
 
 impl CellSpec {
     /// Check the pressure (finite, positive, normal), the wall thickness (at least the largest
@@ -399,6 +418,21 @@ impl CellSpec {
             return Err(SimError::Invalid(format!(
                 "cell.wall_mass_ratio = {r}: the top wall's mass over its grains' must be \
                  finite and positive"
+            )));
+        }
+        if let Some(drag) = self.wall_drag
+            && !(drag.is_finite() && drag >= 0.0)
+        {
+            return Err(SimError::Invalid(format!(
+                "cell.wall_drag = {drag}: a damping rate must be finite and at least 0"
+            )));
+        }
+        if let Some(f) = self.layer_fraction
+            && !(f > 0.0 && f <= 1.0)
+        {
+            return Err(SimError::Invalid(format!(
+                "cell.layer_fraction = {f}: the measured layer's share of the gap must lie in \
+                 (0, 1]"
             )));
         }
         Ok(())

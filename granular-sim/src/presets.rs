@@ -76,6 +76,12 @@ pub struct Preset {
     /// Between rough walls: the top wall's mass over its grains' (`cell.wall_mass_ratio`; 10 by
     /// default).
     pub wall_mass_ratio: f64,
+    /// Between rough walls in steady shear: the top wall's drag in units of the inverse time
+    /// scale (`cell.wall_drag`; [`crate::material::WALL_DRAG`] by default).
+    pub wall_drag: f64,
+    /// Between rough walls in steady shear: the measured middle layer's share of the gap
+    /// (`cell.layer_fraction`; [`crate::material::WALL_LAYER_FRACTION`] by default).
+    pub wall_layer_fraction: f64,
 }
 
 impl Preset {
@@ -149,6 +155,10 @@ impl Preset {
             wall_mass_ratio: cell
                 .wall_mass_ratio
                 .unwrap_or(crate::material::WALL_MASS_RATIO),
+            wall_drag: cell.wall_drag.unwrap_or(crate::material::WALL_DRAG),
+            wall_layer_fraction: cell
+                .layer_fraction
+                .unwrap_or(crate::material::WALL_LAYER_FRACTION),
         })
     }
 

@@ -121,7 +121,16 @@ const TABLES: [(&str, &[&str]); 5] = [
             "by",
         ],
     ),
-    ("cell", &["pressure", "wall_thickness", "wall_mass_ratio"]),
+    (
+        "cell",
+        &[
+            "pressure",
+            "wall_thickness",
+            "wall_mass_ratio",
+            "wall_drag",
+            "layer_fraction",
+        ],
+    ),
     (
         "protocol",
         &[
@@ -137,7 +146,7 @@ const TABLES: [(&str, &[&str]); 5] = [
             "dt_fraction",
         ],
     ),
-    ("output", &["ledger"]),
+    ("output", &["ledger", "dump_every", "checkpoint_every"]),
 ];
 
 /// Values a table's key may be given: numbers, lists of them, and the names of distributions and

@@ -310,3 +310,35 @@ fn a_stale_point_checkpoint_of_the_same_i_is_not_resumed() {
     same_points(&whole, &resumed, "the stale checkpoint was resumed");
     std::fs::remove_file(&run.path).unwrap();
 }
+
+/// A sweep without the ledger (Eq. 5 and its parts NaN in every summary and block, written
+/// `null`) stopped within its second point resumes from both checkpoints: they load back (null
+/// as NaN) and the summaries are the uninterrupted sweep's to the bit (compared as JSON, where
+/// NaN is `null`; the throughput aside). Loading either failed before `null` was read as NaN,
+/// and the point resumed from its checkpoint booked the ledger before the checkpoint's run set
+/// it.
+#[test]
+fn a_sweep_without_the_ledger_resumes() {
+    let template = ShearRun {
+        ledger: false,
+        ..small(6)
+    };
+    let run = Checkpointed::new("sweep-ledger-free", template, &[0.3, 0.6]);
+    let whole = run.whole();
+    assert!(whole[0].mu_eq5.mean.is_nan());
+    assert!(run.sweep(Some((1, 2))).is_none(), "the sweep did not halt");
+    assert!(run.point.exists());
+    let resumed = run.sweep(None).expect("the resumed sweep halted");
+    let json = |points: &[ShearSummary]| -> Vec<String> {
+        points
+            .iter()
+            .map(|p| {
+                let mut p = p.clone();
+                p.particle_steps_per_second = 0.0;
+                serde_json::to_string(&p).unwrap()
+            })
+            .collect()
+    };
+    assert_eq!(json(&whole), json(&resumed));
+    std::fs::remove_file(&run.path).unwrap();
+}

@@ -28,9 +28,10 @@ pub(crate) struct SceneRunArgs {
     /// Write into an --out folder that already holds a run.
     #[arg(long)]
     overwrite: bool,
-    /// Seconds of wall time between checkpoints (with --out).
-    #[arg(long, default_value_t = 60.0)]
-    checkpoint_every: f64,
+    /// Seconds of wall time between checkpoints (with --out; default the scene's
+    /// output.checkpoint_every, else 60).
+    #[arg(long)]
+    checkpoint_every: Option<f64>,
     /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps (shear).
     #[arg(long, value_name = "EVERY")]
     dump: Option<u64>,
@@ -114,11 +115,14 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
             })?;
             let out = folder(args, &scene, &preset);
             refuse_a_run_folder(&out, args.overwrite)?;
-            granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
+            let seconds = args
+                .checkpoint_every
+                .unwrap_or(scene.output.checkpoint_seconds());
+            granular_sim::limits::check_checkpoint_every(seconds)?;
             // Labelled as `granular transient` labels it: the scene resolved as its run.
             let scene = scene.as_transient(&run);
             let mut monitor = Monitor::quiet();
-            monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+            monitor.checkpoint_every = std::time::Duration::from_secs_f64(seconds);
             crate::commands::transient::transient(
                 &preset,
                 &run,

@@ -68,13 +68,15 @@ pub(crate) struct ShearArgs {
     /// Continue the run in DIR from its checkpoint (bit-identical to an uninterrupted run).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "out"])]
     pub(crate) resume: Option<std::path::PathBuf>,
-    /// Seconds of wall time between checkpoints (with --out or --resume).
-    #[arg(long, default_value_t = 60.0)]
-    pub(crate) checkpoint_every: f64,
+    /// Seconds of wall time between checkpoints (with --out or --resume; default the scene's
+    /// output.checkpoint_every, else 60).
+    #[arg(long)]
+    pub(crate) checkpoint_every: Option<f64>,
     /// Stop after writing this many checkpoints, as if interrupted (to test --resume).
     #[arg(long, hide = true)]
     pub(crate) halt_after: Option<usize>,
-    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps.
+    /// Write a LAMMPS-style dump (dump.lammpstrj in the run folder) every EVERY steps (default
+    /// the scene's output.dump_every).
     #[arg(long, value_name = "EVERY")]
     pub(crate) dump: Option<u64>,
     /// No progress bar.
@@ -141,6 +143,16 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
     scene.dt_fraction = args.dt_fraction.unwrap_or(scene.dt_fraction);
     scene.threads = args.threads.unwrap_or(scene.threads);
     scene.max_steps = args.max_steps.unwrap_or(scene.max_steps);
+    if args.dump.is_some() {
+        scene.output.dump_every = args.dump;
+    }
+    // The hidden --halt-after, which tests resuming, may checkpoint every step: its 0 s is kept
+    // out of the scene, whose limit it is under.
+    if args.halt_after.is_none() || args.checkpoint_every != Some(0.0) {
+        if let Some(seconds) = args.checkpoint_every {
+            scene.output.checkpoint_every = Some(seconds);
+        }
+    }
     if !scene.protocol.is_shear() {
         return Err(invalid(format!(
             "the scene's [protocol] is kind = \"{}\", not a shear run: run it with \
@@ -227,9 +239,9 @@ fn shear_lees_edwards<N: Normal, D: Damping, T: Tangential>(
     out: Option<&Path>,
 ) -> Result<Option<(ShearSummary, Vec<ProfileRow>)>, Error> {
     let run = scene.run();
-    let mut monitor = monitor(args, out);
+    let mut monitor = monitor(args, scene, out);
     if let Some(dir) = out {
-        if let Some(every) = args.dump {
+        if let Some(every) = scene.output.dump_every {
             monitor.dump = Some(Dump::open(
                 &dir.join("dump.lammpstrj"),
                 every,
@@ -261,19 +273,25 @@ fn shear_lees_edwards<N: Normal, D: Damping, T: Tangential>(
     })
 }
 
-/// The shear run's monitor: the progress bar and checkpoints into `out`.
-fn monitor(args: &ShearArgs, out: Option<&Path>) -> Monitor {
+/// The shear run's monitor: the progress bar and checkpoints into `out` as often as the scene
+/// says (every step for the hidden `--halt-after` with `--checkpoint-every 0`).
+fn monitor(args: &ShearArgs, scene: &Scene, out: Option<&Path>) -> Monitor {
     let mut monitor = Monitor::quiet();
     monitor.progress = Box::new(crate::progress::Bar(crate::progress::bar(
         "shear", 1000, args.quiet,
     )));
-    monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+    let seconds = match args.checkpoint_every {
+        Some(0.0) if args.halt_after.is_some() => 0.0,
+        _ => scene.output.checkpoint_seconds(),
+    };
+    monitor.checkpoint_every = std::time::Duration::from_secs_f64(seconds);
     monitor.halt_after = args.halt_after;
     monitor.checkpoint = out.map(|dir| dir.join("checkpoint.json"));
     monitor
 }
 
-/// A run between rough walls, measured in the middle 30% of the gap (wall drag 3), driven
+/// A run between rough walls, measured in the scene's middle layer (`cell.layer_fraction`, 30%
+/// of the gap by default) with its wall drag (`cell.wall_drag`, 3 by default), driven
 /// with progress and checkpoints in `out`; `None` when it halted after the requested
 /// checkpoints.
 fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
@@ -284,7 +302,7 @@ fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
     out: Option<&Path>,
 ) -> Result<Option<(ShearSummary, Vec<ProfileRow>)>, Error> {
     let run = scene.run();
-    let mut monitor = monitor(args, out);
+    let mut monitor = monitor(args, scene, out);
     with_threads(scene.threads, || {
         let (mut sim, mut state) = match &args.resume {
             Some(dir) => {
@@ -292,9 +310,28 @@ fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
                     load_unit_checkpoint::<WallShearState, N, D, T>(&dir.join("checkpoint.json"))?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::Walls)?;
                 check_material(&sim, &law, preset, state.run.seed)?;
+                let drag = sim.walls().map(|w| w.drag * preset.time_scale());
+                let scene_drag = preset.wall_drag / preset.time_scale();
+                if state.layer_fraction() != preset.wall_layer_fraction
+                    || sim.walls().is_some_and(|w| w.drag != scene_drag)
+                {
+                    return Err(invalid(format!(
+                        "the scene's [cell] (layer_fraction {}, wall_drag {}) is not the \
+                         checkpoint's (layer_fraction {}, wall drag {drag:?})",
+                        preset.wall_layer_fraction,
+                        preset.wall_drag,
+                        state.layer_fraction()
+                    )));
+                }
                 (sim, state)
             }
-            None => WallShearState::begin_with(law, preset, &run, 0.3, 3.0)?,
+            None => WallShearState::begin_with(
+                law,
+                preset,
+                &run,
+                preset.wall_layer_fraction,
+                preset.wall_drag,
+            )?,
         };
         Ok(if drive_units(&mut sim, &mut state, &mut monitor)? {
             Some(state.summary(&sim)?)
@@ -331,9 +368,14 @@ fn shear_replicas<N: Normal, D: Damping, T: Tangential>(
                             prepare_with(law, preset, run.particles, seed, run.dt_fraction)?;
                         shear(&mut sim, &run, preset)
                     }
-                    BoundaryKind::Walls => {
-                        shear_walls_with(law, preset, &run, 0.3, 3.0).map(|(s, _)| s)
-                    }
+                    BoundaryKind::Walls => shear_walls_with(
+                        law,
+                        preset,
+                        &run,
+                        preset.wall_layer_fraction,
+                        preset.wall_drag,
+                    )
+                    .map(|(s, _)| s),
                 }
             })
             .collect::<Result<Vec<_>, SimError>>()
@@ -384,19 +426,12 @@ fn shear_once<N: Normal, D: Damping, T: Tangential>(
 ) -> Result<(), Error> {
     let (scene, preset) = (scene.clone(), preset);
     let out = args.resume.clone().or_else(|| args.out.clone());
-    if args.dump == Some(0) {
+    // The dump's and the checkpoints' frequencies were checked with the scene.
+    if scene.output.dump_every.is_some() && out.is_none() {
         return Err(invalid(
-            "--dump 0: a frame every 0 steps is not a frequency; give at least 1",
+            "--dump (output.dump_every) needs a run folder (--out DIR) to write dump.lammpstrj \
+             into",
         ));
-    }
-    if args.dump.is_some() && out.is_none() {
-        return Err(invalid(
-            "--dump needs a run folder (--out DIR) to write dump.lammpstrj into",
-        ));
-    }
-    // The hidden --halt-after, which tests resuming, may checkpoint every step.
-    if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
-        granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
     }
     if let Some(dir) = &out
         && args.resume.is_none()
@@ -405,11 +440,6 @@ fn shear_once<N: Normal, D: Damping, T: Tangential>(
         write_file(dir, "scene.toml", &scene.to_toml()?)?;
     }
     let driven = if scene.boundary == BoundaryKind::Walls {
-        if args.dump.is_some() {
-            return Err(invalid(
-                "--dump is implemented for the lees-edwards boundary only",
-            ));
-        }
         shear_between_walls(law, args, &scene, preset, out.as_deref())?
     } else {
         shear_lees_edwards(law, args, &scene, preset, out.as_deref())?
@@ -450,7 +480,7 @@ fn run_replicas<N: Normal, D: Damping, T: Tangential>(
     scene: &Scene,
     preset: &Preset,
 ) -> Result<(), Error> {
-    if args.resume.is_some() || args.dump.is_some() || args.halt_after.is_some() {
+    if args.resume.is_some() || scene.output.dump_every.is_some() || args.halt_after.is_some() {
         return Err(invalid(
             "--replicas with --resume, --dump or --halt-after: replicas run to their end, \
              without checkpoints or dumps (not yet implemented)",

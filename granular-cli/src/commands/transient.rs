@@ -54,9 +54,10 @@ pub(crate) struct TransientArgs {
     /// it: flags that contradict the checkpoint are refused).
     #[arg(long)]
     pub(crate) resume: bool,
-    /// Seconds of wall time between checkpoints (checkpoint.json in the run folder).
-    #[arg(long, default_value_t = 60.0)]
-    pub(crate) checkpoint_every: f64,
+    /// Seconds of wall time between checkpoints (checkpoint.json in the run folder; default
+    /// the scene's output.checkpoint_every, else 60).
+    #[arg(long)]
+    pub(crate) checkpoint_every: Option<f64>,
     /// Stop after writing this many checkpoints, as if interrupted (to test --resume).
     #[arg(long, hide = true)]
     pub(crate) halt_after: Option<usize>,
@@ -146,15 +147,18 @@ pub(crate) fn run_transient(args: &TransientArgs) -> Result<(), Error> {
     let scene = scene.as_transient(&run);
     scene.validate()?;
     // The hidden --halt-after, which tests resuming, may checkpoint after every window.
-    if args.halt_after.is_none() || args.checkpoint_every != 0.0 {
-        granular_sim::limits::check_checkpoint_every(args.checkpoint_every)?;
+    let seconds = args
+        .checkpoint_every
+        .unwrap_or(scene.output.checkpoint_seconds());
+    if args.halt_after.is_none() || seconds != 0.0 {
+        granular_sim::limits::check_checkpoint_every(seconds)?;
     }
     let out = args.common.folder("transient", preset.label());
     if !args.resume {
         refuse_a_run_folder(&out, args.common.overwrite)?;
     }
     let mut monitor = Monitor::quiet();
-    monitor.checkpoint_every = std::time::Duration::from_secs_f64(args.checkpoint_every);
+    monitor.checkpoint_every = std::time::Duration::from_secs_f64(seconds);
     monitor.halt_after = args.halt_after;
     let threads = args.common.threads.unwrap_or(scene.threads);
     let done = transient(&preset, &run, &scene, &out, args.resume, threads, monitor)?;

@@ -72,11 +72,27 @@ pub struct Output {
     /// parts, the dissipation and stored energy per contact and the residual are then `null`;
     /// the transient and runs between walls, which report nothing without it, refuse it.
     pub ledger: bool,
+    /// A LAMMPS text dump (`dump.lammpstrj` in the run folder) every this many steps (`--dump`);
+    /// a Lees-Edwards shear run only; at least 1. Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dump_every: Option<u64>,
+    /// Seconds of wall time between checkpoints of a shear run or a transient in its run
+    /// folder (`--checkpoint-every`); at least [`crate::limits::MIN_CHECKPOINT_SECONDS`].
+    /// Default [`DEFAULT_CHECKPOINT_SECONDS`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every: Option<f64>,
 }
+
+/// Seconds between a run's checkpoints where neither its scene nor a flag says.
+pub const DEFAULT_CHECKPOINT_SECONDS: f64 = 60.0;
 
 impl Default for Output {
     fn default() -> Self {
-        Self { ledger: true }
+        Self {
+            ledger: true,
+            dump_every: None,
+            checkpoint_every: None,
+        }
     }
 }
 
@@ -84,6 +100,54 @@ impl Output {
     /// Whether this is the default (written in no table).
     pub fn is_default(&self) -> bool {
         *self == Self::default()
+    }
+
+    /// Seconds between checkpoints: the table's, or [`DEFAULT_CHECKPOINT_SECONDS`].
+    pub fn checkpoint_seconds(&self) -> f64 {
+        self.checkpoint_every.unwrap_or(DEFAULT_CHECKPOINT_SECONDS)
+    }
+
+    /// Check the table's own values, and the dump against the scene's `protocol` and
+    /// `boundary`; errors name `output.KEY` and its flag.
+    fn validate(&self, protocol: &Protocol, boundary: BoundaryKind) -> Result<(), SimError> {
+        match self.dump_every {
+            Some(0) => {
+                return Err(SimError::Invalid(
+                    "output.dump_every = 0 (--dump): a frame every 0 steps is not a frequency; \
+                     give at least 1"
+                        .into(),
+                ));
+            }
+            Some(_) if !protocol.is_shear() || boundary == BoundaryKind::Walls => {
+                return Err(SimError::Invalid(format!(
+                    "output.dump_every (--dump) with {}: dumps are written by Lees-Edwards shear \
+                     runs only",
+                    if protocol.is_shear() {
+                        "boundary = \"walls\"".to_string()
+                    } else {
+                        format!("[protocol] kind = \"{}\"", protocol.name())
+                    }
+                )));
+            }
+            _ => {}
+        }
+        if let Some(seconds) = self.checkpoint_every {
+            if matches!(protocol, Protocol::Sweep { .. } | Protocol::Collide { .. }) {
+                return Err(SimError::Invalid(format!(
+                    "output.checkpoint_every with [protocol] kind = \"{}\": {}",
+                    protocol.name(),
+                    if protocol.name() == "sweep" {
+                        "a sweep checkpoints after each point and its running point every 300 s"
+                    } else {
+                        "a collision table keeps no checkpoints"
+                    }
+                )));
+            }
+            crate::limits::check_checkpoint_every(seconds).map_err(|e| {
+                SimError::Invalid(format!("output.checkpoint_every = {seconds}: {e}"))
+            })?;
+        }
+        Ok(())
     }
 }
 
@@ -154,6 +218,20 @@ impl Scene {
             ));
         }
         self.protocol.validate()?;
+        self.output.validate(&self.protocol, self.boundary)?;
+        if let (Protocol::Transient { .. }, Some(cell)) = (&self.protocol, &self.cell) {
+            for (key, given) in [
+                ("wall_drag", cell.wall_drag.is_some()),
+                ("layer_fraction", cell.layer_fraction.is_some()),
+            ] {
+                if given {
+                    return Err(SimError::Invalid(format!(
+                        "cell.{key} with [protocol] kind = \"transient\": the transient's is \
+                         protocol.{key} (cell.{key} is steady shear's between walls)"
+                    )));
+                }
+            }
+        }
         if !self.output.ledger && matches!(self.protocol, Protocol::Collide { .. }) {
             return Err(SimError::Invalid(
                 "output.ledger = false with [protocol] kind = \"collide\": a collision's \
@@ -299,6 +377,7 @@ impl Scene {
             max_steps: template.max_steps,
             output: Output {
                 ledger: template.ledger,
+                ..self.output
             },
             protocol: Protocol::Sweep {
                 inertial: inertial.to_vec(),
@@ -332,10 +411,13 @@ impl Scene {
     }
 
     /// The scene's identity: FNV-1a (64 bits) of its resolved TOML ([`Scene::to_toml`]), as
-    /// 16 hexadecimal digits. Two runs with one identity ran the same scene (threads aside).
+    /// 16 hexadecimal digits. Two runs with one identity ran the same scene (threads, dumps and
+    /// checkpoint frequency aside: none changes a result).
     pub fn identity(&self) -> Result<String, SimError> {
         let mut scene = self.clone();
         scene.threads = 1;
+        scene.output.dump_every = None;
+        scene.output.checkpoint_every = None;
         let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
         for byte in scene.to_toml()?.bytes() {
             hash ^= u64::from(byte);

@@ -3,13 +3,21 @@
 
 use serde::Serialize;
 
-/// A mean and its standard error over blocks.
+/// A mean and its standard error over blocks. NaN where not measured (Eq. 5 without the
+/// ledger), which JSON writes as `null` and which loads back as NaN.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Estimate {
     /// Mean over blocks.
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean: f64,
     /// Standard error of the mean (block standard deviation / sqrt(blocks)).
+    #[serde(deserialize_with = "nan_if_null")]
     pub error: f64,
+}
+
+/// A number, or NaN where JSON holds `null` (serde_json's writing of NaN).
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    <Option<f64> as serde::Deserialize>::deserialize(d).map(|v| v.unwrap_or(f64::NAN))
 }
 
 /// What a summary written before a quantity was measured holds for it.
@@ -113,7 +121,9 @@ pub struct ShearSummary {
     pub steps: u64,
     /// Whole-run throughput.
     pub particle_steps_per_second: f64,
-    /// Ledger residual over the measurement, as a fraction of the dissipation.
+    /// Ledger residual over the measurement, as a fraction of the dissipation (NaN without
+    /// the ledger).
+    #[serde(deserialize_with = "nan_if_null")]
     pub energy_residual_fraction: f64,
 }
 
@@ -173,9 +183,11 @@ impl ProfileRow {
 
 /// One block's measurements, each the block's mean (docs/physics.md §2). A checkpoint stores
 /// a block as an array of the fields in declaration order (checkpoints written before the mean
-/// stress was measured hold the first 22: their blocks report no mean-stress values).
+/// stress was measured hold the first 22: their blocks report no mean-stress values). A value
+/// not measured is NaN, which JSON writes as `null` and which loads back as NaN (Eq. 5's
+/// fields without the ledger, the balance's residual between walls).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
-#[serde(try_from = "Vec<f64>", into = "Vec<f64>")]
+#[serde(try_from = "Vec<Option<f64>>", into = "Vec<f64>")]
 pub struct BlockRow {
     /// Inertial number with the block's pressure (Eq. 1).
     pub inertial_number: f64,
@@ -233,9 +245,10 @@ pub struct BlockRow {
 const FIELDS: usize = 25;
 const FIELDS_BEFORE_MEAN_STRESS: usize = 22;
 
-impl TryFrom<Vec<f64>> for BlockRow {
+impl TryFrom<Vec<Option<f64>>> for BlockRow {
     type Error = String;
-    fn try_from(mut values: Vec<f64>) -> Result<Self, String> {
+    fn try_from(values: Vec<Option<f64>>) -> Result<Self, String> {
+        let mut values: Vec<f64> = values.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect();
         match values.len() {
             FIELDS_BEFORE_MEAN_STRESS => values.resize(FIELDS, f64::NAN),
             FIELDS => {}
@@ -465,5 +478,23 @@ mod tests {
         assert!(old.mean_stress.is_nan() && old.mu_eq7_mean_stress.is_nan());
         let error = serde_json::from_str::<BlockRow>("[1, 2]").unwrap_err();
         assert!(error.to_string().contains("holds 2 values"), "{error}");
+    }
+
+    /// A value not measured (NaN, written `null`) loads back as NaN: a block between walls,
+    /// whose balance residual is not measured, or one without the ledger.
+    #[test]
+    fn a_block_row_with_values_not_measured_round_trips() {
+        let row = BlockRow {
+            mu_eq7_total: 0.4,
+            mu_unexplained: f64::NAN,
+            mu_eq5: f64::NAN,
+            ..BlockRow::default()
+        };
+        let text = serde_json::to_string(&row).unwrap();
+        assert!(text.contains("null"), "{text}");
+        let back: BlockRow = serde_json::from_str(&text).unwrap();
+        assert!(back.mu_unexplained.is_nan() && back.mu_eq5.is_nan());
+        assert_eq!(back.mu_eq7_total, 0.4);
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
     }
 }

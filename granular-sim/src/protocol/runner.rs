@@ -235,12 +235,15 @@ pub fn parse_checkpoint<N: Normal, D: Damping, T: Tangential>(
     text: &str,
     path: &Path,
 ) -> Result<ShearCheckpoint<N, D, T>, SimError> {
-    let checkpoint: ShearCheckpoint<N, D, T> = serde_json::from_str(text)
+    let mut checkpoint: ShearCheckpoint<N, D, T> = serde_json::from_str(text)
         .map_err(|e| SimError::input(path, format!("not a shear checkpoint: {e}")))?;
     let refuse = |e: SimError| SimError::input(path, e);
     check_format(checkpoint.format).map_err(refuse)?;
     checkpoint.sim.validate().map_err(refuse)?;
     checkpoint.state.validate(&checkpoint.sim).map_err(refuse)?;
+    // Whether the contacts book the ledger is the run's (the simulation does not store it): a
+    // run without it resumes without it.
+    checkpoint.sim.set_ledger(checkpoint.state.run.ledger);
     Ok(checkpoint)
 }
 

@@ -101,6 +101,11 @@ impl WallShearState {
         Ok((sim, state))
     }
 
+    /// The measured middle layer's share of the gap.
+    pub fn layer_fraction(&self) -> f64 {
+        self.layer_fraction
+    }
+
     /// The summary of a finished run and the layer profiles averaged over it.
     pub fn summary<N: Normal, D: Damping, T: Tangential>(
         &self,
