@@ -112,3 +112,89 @@ fn attaching_walls_checks_its_arguments() {
     let twice = sim.attach_walls(1.2, 1.0, 1.0).unwrap_err();
     assert!(twice.to_string().contains("attached once"), "{twice}");
 }
+
+/// A sweep between walls is one walls run a point, each from its own preparation: its points
+/// are `shear_walls` at each I to the bit (the throughput aside); stopped within its second
+/// point (after that point's second checkpoint) and started again it resumes from its files
+/// (shown by a step count 1000 ahead in the point's checkpoint coming out in its summary) to
+/// the same points; a file made for other I is refused, naming it.
+#[test]
+fn a_sweep_between_walls_is_its_points_and_resumes() {
+    use granular_sim::protocol::shear::ShearRun;
+    use granular_sim::protocol::sweep::PointCheckpoints;
+    use granular_sim::protocol::walls_shear::shear_walls;
+    use granular_sim::protocol::walls_sweep::walls_points;
+    let preset = Preset::named("ds1").unwrap();
+    let template = ShearRun {
+        particles: 150,
+        inertial: 0.0,
+        transient_strain: 0.25,
+        strain: 0.3,
+        blocks: 2,
+        seed: 2,
+        dt_fraction: 0.02,
+        max_steps: granular_sim::limits::DEFAULT_MAX_STEPS,
+        ledger: true,
+    };
+    let inertial = [0.1, 0.3];
+    let path =
+        std::env::temp_dir().join(format!("granular-walls-sweep-{}.json", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let sweep = |halt_after| {
+        walls_points(
+            preset.law().unwrap(),
+            &preset,
+            &inertial,
+            &template,
+            Some(&path),
+            PointCheckpoints {
+                every: std::time::Duration::ZERO,
+                halt_after,
+            },
+            |_| Ok(()),
+        )
+        .unwrap()
+    };
+    let json = |s: &granular_sim::measure::summary::ShearSummary| {
+        let mut s = s.clone();
+        s.particle_steps_per_second = 0.0;
+        serde_json::to_string(&s).unwrap()
+    };
+    let point = granular_sim::protocol::sweep::point_checkpoint(&path);
+    assert!(sweep(Some((1, 2))).is_none(), "the sweep did not halt");
+    let (finished, halted) = (
+        std::fs::read(&path).unwrap(),
+        std::fs::read(&point).unwrap(),
+    );
+    // The running point resumes from its checkpoint: a step count 1000 ahead in it comes out
+    // in the summary.
+    let mut ahead: serde_json::Value = serde_json::from_slice(&halted).unwrap();
+    ahead["sim"]["steps"] = (ahead["sim"]["steps"].as_u64().unwrap() + 1000).into();
+    std::fs::write(&point, serde_json::to_vec(&ahead).unwrap()).unwrap();
+    let from_ahead = sweep(None).expect("the resumed sweep halted");
+    std::fs::write(&path, finished).unwrap();
+    std::fs::write(&point, halted).unwrap();
+    let resumed = sweep(None).expect("the resumed sweep halted");
+    assert_eq!(from_ahead[1].steps, resumed[1].steps + 1000);
+    for (k, &i) in inertial.iter().enumerate() {
+        let run = ShearRun {
+            inertial: i,
+            ..template
+        };
+        let (alone, _) = shear_walls(&preset, &run, 0.3, 3.0).unwrap();
+        assert_eq!(json(&resumed[k]), json(&alone), "point {k}");
+    }
+    assert!(!point.exists(), "the finished point's checkpoint is left");
+    let error = walls_points(
+        preset.law().unwrap(),
+        &preset,
+        &[0.1, 0.5],
+        &template,
+        Some(&path),
+        PointCheckpoints::default(),
+        |_| Ok(()),
+    )
+    .unwrap_err();
+    assert!(error.to_string().contains("made for other runs"), "{error}");
+    std::fs::remove_file(&path).unwrap();
+}

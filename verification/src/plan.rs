@@ -223,6 +223,25 @@ pub fn collect(
             },
         )
     };
+    // The same between rough walls, each point its own preparation.
+    let walls_points = |preset: &Preset, template: &ShearRun, file: &str, label: &str| {
+        granular_sim::protocol::walls_sweep::walls_points(
+            preset.law()?,
+            preset,
+            &plan.inertial,
+            template,
+            checkpoints.map(|d| d.join(file)).as_deref(),
+            granular_sim::protocol::sweep::PointCheckpoints::default(),
+            |s| {
+                progress(&format!(
+                    "{label}: I = {:.4}, mu_eq7 = {:.4}",
+                    s.inertial_number.mean, s.mu_eq7_total.mean
+                ));
+                Ok(())
+            },
+        )?
+        .ok_or_else(|| Error::Invalid(format!("{label}: the sweep halted")))
+    };
     let results: Vec<Result<Outcome, Error>> = jobs
         .par_iter()
         .map(|job| match job {
@@ -246,7 +265,11 @@ pub fn collect(
                     ..plan.template
                 };
                 let file = series_file(sweep);
-                let points = sweep_points(&preset, &template, &file, &format!("series {label}"))?;
+                let points = if sweep.walls.is_some() {
+                    walls_points(&preset, &template, &file, &format!("series {label}"))?
+                } else {
+                    sweep_points(&preset, &template, &file, &format!("series {label}"))?
+                };
                 Ok(Outcome::Series(*k, points))
             }
             Job::Transient => {

@@ -22,6 +22,11 @@ pub struct SeriesSweep {
     pub gamma_n: Option<f64>,
     /// `mu_p` in place of the preset's.
     pub mu_p: Option<f64>,
+    /// Between rough walls with layers this thick, each point its own preparation, measured in
+    /// the middle 30% of the gap ([`granular_sim::protocol::walls_sweep`]); Lees-Edwards
+    /// where `None` (not written then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub walls: Option<f64>,
 }
 
 impl SeriesSweep {
@@ -32,10 +37,12 @@ impl SeriesSweep {
             particles,
             gamma_n: None,
             mu_p: None,
+            walls: None,
         }
     }
 
-    /// A name for files and tables: `ds1-n2000`, `ds1-n500-gamma_n1000`, `ds1-n500-mu_p0.6`.
+    /// A name for files and tables: `ds1-n2000`, `ds1-n500-gamma_n1000`, `ds1-n500-mu_p0.6`,
+    /// `ds1-n10000-walls`.
     pub fn label(&self) -> String {
         let mut label = format!("{}-n{}", self.base, self.particles);
         if let Some(g) = self.gamma_n {
@@ -43,6 +50,9 @@ impl SeriesSweep {
         }
         if let Some(m) = self.mu_p {
             label += &format!("-mu_p{m}");
+        }
+        if self.walls.is_some() {
+            label += "-walls";
         }
         label
     }
@@ -59,6 +69,9 @@ impl SeriesSweep {
         if let Some(m) = self.mu_p {
             preset.law.friction = m;
             preset.name = None;
+        }
+        if let Some(thickness) = self.walls {
+            preset.wall_thickness = thickness;
         }
         Ok(preset)
     }
@@ -92,6 +105,12 @@ pub fn paper_series() -> Vec<SeriesSweep> {
     series.push(SeriesSweep {
         gamma_n: Some(500.0),
         ..SeriesSweep::size(PresetName::Ds3, 500)
+    });
+    // DS1 between rough walls at the paper's size, as the paper ran its steady states: the
+    // boundary's part in the findings (walls two large grains thick, as the transient's).
+    series.push(SeriesSweep {
+        walls: Some(crate::plan::PAPER_WALL_THICKNESS),
+        ..SeriesSweep::size(PresetName::Ds1, crate::plan::PAPER_PARTICLES)
     });
     series
 }

@@ -47,13 +47,14 @@ struct SavedState<S> {
     state: S,
 }
 
-/// The checkpoint `file` of a sweep of `template` over the plan's I, if any; one made for
-/// other runs is an error naming the file.
+/// The checkpoint `file` of a sweep of `template` over the plan's I (between rough walls
+/// where `walls`), if any; one made for other runs is an error naming the file.
 fn sweep_status(
     dir: &Path,
     file: String,
     template: &ShearRun,
     inertial: &[f64],
+    walls: bool,
 ) -> Result<SweepStatus, Error> {
     let path = dir.join(&file);
     let done = if path.exists() {
@@ -69,12 +70,19 @@ fn sweep_status(
         Vec::new()
     };
     let point = granular_sim::protocol::sweep::point_checkpoint(&path);
-    let running = if point.exists() {
-        let saved: SavedState<ShearState> =
-            granular_sim::io::files::load_json(&point, "a point checkpoint")?;
-        Some(saved.state.progress())
-    } else {
-        None
+    let running = match (point.exists(), walls) {
+        (false, _) => None,
+        (true, false) => {
+            let saved: SavedState<ShearState> =
+                granular_sim::io::files::load_json(&point, "a point checkpoint")?;
+            Some(saved.state.progress())
+        }
+        (true, true) => {
+            use granular_sim::protocol::runner::Unitwise;
+            let saved: SavedState<granular_sim::protocol::walls_shear::WallShearState> =
+                granular_sim::io::files::load_json(&point, "a point checkpoint")?;
+            Some(saved.state.progress())
+        }
     };
     Ok(SweepStatus {
         file,
@@ -100,7 +108,7 @@ pub fn status(plan: &Plan, dir: &Path) -> Result<Status, Error> {
                 seed,
                 ..plan.template
             };
-            sweeps.push(sweep_status(dir, file, &template, &plan.inertial)?);
+            sweeps.push(sweep_status(dir, file, &template, &plan.inertial, false)?);
         }
     }
     let mut series = Vec::new();
@@ -112,7 +120,7 @@ pub fn status(plan: &Plan, dir: &Path) -> Result<Status, Error> {
         let file = crate::plan::series_file(sweep);
         series.push((
             sweep.clone(),
-            sweep_status(dir, file, &template, &plan.inertial)?,
+            sweep_status(dir, file, &template, &plan.inertial, sweep.walls.is_some())?,
         ));
     }
     let transient_file = dir.join("transient.json");

@@ -12,3 +12,4 @@ pub mod shear;
 pub mod sweep;
 pub mod transient;
 pub mod walls_shear;
+pub mod walls_sweep;
