@@ -871,7 +871,7 @@ fn the_output_table_sets_the_dump_and_the_checkpoints() {
     let written = std::fs::read_to_string(own_dir.join("scene.toml")).unwrap();
     assert!(written.contains("dump_every = 300") && written.contains("checkpoint_every = 30"));
     for (output, extra, expected) in [
-        ("dump_every = 0\n", "", "output.dump_every = 0 (--dump)"),
+        ("dump_every = 0\n", "", "output.dump_every = 0 (--dump 0)"),
         (
             "dump_every = 10\n",
             "boundary = \"walls\"\n",

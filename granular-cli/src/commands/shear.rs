@@ -429,8 +429,8 @@ fn shear_once<N: Normal, D: Damping, T: Tangential>(
     // The dump's and the checkpoints' frequencies were checked with the scene.
     if scene.output.dump_every.is_some() && out.is_none() {
         return Err(invalid(
-            "--dump (output.dump_every) needs a run folder (--out DIR) to write dump.lammpstrj \
-             into",
+            "--dump needs a run folder (--out DIR) to write dump.lammpstrj into (in a scene: \
+             output.dump_every)",
         ));
     }
     if let Some(dir) = &out

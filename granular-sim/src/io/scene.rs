@@ -113,8 +113,8 @@ impl Output {
         match self.dump_every {
             Some(0) => {
                 return Err(SimError::Invalid(
-                    "output.dump_every = 0 (--dump): a frame every 0 steps is not a frequency; \
-                     give at least 1"
+                    "output.dump_every = 0 (--dump 0): a frame every 0 steps is not a \
+                     frequency; give at least 1"
                         .into(),
                 ));
             }
