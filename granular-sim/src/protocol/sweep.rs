@@ -110,11 +110,7 @@ pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
     point_checkpoints: PointCheckpoints,
     mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Option<Vec<ShearSummary>>, SimError> {
-    if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
-        return Err(SimError::Invalid(format!(
-            "inertial number I = {i} must be positive"
-        )));
-    }
+    check_inertial(inertial)?;
     let saved: Option<SweepCheckpoint<N, D, T>> = match checkpoint {
         Some(path) if path.exists() => {
             let saved: SweepCheckpoint<N, D, T> =
@@ -196,6 +192,16 @@ pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
         }
     }
     Ok(Some(summaries))
+}
+
+/// Refuse a sweep point whose inertial number is not finite and positive, naming it.
+pub(crate) fn check_inertial(inertial: &[f64]) -> Result<(), SimError> {
+    match inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
+        Some(i) => Err(SimError::Invalid(format!(
+            "inertial number I = {i} must be positive"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The running point's checkpoint in `file`, if there is one of the point `run` with `law`

@@ -42,11 +42,7 @@ pub fn walls_points<N: Normal, D: Damping, T: Tangential>(
     points: PointCheckpoints,
     mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Option<Vec<ShearSummary>>, SimError> {
-    if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
-        return Err(SimError::Invalid(format!(
-            "inertial number I = {i} must be positive"
-        )));
-    }
+    crate::protocol::sweep::check_inertial(inertial)?;
     let mut summaries = match checkpoint {
         Some(path) if path.exists() => {
             let saved: WallsSweepCheckpoint =
