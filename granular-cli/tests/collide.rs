@@ -165,7 +165,8 @@ fn a_preset_collide_scene_is_granular_collide_of_each_pair() {
 /// at its own velocity scale sqrt(P / rho) by an integrator independent of the collision's; at
 /// dt = t_c / 200 velocity Verlet differs from its dt -> 0 limit by about (pi / 200)^2 = 2.5e-4
 /// times a coefficient below one (verification/tests/restitution.rs), the bound here. The
-/// glass-on-steel pair, of the mixed law, is neither material's.
+/// glass-on-steel pair, of the mixed law, is neither material's: its restitution differs from
+/// each target by more than 1e-2, forty times that bound.
 #[test]
 fn a_two_material_table_takes_each_pairs_law_and_densities() {
     let example = std::fs::read_to_string(

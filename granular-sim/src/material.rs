@@ -385,12 +385,13 @@ pub struct CellSpec {
 pub const WALL_MASS_RATIO: f64 = 10.0;
 
 /// The drag on the top wall's vertical motion in steady shear where a scene does not say, in
-/// units of the inverse time scale: enough to damp the wall's bouncing on its grains within
-/// a fraction of a unit strain at I = 0.1, little beside the pressure's load.
+/// units of the inverse time scale: the value the walls runs have used since they were built
+/// (a choice, not tuned or derived here).
 pub const WALL_DRAG: f64 = 3.0;
 
 /// The measured middle layer of a steady shear between walls where a scene does not say, a
-/// fraction of the gap: the paper's middle 30%, clear of the layering near each wall.
+/// fraction of the gap: the middle 30% the walls runs have always measured (a choice, as the
+/// transient's default).
 pub const WALL_LAYER_FRACTION: f64 = 0.3;
 
 impl CellSpec {

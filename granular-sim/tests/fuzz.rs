@@ -221,19 +221,26 @@ fn names_a_key(message: &str) -> bool {
         || message.contains("line")
 }
 
+/// `text` read as a scene, or `None` where TOML or serde refuses it, naming a key or a line.
+fn parsed(text: &str) -> Result<Option<Scene>, proptest::test_runner::TestCaseError> {
+    match toml::from_str::<Scene>(text) {
+        Ok(scene) => Ok(Some(scene)),
+        Err(e) => {
+            let message = e.to_string();
+            prop_assert!(names_a_key(&message), "{text}\n=> {message}");
+            Ok(None)
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(config(4000))]
 
     /// 4000 random scenes.
     #[test]
     fn random_scenes_are_refused_with_their_key_or_fit_their_budget(text in scene_text()) {
-        let scene = match toml::from_str::<Scene>(&text) {
-            Ok(scene) => scene,
-            Err(e) => {
-                let message = e.to_string();
-                prop_assert!(names_a_key(&message), "{text}\n=> {message}");
-                return Ok(());
-            }
+        let Some(scene) = parsed(&text)? else {
+            return Ok(());
         };
         match scene.validate() {
             Err(e) => {
@@ -553,13 +560,8 @@ proptest! {
     /// impact's refusal (an error, never a panic).
     #[test]
     fn random_collide_tables_are_refused_with_their_key_or_run(text in collide_scene()) {
-        let scene = match toml::from_str::<Scene>(&text) {
-            Ok(scene) => scene,
-            Err(e) => {
-                let message = e.to_string();
-                prop_assert!(names_a_key(&message), "{text}\n=> {message}");
-                return Ok(());
-            }
+        let Some(scene) = parsed(&text)? else {
+            return Ok(());
         };
         if let Err(e) = scene.validate() {
             let message = e.to_string();

@@ -325,13 +325,7 @@ fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
                 }
                 (sim, state)
             }
-            None => WallShearState::begin_with(
-                law,
-                preset,
-                &run,
-                preset.wall_layer_fraction,
-                preset.wall_drag,
-            )?,
+            None => WallShearState::begin_in_cell(law, preset, &run)?,
         };
         Ok(if drive_units(&mut sim, &mut state, &mut monitor)? {
             Some(state.summary(&sim)?)

@@ -41,8 +41,10 @@ fn collide_dt_fraction() -> f64 {
 /// `verification/tests/restitution.rs`).
 pub const COLLIDE_DT_FRACTION: f64 = 0.01;
 
-/// The largest time step a collision table takes, as a fraction of the contact time: a step
-/// of a tenth already leaves a wall impact's ledger 6% unexplained (benches/RESULTS.md).
+/// The largest time step a collision table takes, as a fraction of the contact time: at a
+/// tenth a wall impact's energy balance already fails the 5% limit
+/// ([`crate::protocol::collide::RESIDUAL_LIMIT`]; the figure in benches/RESULTS.md, "The limits'
+/// figures").
 pub const COLLIDE_DT_FRACTION_MAX: f64 = 0.1;
 
 /// The smallest time step a collision table takes, as a fraction of the contact time: a

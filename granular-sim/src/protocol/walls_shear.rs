@@ -63,6 +63,22 @@ impl WallShearState {
         Self::begin_with(preset.law()?, preset, run, layer_fraction, wall_drag)
     }
 
+    /// [`WallShearState::begin_with`] measured in `preset`'s layer with its wall drag (a
+    /// scene's `cell.layer_fraction` and `cell.wall_drag`).
+    pub fn begin_in_cell<N: Normal, D: Damping, T: Tangential>(
+        law: ContactLaw<N, D, T>,
+        preset: &Preset,
+        run: &ShearRun,
+    ) -> Result<(Simulation<N, D, T>, Self), SimError> {
+        Self::begin_with(
+            law,
+            preset,
+            run,
+            preset.wall_layer_fraction,
+            preset.wall_drag,
+        )
+    }
+
     /// [`WallShearState::begin`] with the grains of `preset` made of `law`.
     pub fn begin_with<N: Normal, D: Damping, T: Tangential>(
         law: ContactLaw<N, D, T>,

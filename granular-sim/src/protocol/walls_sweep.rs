@@ -77,13 +77,7 @@ pub fn walls_points<N: Normal, D: Damping, T: Tangential>(
         };
         let (mut sim, mut state) = match resumed {
             Some(running) => running,
-            None => WallShearState::begin_with(
-                law,
-                preset,
-                &run,
-                preset.wall_layer_fraction,
-                preset.wall_drag,
-            )?,
+            None => WallShearState::begin_in_cell(law, preset, &run)?,
         };
         let mut monitor = Monitor {
             checkpoint: file.clone(),
