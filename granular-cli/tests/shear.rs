@@ -410,11 +410,23 @@ fn bench_and_export_lammps() {
 /// The measured pressure and inertial number of a summary against the scene's, with the
 /// tolerances decided before any example ran: the pressure within 50% of the scene's (a
 /// 150-grain run over strain 0.3 fluctuates by tens of percent; a pressure in the wrong units
-/// is off by orders of magnitude), I within a factor of 2 of its target.
+/// is off by orders of magnitude), I within a factor of 2 of its target. At constant volume the
+/// solid fraction is what the scene imposes, and the run holds it to rounding (1e-12); its
+/// pressure and I are measured, only finite and positive.
 fn check_against_scene(summary: &serde_json::Value, scene: &granular_sim::io::scene::Scene) {
     let target = scene.setup().unwrap().pressure;
     let p = summary["pressure"].as_f64().unwrap();
     let i = summary["inertial_number"].as_f64().unwrap();
+    if let Some(phi) = scene.cell.and_then(|c| c.solid_fraction) {
+        let held = summary["solid_fraction"].as_f64().unwrap();
+        assert!((held - phi).abs() <= 1e-12, "phi {held} against {phi}");
+        assert!(
+            p.is_finite() && p > 0.0 && i.is_finite() && i > 0.0,
+            "{summary}"
+        );
+        assert!(summary["mu_eq5"].as_f64().unwrap().is_finite());
+        return;
+    }
     assert!(
         (p / target - 1.0).abs() < 0.5,
         "pressure {p} against {target}"
@@ -761,20 +773,7 @@ fn a_walls_scene_takes_its_drag_and_layer_from_the_cell() {
     assert_ne!(summary["mu_eq7_total"], mean(&defaults["mu_eq7_total"]));
     // Halted after 200 steps, resumed with its folder's scene given another drag: refused,
     // naming both.
-    let halted = scene.with_extension("halted");
-    let output = granular()
-        .args(["shear", "--quiet", "--overwrite", "--checkpoint-every", "0"])
-        .args(["--halt-after", "200", "--scene"])
-        .arg(&scene)
-        .arg("--out")
-        .arg(&halted)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let halted = halt_after(&scene, "200");
     let written = std::fs::read_to_string(halted.join("scene.toml")).unwrap();
     assert!(written.contains("wall_drag = 6.0"), "{written}");
     std::fs::write(
@@ -899,10 +898,120 @@ fn the_output_table_sets_the_dump_and_the_checkpoints() {
 }
 
 /// The command failed with every one of `expected` in its error (`what` names the case).
+/// The shear run of `scene` halted after `steps` checkpoints, one a step (`--checkpoint-every
+/// 0`): its run folder (the scene's path with extension `halted`).
+fn halt_after(scene: &std::path::Path, steps: &str) -> std::path::PathBuf {
+    let halted = scene.with_extension("halted");
+    let output = granular()
+        .args(["shear", "--quiet", "--overwrite", "--checkpoint-every", "0"])
+        .args(["--halt-after", steps, "--scene"])
+        .arg(scene)
+        .arg("--out")
+        .arg(&halted)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    halted
+}
+
 fn refused(output: &std::process::Output, expected: &[&str], what: &str) {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success(), "{what} was accepted");
     for e in expected {
         assert!(stderr.contains(e), "{what}: {stderr} lacks {e:?}");
+    }
+}
+
+/// `boundary = "lees-edwards-constant-volume"` with `[cell] solid_fraction`: the run is the
+/// library's `shear_held` at that solid fraction to the bit, reports it (to rounding, 1e-12) and
+/// its boundary; halted and resumed it finishes as the uninterrupted run to the bit; resumed
+/// under another solid fraction it is refused; every refusal names its key.
+#[test]
+fn a_constant_volume_scene_holds_its_solid_fraction() {
+    use granular_sim::protocol::shear::shear_held;
+    let text = |phi: &str| {
+        format!(
+            "preset = \"ds1\"\nboundary = \"lees-edwards-constant-volume\"\nparticles = 150\n\
+             inertial = 0.1\nstrain = 0.3\nblocks = 2\n[cell]\npressure = 1\n{phi}"
+        )
+    };
+    let scene = scratch("volume.toml", &text("solid_fraction = 0.55\n"));
+    let out = scene.with_extension("run");
+    let output = granular()
+        .args(["shear", "--quiet", "--json", "--overwrite", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let summary = json_of(&output);
+    assert_eq!(summary["boundary"], "lees-edwards-constant-volume");
+    let phi = summary["solid_fraction"].as_f64().unwrap();
+    assert!((phi - 0.55).abs() <= 1e-12, "{phi}");
+    let resolved = granular_sim::io::scene::Scene::read(&scene).unwrap();
+    let preset = resolved.setup().unwrap();
+    let mut sim = granular_sim::protocol::prepare::prepare(&preset, 150, 1, 0.02).unwrap();
+    let library = shear_held(&mut sim, &resolved.run(), &preset, resolved.hold()).unwrap();
+    let library = serde_json::to_value(library).unwrap();
+    let mean = |v: &serde_json::Value| v.get("mean").unwrap_or(v).clone();
+    for key in ["mu_eq7_total", "pressure", "inertial_number", "steps"] {
+        assert_eq!(summary[key], mean(&library[key]), "{key}");
+    }
+    // Halted after 300 steps and resumed: the uninterrupted run to the bit.
+    let halted = halt_after(&scene, "300");
+    let written = std::fs::read_to_string(halted.join("scene.toml")).unwrap();
+    std::fs::copy(halted.join("checkpoint.json"), halted.join("kept.json")).unwrap();
+    let output = granular()
+        .args(["shear", "--quiet", "--json", "--resume"])
+        .arg(&halted)
+        .output()
+        .unwrap();
+    let resumed = json_of(&output);
+    for key in ["mu_eq7_total", "pressure", "solid_fraction", "steps"] {
+        assert_eq!(resumed[key], summary[key], "{key}");
+    }
+    // The same checkpoint under another solid fraction: refused.
+    std::fs::copy(halted.join("kept.json"), halted.join("checkpoint.json")).unwrap();
+    std::fs::write(
+        halted.join("scene.toml"),
+        written.replace("solid_fraction = 0.55", "solid_fraction = 0.56"),
+    )
+    .unwrap();
+    let output = granular()
+        .args(["shear", "--quiet", "--resume"])
+        .arg(&halted)
+        .output()
+        .unwrap();
+    refused(
+        &output,
+        &["cell.solid_fraction", "0.56", "0.55", "checkpoint's"],
+        "another solid fraction",
+    );
+    for (body, expected) in [
+        (
+            text("solid_fraction = 0.8\n"),
+            "cell.solid_fraction = 0.8: must lie in (0, 0.7405]",
+        ),
+        (
+            text("solid_fraction = 0\n"),
+            "cell.solid_fraction = 0: must lie in",
+        ),
+        (
+            text("solid_fraction = 0.5\n").replace("-constant-volume", ""),
+            "cell.solid_fraction = 0.5 with boundary = \"lees-edwards\"",
+        ),
+        (
+            text("").replace("inertial = 0.1\n", "")
+                + "[protocol]\nkind = \"sweep\"\ninertial = [0.1, 0.2]\n",
+            "boundary = \"lees-edwards-constant-volume\" with [protocol] kind = \"sweep\"",
+        ),
+    ] {
+        let bad = scratch("volume-bad.toml", &body);
+        let output = granular().arg("run").arg(&bad).output().unwrap();
+        refused(&output, &[expected], &body);
     }
 }

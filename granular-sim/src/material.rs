@@ -379,6 +379,11 @@ pub struct CellSpec {
     /// `layer_fraction`.)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub layer_fraction: Option<f64>,
+    /// At constant volume (`boundary = "lees-edwards-constant-volume"`): the solid fraction
+    /// held, the prepared packing brought to it first. Default: the prepared packing's own (at
+    /// `pressure`); in (0, pi / sqrt(18)].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solid_fraction: Option<f64>,
 }
 
 /// The top wall's mass over that of its grains where a scene does not say (the paper's ten).
@@ -435,6 +440,9 @@ impl CellSpec {
                 "cell.layer_fraction = {f}: the measured layer's share of the gap must lie in \
                  (0, 1]"
             )));
+        }
+        if let Some(phi) = self.solid_fraction {
+            crate::protocol::prepare::check_solid_fraction(phi)?;
         }
         Ok(())
     }

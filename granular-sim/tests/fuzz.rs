@@ -74,6 +74,7 @@ fn value() -> impl Strategy<Value = String> {
             Just("\"ds3\""),
             Just("\"walls\""),
             Just("\"lees-edwards\""),
+            Just("\"lees-edwards-constant-volume\""),
             Just("\"nonsense\""),
             Just("true"),
             Just("[1, 2]"),
@@ -129,6 +130,7 @@ const TABLES: [(&str, &[&str]); 5] = [
             "wall_mass_ratio",
             "wall_drag",
             "layer_fraction",
+            "solid_fraction",
         ],
     ),
     (

@@ -16,7 +16,7 @@ use granular_sim::protocol::runner::{
     Monitor, Outcome, ShearCheckpoint, WallShearCheckpoint, drive, drive_units, load_checkpoint,
     load_unit_checkpoint,
 };
-use granular_sim::protocol::shear::{ShearRun, ShearState, shear};
+use granular_sim::protocol::shear::{ShearRun, ShearState, shear_held};
 use granular_sim::protocol::walls_shear::{WallShearState, shear_walls_with};
 use granular_sim::state::boundary::BoundaryKind;
 use std::path::Path;
@@ -254,13 +254,25 @@ fn shear_lees_edwards<N: Normal, D: Damping, T: Tangential>(
             Some(dir) => {
                 let ShearCheckpoint { sim, state, .. } =
                     load_checkpoint::<N, D, T>(&dir.join("checkpoint.json"))?;
-                scene.check_resumes(&state.run, state.preset, BoundaryKind::LeesEdwards)?;
+                let kind = if state.hold.is_pressure() {
+                    BoundaryKind::LeesEdwards
+                } else {
+                    BoundaryKind::LeesEdwardsConstantVolume
+                };
+                scene.check_resumes(&state.run, state.preset, kind)?;
+                if state.hold != scene.hold() {
+                    return Err(SimError::Invalid(format!(
+                        "the scene's cell.solid_fraction ({:?}) is not the checkpoint's ({:?})",
+                        scene.hold(),
+                        state.hold
+                    )));
+                }
                 check_material(&sim, &law, preset, state.run.seed)?;
                 (sim, state)
             }
             None => {
                 let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
-                let state = ShearState::begin(&mut sim, &run, preset)?;
+                let state = ShearState::begin_held(&mut sim, &run, preset, scene.hold())?;
                 (sim, state)
             }
         };
@@ -357,10 +369,10 @@ fn shear_replicas<N: Normal, D: Damping, T: Tangential>(
             .map(|seed| {
                 let run = ShearRun { seed, ..run };
                 match scene.boundary {
-                    BoundaryKind::LeesEdwards => {
+                    BoundaryKind::LeesEdwards | BoundaryKind::LeesEdwardsConstantVolume => {
                         let mut sim =
                             prepare_with(law, preset, run.particles, seed, run.dt_fraction)?;
-                        shear(&mut sim, &run, preset)
+                        shear_held(&mut sim, &run, preset, scene.hold())
                     }
                     BoundaryKind::Walls => shear_walls_with(
                         law,
@@ -558,6 +570,7 @@ fn label_with_scene(summary: &mut serde_json::Value, scene: &Scene) -> Result<()
         let setup = scene.setup()?;
         object.insert("preset".into(), setup.label().into());
         object.insert("law".into(), setup.law_name().into());
+        object.insert("boundary".into(), scene.boundary.to_string().into());
         object.insert("units".into(), granular_sim::measure::summary::units_json());
     }
     Ok(())

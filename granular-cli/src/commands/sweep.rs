@@ -45,12 +45,13 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
         .map(granular_sim::io::scene::Scene::read)
         .transpose()?;
     if let Some(scene) = &scene
-        && scene.boundary == granular_sim::state::boundary::BoundaryKind::Walls
+        && scene.boundary != granular_sim::state::boundary::BoundaryKind::LeesEdwards
     {
-        return Err(crate::error::invalid(
-            "a scene with boundary = \"walls\": sweeps run between Lees-Edwards images only \
-             (not yet between walls)",
-        ));
+        return Err(crate::error::invalid(format!(
+            "a scene with boundary = \"{}\": sweeps run between Lees-Edwards images at constant \
+             sigma_yy only (not yet between walls or at constant volume)",
+            scene.boundary
+        )));
     }
     let preset = match &scene {
         Some(scene) => scene.setup()?,

@@ -7,7 +7,7 @@ use crate::SimError;
 use crate::io::protocol::Protocol;
 use crate::material::{CellSpec, Materials};
 use crate::presets::{Preset, PresetName};
-use crate::protocol::shear::ShearRun;
+use crate::protocol::shear::{Hold, ShearRun};
 use crate::protocol::transient::TransientRun;
 use crate::state::boundary::BoundaryKind;
 use crate::state::sizes::Sizes;
@@ -219,6 +219,25 @@ impl Scene {
         }
         self.protocol.validate()?;
         self.output.validate(&self.protocol, self.boundary)?;
+        let constant_volume = self.boundary == BoundaryKind::LeesEdwardsConstantVolume;
+        if let Some(phi) = self.cell.and_then(|c| c.solid_fraction)
+            && !constant_volume
+        {
+            return Err(SimError::Invalid(format!(
+                "cell.solid_fraction = {phi} with boundary = \"{}\": a solid fraction is held \
+                 by boundary = \"lees-edwards-constant-volume\" only (under a pressure the \
+                 packing finds its own)",
+                self.boundary
+            )));
+        }
+        if constant_volume && !matches!(self.protocol, Protocol::Shear | Protocol::Collide { .. }) {
+            return Err(SimError::Invalid(format!(
+                "boundary = \"lees-edwards-constant-volume\" with [protocol] kind = \"{}\": \
+                 only a shear run holds the volume (a sweep and the transient hold the \
+                 pressure)",
+                self.protocol.name()
+            )));
+        }
         if let (Protocol::Transient { .. }, Some(cell)) = (&self.protocol, &self.cell) {
             for (key, given) in [
                 ("wall_drag", cell.wall_drag.is_some()),
@@ -277,6 +296,17 @@ impl Scene {
             },
             // Each impact checks its own steps and limits as it runs.
             Protocol::Collide { .. } => Ok(()),
+        }
+    }
+
+    /// What a Lees-Edwards shear run of this scene holds: the volume, at `cell.solid_fraction`
+    /// when given, for `boundary = "lees-edwards-constant-volume"`; the pressure otherwise.
+    pub fn hold(&self) -> Hold {
+        match self.boundary {
+            BoundaryKind::LeesEdwardsConstantVolume => Hold::Volume {
+                solid_fraction: self.cell.and_then(|c| c.solid_fraction),
+            },
+            BoundaryKind::LeesEdwards | BoundaryKind::Walls => Hold::Pressure,
         }
     }
 

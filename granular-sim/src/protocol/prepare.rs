@@ -7,7 +7,7 @@ use crate::law_choice::{Damping, Normal, Tangential};
 use crate::presets::Preset;
 use crate::simulation::{Confinement, PressureControl, Simulation};
 use crate::state::packing::{random_loose, spatial_order};
-use granular_core::{ContactLaw, TangentialModel};
+use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
 
 /// Contact time of an undamped contact of the preset's small grains at the confining pressure,
 /// `pi / omega`: for Hertz linearised about the overlap `(P d^2 / (k_n sqrt(R)))^(2/3)`,
@@ -164,4 +164,50 @@ pub fn prepare_with<N: Normal, D: Damping, T: Tangential>(
     Err(SimError::Invalid(format!(
         "the packing did not settle at P = {pressure} within {budget} steps"
     )))
+}
+
+/// Bring a prepared packing to the solid fraction `target` (in (0, [`MAX_SOLID_FRACTION`]])
+/// by an isotropic affine strain spread over steps, each at most the preset's
+/// [`Preset::control_strain_limit`] (the pressure control's own limit, so that overlaps change
+/// as gently as under the control), with the preparation's global damping on, the last strain
+/// sized to land on the target; then the damping is off again. Returns the steps taken. The
+/// ledger is not reopened here: whatever measures next opens it.
+pub fn bring_to_solid_fraction<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    sim: &mut Simulation<N, D, T>,
+    preset: &Preset,
+    target: f64,
+) -> Result<u64, SimError> {
+    check_solid_fraction(target)?;
+    let limit = preset.control_strain_limit();
+    let damping = sim.global_damping();
+    sim.set_global_damping(1.0 / (5.0 * contact_time(preset, preset.pressure)))?;
+    let mut steps = 0;
+    loop {
+        let phi = sim.grains().solid_volume() / sim.cell().volume();
+        // Each length times (phi / target)^(1/3) lands on the target (to rounding).
+        let needed = (phi / target).cbrt() - 1.0;
+        sim.strain_isotropically(needed.clamp(-limit, limit))?;
+        sim.step()?;
+        steps += 1;
+        if needed.abs() <= limit {
+            break;
+        }
+    }
+    sim.set_global_damping(damping)?;
+    Ok(steps)
+}
+
+/// The densest solid fraction a scene may ask for: that of the densest packing of equal spheres,
+/// `pi / sqrt(18)`; beyond it equal grains must overlap.
+pub const MAX_SOLID_FRACTION: f64 = 0.740_480_489_693_061;
+
+/// Check a solid fraction a scene asks for: finite, in (0, [`MAX_SOLID_FRACTION`]].
+pub fn check_solid_fraction(target: f64) -> Result<(), SimError> {
+    if !(target.is_finite() && target > 0.0 && target <= MAX_SOLID_FRACTION) {
+        return Err(SimError::Invalid(format!(
+            "cell.solid_fraction = {target}: must lie in (0, {MAX_SOLID_FRACTION:.4}], the \
+             densest packing of equal spheres (pi / sqrt(18))"
+        )));
+    }
+    Ok(())
 }

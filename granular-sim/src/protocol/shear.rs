@@ -1,6 +1,6 @@
-//! Steady shear in a Lees-Edwards cell at constant normal stress, resumable step by step: a
-//! fixed transient, shearing on until the steady-state test passes, then block measurements of
-//! everything Eqs. 5, 7 and 8 need.
+//! Steady shear in a Lees-Edwards cell at constant normal stress or at constant volume
+//! ([`Hold`]), resumable step by step: a fixed transient, shearing on until the steady-state
+//! test passes, then block measurements of everything Eqs. 5, 7 and 8 need.
 
 use crate::SimError;
 use crate::limits;
@@ -8,7 +8,7 @@ use crate::measure::summary::{
     BlockRow, PROFILE_LAYERS, ProfileRow, ShearSummary, summary_from_blocks,
 };
 use crate::presets::{Preset, PresetName};
-use crate::protocol::prepare::equivalent_diameter;
+use crate::protocol::prepare::{bring_to_solid_fraction, equivalent_diameter};
 use crate::simulation::{Confinement, PressureControl, Simulation, Velocities};
 use granular_core::{DampingModel, NormalModel, TangentialModel};
 use serde::Serialize;
@@ -162,6 +162,30 @@ pub fn steady(series: &[f64]) -> bool {
     slope.abs() <= 2.0 * error
 }
 
+/// What a Lees-Edwards shear run holds fixed while it shears.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
+pub enum Hold {
+    /// The normal stress `sigma_yy` at the preset's pressure: the cell height follows it
+    /// (the paper's protocol).
+    #[default]
+    Pressure,
+    /// The volume: no control, the pressure measured. At `solid_fraction` when given (the
+    /// prepared packing brought to it by [`bring_to_solid_fraction`] first), else at the
+    /// prepared packing's own. The shear rate is the one that gives the run's inertial number
+    /// at the preset's pressure; the inertial number reported is the measured one.
+    Volume {
+        /// The solid fraction to hold, or `None` for the prepared packing's.
+        solid_fraction: Option<f64>,
+    },
+}
+
+impl Hold {
+    /// Whether this holds the pressure (the default, written in no checkpoint).
+    pub fn is_pressure(&self) -> bool {
+        *self == Hold::Pressure
+    }
+}
+
 /// Where a shear run stands: which stage, and every running sum of it, so that a checkpoint of
 /// the simulation with this state resumes the run bit for bit.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
@@ -173,6 +197,9 @@ pub struct ShearState {
     pub preset: Option<PresetName>,
     /// Imposed shear rate.
     pub shear_rate: f64,
+    /// What the run holds fixed (the pressure in checkpoints written before it was kept).
+    #[serde(default, skip_serializing_if = "Hold::is_pressure")]
+    pub hold: Hold,
     /// Equivalent diameter.
     pub diameter: f64,
     /// Grain density.
@@ -340,6 +367,18 @@ impl ShearState {
         run: &ShearRun,
         preset: &Preset,
     ) -> Result<Self, SimError> {
+        Self::begin_held(sim, run, preset, Hold::Pressure)
+    }
+
+    /// Switch `sim` to shear at the rate of `run.inertial` at the preset's pressure, holding
+    /// what `hold` says: the normal stress ([`ShearState::begin`]) or the volume, at a solid
+    /// fraction reached first when `hold` gives one.
+    pub fn begin_held<N: NormalModel, D: DampingModel, T: TangentialModel>(
+        sim: &mut Simulation<N, D, T>,
+        run: &ShearRun,
+        preset: &Preset,
+        hold: Hold,
+    ) -> Result<Self, SimError> {
         sim.set_ledger(run.ledger);
         if !(run.inertial.is_finite() && run.inertial > 0.0) {
             return Err(SimError::Invalid(format!(
@@ -357,20 +396,31 @@ impl ShearState {
         let d = equivalent_diameter(sim);
         let shear_rate = run.inertial / d * (preset.pressure / preset.density).sqrt();
         run.check(1.0 / (shear_rate * sim.dt()))?;
+        if let Hold::Volume {
+            solid_fraction: Some(target),
+        } = hold
+        {
+            sim.set_pressure_control(None)?;
+            bring_to_solid_fraction(sim, preset, target)?;
+        }
         // Keep the velocities relative to the flow, and switch the flow to the new rate.
         sim.set_shear_rate(shear_rate, Velocities::RelativeToFlow)?;
         // The cell height relaxes to the pressure over a strain of about one.
-        sim.set_pressure_control(Some(PressureControl {
-            target: preset.pressure,
-            rate: shear_rate.max(0.05 / preset.time_scale()),
-            confinement: Confinement::Normal,
-            max_strain: preset.control_strain_limit(),
-        }))?;
+        sim.set_pressure_control(match hold {
+            Hold::Pressure => Some(PressureControl {
+                target: preset.pressure,
+                rate: shear_rate.max(0.05 / preset.time_scale()),
+                confinement: Confinement::Normal,
+                max_strain: preset.control_strain_limit(),
+            }),
+            Hold::Volume { .. } => None,
+        })?;
         let per_block = ((run.strain / run.blocks as f64) / (shear_rate * sim.dt())).ceil() as u64;
         Ok(Self {
             run: *run,
             preset: preset.name,
             shear_rate,
+            hold,
             diameter: d,
             density: preset.density,
             stage: Stage::Transient,
@@ -420,6 +470,20 @@ impl ShearState {
             ));
         }
         self.run.check(1.0 / (self.shear_rate * sim.dt()))?;
+        if let Hold::Volume {
+            solid_fraction: Some(phi),
+        } = self.hold
+        {
+            crate::protocol::prepare::check_solid_fraction(phi)
+                .map_err(|e| SimError::Invalid(format!("checkpoint: state.hold: {e}")))?;
+        }
+        if self.hold.is_pressure() != sim.pressure_control().is_some() {
+            return invalid(format!(
+                "state.hold = {:?} but the simulation's pressure control is {:?}",
+                self.hold,
+                sim.pressure_control()
+            ));
+        }
         for (what, value) in [
             ("state.per_block", self.per_block),
             ("state.sample_every", self.sample_every),
@@ -726,7 +790,18 @@ pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
     run: &ShearRun,
     preset: &Preset,
 ) -> Result<ShearSummary, SimError> {
-    let mut state = ShearState::begin(sim, run, preset)?;
+    shear_held(sim, run, preset, Hold::Pressure)
+}
+
+/// Shear at the rate of `run.inertial` at the preset's pressure, holding what `hold` says, and
+/// measure.
+pub fn shear_held<N: NormalModel, D: DampingModel, T: TangentialModel>(
+    sim: &mut Simulation<N, D, T>,
+    run: &ShearRun,
+    preset: &Preset,
+    hold: Hold,
+) -> Result<ShearSummary, SimError> {
+    let mut state = ShearState::begin_held(sim, run, preset, hold)?;
     let mut clock = std::time::Instant::now();
     while state.stage != Stage::Done {
         let measuring = state.stage == Stage::Measuring;

@@ -107,6 +107,27 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         )
     }
 
+    /// Strain the cell and the grains' positions isotropically by `strain` (each length times
+    /// `1 + strain`), velocities relative to the mean flow kept, between steps: what brings a
+    /// packing to a solid fraction (`crate::protocol::prepare::bring_to_solid_fraction`). The
+    /// forces are those of the last evaluation until the next step's. The work of the strain is
+    /// not booked: the ledger is to be reopened after it. Refused between walls, and for a
+    /// strain not finite or beyond [`MAX_STRAIN_PER_STEP`] either way.
+    pub fn strain_isotropically(&mut self, strain: f64) -> Result<(), SimError> {
+        if self.boundary != Boundary::LeesEdwards {
+            return Err(SimError::Invalid(
+                "an isotropic strain with walls: the walls bound the cell in y".into(),
+            ));
+        }
+        if !(strain.is_finite() && strain.abs() <= MAX_STRAIN_PER_STEP) {
+            return Err(SimError::Invalid(format!(
+                "isotropic strain {strain}: at most {MAX_STRAIN_PER_STEP} a step either way"
+            )));
+        }
+        self.strain_cell(strain, Confinement::Isotropic);
+        Ok(())
+    }
+
     /// Strain the cell affinely by `strain` along the axes of `confinement`: positions with it,
     /// velocities relative to the mean flow kept. The step applies half its strain before the
     /// drift and half after it (a symmetric splitting), so that the trapezoid of the elastic

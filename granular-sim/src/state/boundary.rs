@@ -11,11 +11,20 @@ use granular_core::Vector;
 pub enum BoundaryKind {
     /// Lees-Edwards images at constant `sigma_yy` (the cell height follows the pressure).
     LeesEdwards,
+    /// Lees-Edwards images at constant volume (the scene's `cell.solid_fraction`, or the
+    /// prepared packing's): the pressure measured, not imposed.
+    LeesEdwardsConstantVolume,
     /// Rough walls, the top one free in y under the pressure; measured in the middle layer.
     Walls,
 }
 
-crate::named!(BoundaryKind, "boundary", LeesEdwards => "lees-edwards", Walls => "walls");
+crate::named!(
+    BoundaryKind,
+    "boundary",
+    LeesEdwards => "lees-edwards",
+    LeesEdwardsConstantVolume => "lees-edwards-constant-volume",
+    Walls => "walls"
+);
 
 /// The boundary in y. It serializes as the optional walls of earlier checkpoints (`null` for
 /// Lees-Edwards images), so those still load.
