@@ -2,7 +2,7 @@
 # Regenerate tests/data/lammps_forces.txt: forces and torques of LAMMPS's own
 # `pair gran/hertz/history` and `gran/hooke/history` on a few overlapping pairs, at the initial
 # state (step 0: empty history) and after one velocity-Verlet step (step 1: the history holds
-# one increment), for verification/tests/lammps_forces.rs to compare against.
+# one increment), for verification/tests/paper/lammps_forces.rs to compare against.
 # Needs the `lmp` binary (Debian: apt-get install lammps) and python3.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)

@@ -9,7 +9,7 @@
 //! - [`findings`]: each of the paper's seven findings judged once, by one `check`;
 //! - [`collisions`]: helpers the collision tests share.
 //!
-//! `granular reproduce` and `tests/findings.rs` call the same checks. docs/physics.md states
+//! `granular reproduce` and `tests/paper/findings.rs` call the same checks. docs/physics.md states
 //! the physics and how each finding is judged.
 
 #![cfg_attr(not(test), warn(clippy::unwrap_used, clippy::expect_used))]

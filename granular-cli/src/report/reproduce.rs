@@ -344,6 +344,27 @@ fn verdict(holds: bool) -> &'static str {
     }
 }
 
+/// The sweep points' run time in hours, summed: each point's `steps x particles` over its
+/// throughput (the replicas of a replicated sweep counted by the plan's number of them).
+fn points_hours(data: &Data) -> f64 {
+    let seconds = |s: &ShearSummary| {
+        s.steps as f64 * s.particles as f64 / s.particle_steps_per_second.max(f64::MIN_POSITIVE)
+    };
+    let presets: f64 = data
+        .sweeps
+        .iter()
+        .flat_map(|(_, points)| points)
+        .map(seconds)
+        .sum();
+    let series: f64 = data
+        .series
+        .iter()
+        .flat_map(|(_, points)| points)
+        .map(seconds)
+        .sum();
+    (presets * data.plan.replicas as f64 + series) / 3600.0
+}
+
 fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
     let mut md = String::new();
     let plan = &data.plan;
@@ -354,7 +375,10 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
          Kt = 2/7 Kn), {} grains per sweep, I = {:?}, strain {} per point after the steady-state \
          test, Lees-Edwards at constant sigma_yy = 1. Transient: {} grains between rough walls, \
          I = {} to {}, wall drag {}, global damping {}{}. Wall time of this invocation {:.0} s \
-         (sweep points found in the run folder's checkpoints are not run again).\n",
+         (sweep points found in the run folder's checkpoints are not run again); the sweep \
+         points' own run time, summed over every invocation that ran them, {:.1} h (each \
+         point's steps, its preparation's included, times its grains over its measured \
+         throughput; points that ran side by side each counted, the transient not).\n",
         plan.presets.iter().map(|p| p.name()).collect::<Vec<_>>(),
         plan.template.particles,
         plan.inertial,
@@ -366,7 +390,8 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         plan.transient.global_damping,
         plan.transient_wall_thickness
             .map_or(String::new(), |t| format!(", wall layers {t} thick")),
-        seconds
+        seconds,
+        points_hours(data)
     );
     let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
     finding_1(&mut md, &f1::check(data)?, data.plan.replicas > 1);

@@ -38,7 +38,7 @@ fn collide_dt_fraction() -> f64 {
 
 /// A collision table's time step where the scene does not say: a hundredth of the elastic
 /// contact time, as `granular collide`'s (the restitution converges at second order in it:
-/// `verification/tests/restitution.rs`).
+/// `verification/tests/paper/restitution.rs`).
 pub const COLLIDE_DT_FRACTION: f64 = 0.01;
 
 /// The largest time step a collision table takes, as a fraction of the contact time: at a

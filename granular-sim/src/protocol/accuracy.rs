@@ -158,7 +158,7 @@ fn shear_run(
     sim.set_skin(skin * preset.small_diameter)?;
     // Constant volume from the steady state on (as `granular bench`): under the pressure
     // control the residual falls with dt at a lower order than the integrator's (a known defect,
-    // granular-sim/tests/pressure_work.rs), which would hide the time-step error this command
+    // granular-sim/tests/engine/pressure_work.rs), which would hide the time-step error this command
     // measures.
     sim.set_pressure_control(None)?;
     sim.set_record_contacts(false);

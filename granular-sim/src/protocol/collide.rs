@@ -7,7 +7,7 @@
 //! history advanced with the half-step velocities (a midpoint rule). LAMMPS's `fix nve/sphere`
 //! evaluates damping at the half-step velocity, which is first order in dt for velocity-dependent
 //! forces; this is second order (both orders are measured against the closed form of a linear
-//! dashpot by `verification/tests/restitution.rs` and `verification/lammps/dashpot_order.sh`).
+//! dashpot by `verification/tests/paper/restitution.rs` and `verification/lammps/dashpot_order.sh`).
 //! The end of contact (overlap zero under `Allow`, normal force
 //! zero under `Clamp`) is located within the last step by bisection on a shortened step, so the
 //! force jump at the end costs no first-order error.

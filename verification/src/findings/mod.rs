@@ -1,6 +1,6 @@
 //! The paper's seven findings (docs/physics.md §7), each judged once, by one `check` in its
 //! own module: the finding's numbers with their errors and intervals, and its [`Claim`]s.
-//! `granular reproduce` prints them; `tests/findings.rs` asserts the claims marked
+//! `granular reproduce` prints them; `tests/paper/findings.rs` asserts the claims marked
 //! [`Claim::asserted`].
 
 pub mod f1;

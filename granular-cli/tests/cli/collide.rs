@@ -164,7 +164,7 @@ fn a_preset_collide_scene_is_granular_collide_of_each_pair() {
 /// material was calibrated to its restitution (0.9 glass, 0.8 steel) for two of its own beads
 /// at its own velocity scale sqrt(P / rho) by an integrator independent of the collision's; at
 /// dt = t_c / 200 velocity Verlet differs from its dt -> 0 limit by about (pi / 200)^2 = 2.5e-4
-/// times a coefficient below one (verification/tests/restitution.rs), the bound here. The
+/// times a coefficient below one (verification/tests/paper/restitution.rs), the bound here. The
 /// glass-on-steel pair, of the mixed law, is neither material's: its restitution differs from
 /// each target by more than 1e-2, forty times that bound.
 #[test]

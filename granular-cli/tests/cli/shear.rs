@@ -146,10 +146,9 @@ fn scenes_errors_and_the_resolved_scene() {
         .arg(&unknown)
         .output()
         .unwrap();
-    assert!(
-        String::from_utf8_lossy(&output.stderr)
-            .contains("unknown boundary 'mirror' (known: lees-edwards, walls)")
-    );
+    assert!(String::from_utf8_lossy(&output.stderr).contains(
+        "unknown boundary 'mirror' (known: lees-edwards, lees-edwards-constant-volume, walls)"
+    ));
 
     let scene = scratch("small.toml", "particles = 120\nstrain = 0.4\nblocks = 2\n");
     let out = scene.with_file_name("run");
@@ -307,7 +306,7 @@ fn run_option_errors_name_the_problem() {
         ),
         (
             vec!["shear", "--boundary", "slabs"],
-            "unknown boundary 'slabs' (known: lees-edwards, walls)",
+            "unknown boundary 'slabs' (known: lees-edwards, lees-edwards-constant-volume, walls)",
         ),
         (
             vec!["shear", "--resume", "/nonexistent/granular-run"],
@@ -489,7 +488,7 @@ fn every_example_scene_runs() {
         );
         if let Protocol::Collide { .. } = &scene.protocol {
             // A collision table: every impact rebounds, losing energy (a table's own checks
-            // are granular-cli/tests/collide.rs's).
+            // are granular-cli/tests/cli/collide.rs's).
             let table = std::fs::read_to_string(out.join("collisions.csv")).unwrap();
             let mut reader = csv::Reader::from_reader(table.as_bytes());
             let column = reader.headers().unwrap().iter().position(|h| h == "e_n");

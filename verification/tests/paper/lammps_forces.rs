@@ -76,7 +76,7 @@ fn compare<N: NormalModel, D: DampingModel, T: TangentialModel>(
 /// floating-point operations in a different order (measured: at most 7e-16, step 1 included).
 #[test]
 fn forces_and_torques_match_lammps() {
-    let text = include_str!("data/lammps_forces.txt");
+    let text = include_str!("../data/lammps_forces.txt");
     let mut blocks: Vec<(Vec<f64>, bool, u32, Vec<Atom>)> = Vec::new();
     let mut style = (Vec::new(), false);
     for line in text.lines().filter(|l| !l.starts_with('#')) {

@@ -266,7 +266,7 @@ fn a_frictionless_run_resumes_bit_for_bit() {
 /// The scene the README shows, read and checked as `granular run` reads it.
 #[test]
 fn the_scenes_in_the_readme_read() {
-    let readme = include_str!("../../README.md");
+    let readme = include_str!("../../../README.md");
     let block = readme
         .split("```toml\n")
         .nth(1)

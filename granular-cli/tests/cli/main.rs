@@ -1,0 +1,10 @@
+//! The command-line tests, one binary: each module below was a test file of its own, each of
+//! which compiled and linked the engine's generic step again (several call the library beside
+//! the binary); as one crate it is optimised once (the suite's build time, README).
+
+mod accuracy;
+mod bad_input;
+mod collide;
+mod fit;
+mod shear;
+mod transient;

@@ -1,0 +1,17 @@
+//! granular-sim's integration tests, one binary: every module below was a test file of its
+//! own, each of which compiled and linked the engine's generic step for its laws again; as one
+//! crate they are monomorphised and optimised once (the suite's build time, README).
+
+mod accuracy;
+mod compression;
+mod constant_volume;
+mod fuzz;
+mod golden;
+mod pressure_work;
+mod resume;
+mod scene_laws;
+mod scenes;
+mod shear;
+mod simulation;
+mod sweep;
+mod walls;
