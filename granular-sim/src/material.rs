@@ -381,7 +381,7 @@ pub struct CellSpec {
     pub layer_fraction: Option<f64>,
     /// At constant volume (`boundary = "lees-edwards-constant-volume"`): the solid fraction
     /// held, the prepared packing brought to it first. Default: the prepared packing's own (at
-    /// `pressure`); in (0, pi / sqrt(18)].
+    /// `pressure`); in [0.01, pi / sqrt(18)].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solid_fraction: Option<f64>,
 }

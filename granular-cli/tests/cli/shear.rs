@@ -993,7 +993,7 @@ fn a_constant_volume_scene_holds_its_solid_fraction() {
     for (body, expected) in [
         (
             text("solid_fraction = 0.8\n"),
-            "cell.solid_fraction = 0.8: must lie in (0, 0.7405]",
+            "cell.solid_fraction = 0.8: must lie in [0.01, 0.7405]",
         ),
         (
             text("solid_fraction = 0\n"),

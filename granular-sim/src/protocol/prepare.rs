@@ -166,19 +166,32 @@ pub fn prepare_with<N: Normal, D: Damping, T: Tangential>(
     )))
 }
 
-/// Bring a prepared packing to the solid fraction `target` (in (0, [`MAX_SOLID_FRACTION`]])
+/// Bring a prepared packing to the solid fraction `target` (in [[`MIN_SOLID_FRACTION`],
+/// [`MAX_SOLID_FRACTION`]])
 /// by an isotropic affine strain spread over steps, each at most the preset's
 /// [`Preset::control_strain_limit`] (the pressure control's own limit, so that overlaps change
 /// as gently as under the control), with the preparation's global damping on, the last strain
-/// sized to land on the target; then the damping is off again. Returns the steps taken. The
-/// ledger is not reopened here: whatever measures next opens it.
+/// sized to land on the target; then the damping is off again. Refused before any step when
+/// the strain needs more than `max_steps` steps. Returns the steps taken. The ledger is not
+/// reopened here: whatever measures next opens it.
 pub fn bring_to_solid_fraction<N: NormalModel, D: DampingModel, T: TangentialModel>(
     sim: &mut Simulation<N, D, T>,
     preset: &Preset,
     target: f64,
+    max_steps: u64,
 ) -> Result<u64, SimError> {
     check_solid_fraction(target)?;
     let limit = preset.control_strain_limit();
+    let prepared = sim.grains().solid_volume() / sim.cell().volume();
+    // Each step strains every length by at most `limit`: ln(phi / target) / 3 in all.
+    crate::limits::check_steps(
+        ((prepared / target).ln().abs() / 3.0 / limit).ceil() + 1.0,
+        max_steps,
+        &format!(
+            "cell.solid_fraction = {target} from the prepared packing's {prepared:.4}, a strain \
+             of at most {limit:.1e} a step"
+        ),
+    )?;
     let damping = sim.global_damping();
     sim.set_global_damping(1.0 / (5.0 * contact_time(preset, preset.pressure)))?;
     let mut steps = 0;
@@ -201,12 +214,20 @@ pub fn bring_to_solid_fraction<N: NormalModel, D: DampingModel, T: TangentialMod
 /// `pi / sqrt(18)`; beyond it equal grains must overlap.
 pub const MAX_SOLID_FRACTION: f64 = 0.740_480_489_693_061;
 
-/// Check a solid fraction a scene asks for: finite, in (0, [`MAX_SOLID_FRACTION`]].
+/// The most dilute solid fraction a scene may ask for: the neighbour search bins the cell by the
+/// largest diameter, so its bins grow as `1 / phi`; at 0.01 the cell is about sixty times a
+/// dense packing's volume, and below it a cell of a few thousand grains needs bins by the
+/// million.
+pub const MIN_SOLID_FRACTION: f64 = 0.01;
+
+/// Check a solid fraction a scene asks for: finite, in [[`MIN_SOLID_FRACTION`],
+/// [`MAX_SOLID_FRACTION`]].
 pub fn check_solid_fraction(target: f64) -> Result<(), SimError> {
-    if !(target.is_finite() && target > 0.0 && target <= MAX_SOLID_FRACTION) {
+    if !(target.is_finite() && (MIN_SOLID_FRACTION..=MAX_SOLID_FRACTION).contains(&target)) {
         return Err(SimError::Invalid(format!(
-            "cell.solid_fraction = {target}: must lie in (0, {MAX_SOLID_FRACTION:.4}], the \
-             densest packing of equal spheres (pi / sqrt(18))"
+            "cell.solid_fraction = {target}: must lie in [{MIN_SOLID_FRACTION}, \
+             {MAX_SOLID_FRACTION:.4}]: at most the densest packing of equal spheres \
+             (pi / sqrt(18)), at least what the neighbour search's bins allow"
         )));
     }
     Ok(())

@@ -401,7 +401,7 @@ impl ShearState {
         } = hold
         {
             sim.set_pressure_control(None)?;
-            bring_to_solid_fraction(sim, preset, target)?;
+            bring_to_solid_fraction(sim, preset, target, run.max_steps)?;
         }
         // Keep the velocities relative to the flow, and switch the flow to the new rate.
         sim.set_shear_rate(shear_rate, Velocities::RelativeToFlow)?;

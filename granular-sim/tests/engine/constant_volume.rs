@@ -5,7 +5,7 @@ use granular_sim::io::scene::Scene;
 use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
 use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::Preset;
-use granular_sim::protocol::prepare::{prepare, prepare_with};
+use granular_sim::protocol::prepare::{bring_to_solid_fraction, prepare, prepare_with};
 use granular_sim::protocol::shear::{Hold, ShearRun, ShearState, Stage, shear_held};
 
 /// A shear run of a scene's own law (compiled for it by [`Preset::visit_law`]).
@@ -40,7 +40,8 @@ fn run(particles: usize, inertial: f64, strain: f64) -> ShearRun {
     }
 }
 
-/// Without a target the volume held is the prepared packing's: every length of the cell is the
+/// A strain to a solid fraction that would take more steps than the budget is refused before
+/// it starts. Without a target the volume held is the prepared packing's: every length of the cell is the
 /// prepared one to the bit through the whole run (nothing strains it), the strain rate of the
 /// height (`beta`) and the pressure control's share are zero in every block, and the solid
 /// fraction reported is the prepared one (it cannot change: a sum of the same volumes over the
@@ -51,6 +52,15 @@ fn the_prepared_volume_is_held_to_the_bit() {
     let mut sim = prepare(&preset, 120, 3, 0.02).unwrap();
     let lengths = sim.cell().length;
     let phi = sim.grains().solid_volume() / sim.cell().volume();
+    // A strain that needs more steps than the budget is refused before any step is taken.
+    let prepared_steps = sim.steps();
+    let refused = bring_to_solid_fraction(&mut sim, &preset, 0.01, 10).unwrap_err();
+    let refused = refused.to_string();
+    assert!(
+        refused.contains("cell.solid_fraction = 0.01") && refused.contains("max_steps = 10"),
+        "{refused}"
+    );
+    assert_eq!((sim.cell().length, sim.steps()), (lengths, prepared_steps));
     let run = run(120, 0.1, 0.5);
     let mut state = ShearState::begin_held(
         &mut sim,
