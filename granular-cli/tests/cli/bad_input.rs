@@ -2,13 +2,10 @@
 //! as a regression test: each is refused with a non-zero exit, a message that names the value
 //! and the limit, no panic, within seconds, and nothing written into an existing run folder.
 
+use crate::granular;
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
 use std::time::{Duration, Instant};
-
-fn granular() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("granular-bad-{}-{name}", std::process::id()));

@@ -1,10 +1,6 @@
 //! `granular collide`: JSON keys and error messages.
 
-use std::process::Command;
-
-fn granular() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-}
+use crate::granular;
 
 #[test]
 fn json_has_every_documented_key() {

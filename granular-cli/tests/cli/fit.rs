@@ -1,11 +1,7 @@
 //! `granular fit`: JSON, plot, and error messages.
 
+use crate::granular;
 use std::path::PathBuf;
-use std::process::Command;
-
-fn granular() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-}
 
 fn scratch(name: &str, contents: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("granular-cli-fit-{}", std::process::id()));

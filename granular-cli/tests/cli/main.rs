@@ -8,3 +8,8 @@ mod collide;
 mod fit;
 mod shear;
 mod transient;
+
+/// The binary under test.
+pub fn granular() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_granular"))
+}

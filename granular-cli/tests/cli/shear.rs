@@ -1,10 +1,6 @@
 //! `granular shear`: the JSON summary keys and the errors.
 
-use std::process::Command;
-
-fn granular() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granular"))
-}
+use crate::granular;
 
 /// The run's stdout as JSON, after checking that it succeeded.
 fn json_of(output: &std::process::Output) -> serde_json::Value {
