@@ -69,11 +69,7 @@ fn errors_name_the_value_and_the_limit() {
 }
 
 fn scratch(name: &str, contents: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("granular-cli-collide-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, contents).unwrap();
-    path
+    crate::scratch_in("collide", name, contents)
 }
 
 /// `granular run` of `scene` (a collide scene) with `--json`: one object an impact.

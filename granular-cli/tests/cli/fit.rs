@@ -1,14 +1,9 @@
 //! `granular fit`: JSON, plot, and error messages.
 
 use crate::granular;
-use std::path::PathBuf;
 
-fn scratch(name: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granular-cli-fit-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, contents).unwrap();
-    path
+fn scratch(name: &str, contents: &str) -> std::path::PathBuf {
+    crate::scratch_in("fit", name, contents)
 }
 
 /// Noise-free Eq. 11 data: the fit returns the generating parameters to 1e-8.

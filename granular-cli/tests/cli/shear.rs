@@ -98,11 +98,7 @@ fn shear_errors_name_the_value() {
 }
 
 fn scratch(name: &str, contents: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("granular-cli-shear-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, contents).unwrap();
-    path
+    crate::scratch_in("shear", name, contents)
 }
 
 /// Malformed scenes name the key and the line; a run writes its resolved scene, which reads back
