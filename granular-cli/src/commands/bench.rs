@@ -127,7 +127,12 @@ pub(crate) struct ScalingArgs {
 pub(crate) fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
     let preset = Preset::new(args.preset)?;
     let rows = with_threads(args.threads, || {
-        granular_sim::protocol::bench::scaling(&preset, &args.sizes, args.steps)
+        granular_sim::protocol::bench::scaling(
+            &preset,
+            granular_sim::protocol::bench::SCALING_BASE,
+            &args.sizes,
+            args.steps,
+        )
     })?;
     if !args.json {
         println!(

@@ -305,10 +305,18 @@ pub struct ScalingRow {
     pub steps: u64,
 }
 
+/// Grains of the prepared packing `granular scaling` tiles to every size.
+pub const SCALING_BASE: usize = 1000;
+
 /// Cost of one neighbour build and of one step per grain at each of `sizes` (a prepared
-/// 1000-grain packing tiled, in shear at I = 0.1), `steps` steps each.
-pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<ScalingRow>, SimError> {
-    const BASE: usize = 1000;
+/// packing of `base` grains tiled, in shear at I = 0.1), `steps` steps each. `granular scaling`
+/// tiles [`SCALING_BASE`] grains.
+pub fn scaling(
+    preset: &Preset,
+    base: usize,
+    sizes: &[usize],
+    steps: u64,
+) -> Result<Vec<ScalingRow>, SimError> {
     if steps == 0 {
         return Err(SimError::Invalid(
             "--steps 0: at least one step is needed to time it".into(),
@@ -318,11 +326,11 @@ pub fn scaling(preset: &Preset, sizes: &[usize], steps: u64) -> Result<Vec<Scali
     for &particles in sizes {
         crate::limits::check_particles(particles, available)?;
     }
-    let base = prepare(preset, BASE, 1, 0.02)?;
+    let packing = prepare(preset, base, 1, 0.02)?;
     sizes
         .iter()
         .map(|&particles| {
-            let mut sim = tiled_shear(preset, &base, copies_for(particles, BASE), 0.1)?;
+            let mut sim = tiled_shear(preset, &packing, copies_for(particles, base), 0.1)?;
             sim.set_record_contacts(false);
             let n = sim.grains().len();
             let started = std::time::Instant::now();

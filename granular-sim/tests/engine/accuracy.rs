@@ -48,14 +48,15 @@ fn shear_residual_falls_with_dt() {
     assert!(rows[3].builds_per_strain < rows[1].builds_per_strain);
 }
 
-/// `granular scaling` at 1000 and 8000 grains (2 x 2 x 2 tiles): the tiled packing keeps its
-/// contacts per grain exactly, and the costs are positive and finite.
+/// `granular scaling`'s tiling, from a 200-grain packing (its preparation is most of the test's
+/// time; the command tiles 1000) to 200 and 1600 grains (2 x 2 x 2 tiles): the tiled packing
+/// keeps its contacts per grain, and the costs are positive and finite.
 #[test]
 fn scaling_tiles_the_packing() {
     let preset = Preset::named("ds1").unwrap();
-    let rows = granular_sim::protocol::bench::scaling(&preset, &[1000, 8000], 2).unwrap();
-    assert_eq!(rows[0].particles, 1000);
-    assert_eq!(rows[1].particles, 8000);
+    let rows = granular_sim::protocol::bench::scaling(&preset, 200, &[200, 1600], 2).unwrap();
+    assert_eq!(rows[0].particles, 200);
+    assert_eq!(rows[1].particles, 1600);
     for r in &rows {
         assert!(r.step_ns_per_grain.is_finite() && r.step_ns_per_grain > 0.0);
         assert!(r.build_ns_per_grain.is_finite() && r.build_ns_per_grain > 0.0);
