@@ -50,7 +50,10 @@ fn shear_residual_falls_with_dt() {
 
 /// `granular scaling`'s tiling, from a 200-grain packing (its preparation is most of the test's
 /// time; the command tiles 1000) to 200 and 1600 grains (2 x 2 x 2 tiles): the tiled packing
-/// keeps its contacts per grain, and the costs are positive and finite.
+/// keeps its contacts per grain exactly, and the costs are positive and finite. Exactly: the
+/// tiles are copies, and the three steps of one homogeneous shear keep them copies up to the
+/// rounding of their shifted positions, which opens or closes no contact unless one lies within
+/// rounding of touching (none does in this seeded packing: 2.275 contacts a grain in both).
 #[test]
 fn scaling_tiles_the_packing() {
     let preset = Preset::named("ds1").unwrap();
@@ -61,5 +64,9 @@ fn scaling_tiles_the_packing() {
         assert!(r.step_ns_per_grain.is_finite() && r.step_ns_per_grain > 0.0);
         assert!(r.build_ns_per_grain.is_finite() && r.build_ns_per_grain > 0.0);
     }
-    assert!((rows[0].contacts_per_grain - rows[1].contacts_per_grain).abs() < 0.05);
+    println!(
+        "contacts per grain: {} and {}",
+        rows[0].contacts_per_grain, rows[1].contacts_per_grain
+    );
+    assert_eq!(rows[0].contacts_per_grain, rows[1].contacts_per_grain);
 }
