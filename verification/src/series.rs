@@ -128,8 +128,9 @@ pub struct SeriesRow {
     pub mu_p: f64,
     /// Finding 2: `d mu / d ln I` (Eq. 7), with its 95% interval.
     pub slope: (f64, f64, f64),
-    /// Finding 3: the exponents of `Z phi / I` below I = 0.055 and above 0.19.
-    pub coordination: (Exponent, Exponent),
+    /// Finding 3: the exponents of `Z phi / I` below I = 0.055 and above 0.19, each `None`
+    /// where its range holds fewer points than its fit needs.
+    pub coordination: (Option<Exponent>, Option<Exponent>),
     /// Finding 4: the exponents of `<Gamma_s>/Gamma~` and `<Gamma_n>/Gamma~`.
     pub dissipation: (Exponent, Exponent),
     /// Finding 5: the viscous share `mu_n / (mu_n + mu_s)` at the lowest and the highest I.
@@ -150,7 +151,7 @@ pub fn row(label: &str, preset: &Preset, points: &[ShearSummary]) -> Result<Seri
         gamma_n: preset.law.damping_parameter,
         mu_p: preset.law.friction,
         slope: (b.value, b.lower, b.upper),
-        coordination: f3::coordination_scaling(points)?,
+        coordination: f3::coordination_scaling_where_resolved(points)?,
         dissipation: f4::dissipation_scaling(points)?,
         share: (
             share.first().copied().unwrap_or(f64::NAN),
@@ -167,6 +168,13 @@ pub fn table(rows: &[SeriesRow]) -> String {
             "{:.2} [{:.2}, {:.2}]",
             e.exponent.value, e.exponent.lower, e.exponent.upper
         )
+    };
+    let resolved = |e: &Option<Exponent>| match e {
+        Some(e) => interval(e),
+        None => format!(
+            "not fitted (fewer than {} points)",
+            crate::findings::FEWEST_POINTS
+        ),
     };
     let mut text = String::from(
         "| sweep | N | gamma_n | mu_p | d mu / d ln I | Z phi / I, low I (paper -1) | high I (-2) \
@@ -190,8 +198,8 @@ pub fn table(rows: &[SeriesRow]) -> String {
             r.slope.0,
             r.slope.1,
             r.slope.2,
-            interval(&r.coordination.0),
-            interval(&r.coordination.1),
+            resolved(&r.coordination.0),
+            resolved(&r.coordination.1),
             interval(&r.dissipation.0),
             interval(&r.dissipation.1),
             r.share.0,

@@ -139,6 +139,16 @@ pub fn status(plan: &Plan, dir: &Path) -> Result<Status, Error> {
 }
 
 impl Status {
+    /// Every sweep and series sweep has all its points and the transient is finished: the
+    /// folder's [`crate::collect`] then runs nothing and only reads.
+    pub fn complete(&self) -> bool {
+        self.sweeps
+            .iter()
+            .chain(self.series.iter().map(|(_, s)| s))
+            .all(|s| s.done.len() == s.points)
+            && self.transient.is_some_and(|f| f >= 1.0)
+    }
+
     /// Every sweep's line (points done of the plan's, the running point's progress), the
     /// transient's, and the series table of the finished series sweeps (a sweep whose fits
     /// fail is named below it with why).

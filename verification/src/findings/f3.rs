@@ -20,9 +20,17 @@ pub fn coordination_scaling(points: &[ShearSummary]) -> Result<(Exponent, Expone
     ))
 }
 
-/// How far the low exponent may lie from -1 at the suite's size: a fifth of the distance
-/// between the paper's two regimes.
-pub const LOW_EXPONENT_TOLERANCE: f64 = 0.15;
+/// [`coordination_scaling`] where each range holds enough points for its fit
+/// ([`super::FEWEST_POINTS`]), `None` for a range that does not (a sweep between walls, whose
+/// middle layer's I lies below 0.055 at two points only).
+pub fn coordination_scaling_where_resolved(
+    points: &[ShearSummary],
+) -> Result<(Option<Exponent>, Option<Exponent>), Error> {
+    Ok((
+        super::exponent_where_resolved(points, 0.0, 0.055, z_phi_over_i)?,
+        super::exponent_where_resolved(points, 0.19, f64::INFINITY, z_phi_over_i)?,
+    ))
+}
 
 /// Finding 3, judged on DS1.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -49,7 +57,10 @@ impl Verdict {
         self.high.admits(-2.0)
     }
 
-    /// The claims.
+    /// The claims: the two regimes apart is asserted; whether each exponent is the paper's is
+    /// reported, since three points below I = 0.055 leave the low fit one degree of freedom
+    /// (its interval is the scatter of three points about a line, not the spread between
+    /// realisations), so no interval of it is a resolvable bound at the suite's size.
     pub fn claims(&self) -> Vec<Claim> {
         vec![
             Claim::reported(
@@ -63,10 +74,6 @@ impl Verdict {
             Claim::asserted(
                 "the high exponent steeper than the low one, intervals apart",
                 self.steeper_at_high_i(),
-            ),
-            Claim::asserted(
-                format!("the low exponent within {LOW_EXPONENT_TOLERANCE} of -1"),
-                (self.low.exponent.value + 1.0).abs() < LOW_EXPONENT_TOLERANCE,
             ),
         ]
     }

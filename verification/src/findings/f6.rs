@@ -62,13 +62,9 @@ impl Verdict {
                 "DS3 above DS1 by three errors at every I",
                 self.above_everywhere(),
             ),
-            Claim::reported(
+            Claim::asserted(
                 "the mean shift above two of its errors",
                 self.above_on_average(),
-            ),
-            Claim::asserted(
-                "DS3 not below DS1: the mean shift above minus two of its errors",
-                self.mean.mean > -2.0 * self.mean.error,
             ),
             Claim::asserted(
                 "both slopes d mu / d ln I positive",

@@ -137,6 +137,29 @@ pub fn exponent(
     })
 }
 
+/// The fewest points a power fit with an interval needs: one more than its two parameters, so
+/// that the scatter about the line has a degree of freedom.
+pub const FEWEST_POINTS: usize = 3;
+
+/// [`exponent`] where the range holds at least [`FEWEST_POINTS`] points, `None` where it holds
+/// fewer (a sweep whose measured I does not reach into the range); a fit that fails on enough
+/// points is still an error.
+pub fn exponent_where_resolved(
+    points: &[ShearSummary],
+    low: f64,
+    high: f64,
+    value: impl Fn(&ShearSummary) -> f64,
+) -> Result<Option<Exponent>, Error> {
+    let inside = points
+        .iter()
+        .filter(|s| (low..=high).contains(&s.inertial_number.mean))
+        .count();
+    if inside < FEWEST_POINTS {
+        return Ok(None);
+    }
+    exponent(points, low, high, value).map(Some)
+}
+
 /// The sweep of `preset`, or an error naming it.
 pub(crate) fn sweep(
     data: &crate::plan::Data,

@@ -109,11 +109,11 @@ fn finding_2_mu_rises_with_i() {
 }
 
 /// `Z phi / I` falls as `I^-1` at low I and as `I^-2` at high I: power laws fitted below
-/// I = 0.05 and above I = 0.2 (DS1). Asserted: the low exponent within 0.15 of -1 (a fifth of
-/// the distance between the paper's two regimes), and the high one steeper, the intervals
-/// apart. The fit's own interval from 3 points (one degree of freedom) reflects their scatter
-/// about the line, not the realization, so whether -1 and -2 lie inside the intervals is
-/// reported, not asserted.
+/// I = 0.055 and above I = 0.19 (DS1). Asserted: the high exponent steeper than the low one,
+/// the intervals apart. The fit's own interval from 3 points (one degree of freedom) reflects
+/// their scatter about the line, not the realisation, so whether -1 and -2 lie inside the
+/// intervals is reported, not asserted (an earlier bound, the low exponent within 0.15 of -1,
+/// had no source and is gone); the paper-scale verdict is `paper_scale::findings_3_and_4`.
 #[test]
 fn finding_3_z_phi_over_i_exponents() {
     let v = f3::check(data()).unwrap();
@@ -157,8 +157,10 @@ fn finding_5_sliding_dominates_at_low_i() {
 }
 
 /// DS3 (mu_p 0.8) lies above DS1 (0.4). At 300 grains the shift is not resolved at single I
-/// (errors 0.014-0.034); asserted: DS3 is not below DS1 (mean shift above minus two of its
-/// errors), with slopes `d mu / d ln I` of the same sign; its significance is reported.
+/// (errors 0.014-0.034); asserted: the shift averaged over the sweep above two of its standard
+/// errors (one-sided, 97.7% where the shift is exactly two errors; the points' block errors
+/// combined as independent), and slopes `d mu / d ln I` of the same sign. Three errors at
+/// every I is reported; at the paper's size it is `paper_scale::finding_6`.
 #[test]
 fn finding_6_ds3_above_ds1() {
     let v = f6::check(data()).unwrap();
@@ -227,7 +229,8 @@ fn series_rows_are_the_findings_on_one_sweep() {
     for name in [PresetName::Ds1, PresetName::Ds2, PresetName::Ds3] {
         let points = data.sweep(name).expect("the sweep");
         let r = row(name.name(), &Preset::new(name).unwrap(), points).unwrap();
-        assert_eq!(r.coordination, f3::coordination_scaling(points).unwrap());
+        let (low, high) = f3::coordination_scaling(points).unwrap();
+        assert_eq!(r.coordination, (Some(low), Some(high.clone())));
         assert_eq!(r.dissipation, f4::dissipation_scaling(points).unwrap());
         assert_eq!(r.crossover, f5::crossover(points));
         let fits = f2::rate_strengthening(points).unwrap();
@@ -241,9 +244,29 @@ fn series_rows_are_the_findings_on_one_sweep() {
         assert_eq!(r.particles, Plan::verification().template.particles);
         rows.push(r);
     }
+    // A sweep whose I reaches below 0.055 at two points only (DS1 without its I = 0.05 point,
+    // as the middle layer between walls) still has a row: the low exponent is not fitted, the
+    // rest is judged on its points as before.
+    let ds1 = data.sweep(PresetName::Ds1).unwrap();
+    let short: Vec<_> = ds1
+        .iter()
+        .filter(|s| !(0.03..=0.055).contains(&s.inertial_number.mean))
+        .cloned()
+        .collect();
+    assert_eq!(short.len(), ds1.len() - 1);
+    let r = row("ds1-short", &Preset::new(PresetName::Ds1).unwrap(), &short).unwrap();
+    assert_eq!(r.coordination.0, None);
+    assert_eq!(
+        r.coordination.1,
+        Some(f3::coordination_scaling(ds1).unwrap().1)
+    );
+    assert_eq!(r.dissipation, f4::dissipation_scaling(&short).unwrap());
+    rows.push(r);
     let text = table(&rows);
     println!("{text}");
     assert_eq!(text.lines().count(), 2 + rows.len());
+    assert!(text.contains("| ds1-short | 300 |"), "{text}");
+    assert!(text.contains("not fitted (fewer than 3 points)"), "{text}");
     for name in ["ds1", "ds2", "ds3"] {
         assert!(text.contains(&format!("| {name} | 300 |")), "{text}");
     }
