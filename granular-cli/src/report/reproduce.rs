@@ -344,25 +344,47 @@ fn verdict(holds: bool) -> &'static str {
     }
 }
 
-/// The sweep points' run time in hours, summed: each point's `steps x particles` over its
-/// throughput (the replicas of a replicated sweep counted by the plan's number of them).
-fn points_hours(data: &Data) -> f64 {
-    let seconds = |s: &ShearSummary| {
-        s.steps as f64 * s.particles as f64 / s.particle_steps_per_second.max(f64::MIN_POSITIVE)
-    };
-    let presets: f64 = data
+/// One sweep's grain-steps and run time in seconds, summed over its points: each point's own
+/// steps times its grains, over its measured throughput for the time. A Lees-Edwards sweep's
+/// points continue one simulation, whose `steps` count from its preparation, so a point's own
+/// steps are the difference from the point before (`continued`); a sweep between walls
+/// prepares each point anew.
+fn sweep_cost(points: &[ShearSummary], continued: bool) -> (f64, f64) {
+    let mut before = 0;
+    let (mut grain_steps, mut seconds) = (0.0, 0.0);
+    for s in points {
+        let own = if continued {
+            s.steps.saturating_sub(before)
+        } else {
+            s.steps
+        };
+        before = s.steps;
+        let work = own as f64 * s.particles as f64;
+        grain_steps += work;
+        seconds += work / s.particle_steps_per_second.max(f64::MIN_POSITIVE);
+    }
+    (grain_steps, seconds)
+}
+
+/// The sweep points' grain-steps and run time in hours, summed over every sweep
+/// ([`sweep_cost`]; the replicas of a replicated sweep counted by the plan's number of them).
+fn points_cost(data: &Data) -> (f64, f64) {
+    let add = |a: (f64, f64), b: (f64, f64)| (a.0 + b.0, a.1 + b.1);
+    let presets = data
         .sweeps
         .iter()
-        .flat_map(|(_, points)| points)
-        .map(seconds)
-        .sum();
-    let series: f64 = data
+        .map(|(_, points)| sweep_cost(points, true))
+        .fold((0.0, 0.0), add);
+    let series = data
         .series
         .iter()
-        .flat_map(|(_, points)| points)
-        .map(seconds)
-        .sum();
-    (presets * data.plan.replicas as f64 + series) / 3600.0
+        .map(|(sweep, points)| sweep_cost(points, sweep.walls.is_none()))
+        .fold((0.0, 0.0), add);
+    let replicas = data.plan.replicas as f64;
+    (
+        presets.0 * replicas + series.0,
+        (presets.1 * replicas + series.1) / 3600.0,
+    )
 }
 
 fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
@@ -376,9 +398,11 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
          test, Lees-Edwards at constant sigma_yy = 1. Transient: {} grains between rough walls, \
          I = {} to {}, wall drag {}, global damping {}{}. Wall time of this invocation {:.0} s \
          (sweep points found in the run folder's checkpoints are not run again); the sweep \
-         points' own run time, summed over every invocation that ran them, {:.1} h (each \
-         point's steps, its preparation's included, times its grains over its measured \
-         throughput; points that ran side by side each counted, the transient not).\n",
+         points' own work, summed over every invocation that ran them, {:.3e} grain-steps in \
+         {:.1} h (each point's own steps, its preparation's included, times its grains, over \
+         its measured throughput for the time: wall-clock, so a point that shared the machine \
+         or was stopped counts the whole; points that ran side by side each counted, the \
+         transient not).\n",
         plan.presets.iter().map(|p| p.name()).collect::<Vec<_>>(),
         plan.template.particles,
         plan.inertial,
@@ -391,7 +415,8 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         plan.transient_wall_thickness
             .map_or(String::new(), |t| format!(", wall layers {t} thick")),
         seconds,
-        points_hours(data)
+        points_cost(data).0,
+        points_cost(data).1
     );
     let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
     finding_1(&mut md, &f1::check(data)?, data.plan.replicas > 1);
@@ -425,7 +450,9 @@ fn series_markdown(md: &mut String, data: &Data) -> Result<(), Error> {
         "## Size and parameter series (findings 2 to 5 on each sweep)\n\n\
          The plan's sweeps at {} grains, then each preset at other sizes, then DS1 with one \
          parameter of its material changed (`gamma_t` = `gamma_n` / 2 throughout). Block errors; \
-         intervals 95%; data in series.json.\n",
+         intervals 95%; data in series.json. What the series say of the findings this run does \
+         not reproduce (size, damping or grain friction) is read in README.md beside this \
+         file.\n",
         data.plan.template.particles
     );
     let own = data.sweeps.iter().map(|(name, points)| {
@@ -653,17 +680,27 @@ fn finding_5(md: &mut String, v: &f5::Verdict) {
 
 fn finding_7(md: &mut String, data: &Data, v: &f7::Verdict) {
     let t = &data.transient;
+    // The shock of the step: the layer's largest sigma_yy over the record, in units of the
+    // walls' pressure, and when.
+    let peak = t
+        .windows
+        .iter()
+        .max_by(|a, b| a.pressure.total_cmp(&b.pressure))
+        .map_or((f64::NAN, f64::NAN), |w| (w.pressure, w.time));
+    // The transient's grains and walls are DS1's (verification::plan::collect).
+    let walls = Preset::new(PresetName::Ds1).map_or(f64::NAN, |p| p.pressure);
     let _ = writeln!(
         md,
         "## 7. Transient I = {} to {} (DS1, rough walls): Eq. 6 tracks Eq. 7, beta rises and \
          decays, mu_t negligible\n\n\
          Mean Eq. 6 - Eq. 7 over {} windows: {:+.4} (standard error {:.4} from {} batches of \
          consecutive windows, bound {:.4} = the 99% Student-t quantile times it; scatter {:.4}; \
-         Eq. 7's own scatter {:.4}): **{}**. Largest |mu_t| {:.3} against final mu_ss {:.3} (the \
-         first windows, where the step's shock raises the layer's pressure to 9 and the Eq. 11 \
-         form, monotonic from t = 0, cannot follow the stored energy's rise and fall); over the \
-         second half of the record the largest |mu_t| is {:.4}, below Eq. 7's scatter: **{}**. \
-         Beta fit \
+         Eq. 7's own scatter {:.4}): **{}**. Largest |mu_t| {:.3} against final mu_ss {:.3} (in \
+         the first windows: the step's shock raises the layer's sigma_yy to {:.1} times the \
+         walls' at t = {:.2}, and the Eq. 11 form, monotonic from t = 0, cannot follow the \
+         stored energy's rise and fall); over the second half of the record the largest |mu_t| \
+         is {:.4}; mu_t negligible there, below Eq. 7's own scatter: **{}**. Beta rises and \
+         decays (the Eq. 10 peak positive, inside the first half of the record): **{}**; fit \
          (Eq. 10): {}. Stored-energy fit (Eq. 11): {}. {}\n",
         t.run.from,
         t.run.to,
@@ -677,8 +714,11 @@ fn finding_7(md: &mut String, data: &Data, v: &f7::Verdict) {
         verdict(v.tracks),
         t.largest_mu_t,
         t.final_mu_ss,
+        peak.0 / walls,
+        peak.1,
         v.late_mu_t,
         verdict(v.mu_t_negligible()),
+        verdict(v.beta_rises_and_decays),
         t.beta_fit
             .as_ref()
             .map_or("failed".to_string(), |f| format!(
