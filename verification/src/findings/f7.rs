@@ -36,7 +36,10 @@ impl Verdict {
         self.late_mu_t < self.eq7_scatter
     }
 
-    /// The claims.
+    /// The claims. That `mu_t` is negligible is reported, not asserted: its bound, Eq. 7's own
+    /// scatter between windows, shrinks with the layer's grains, so at the suite's 800 grains it
+    /// holds by the noise alone (0.055 at 1000 grains), while at 10,000 grains (scatter 0.011)
+    /// the late `mu_t` of 0.027 lies above it.
     pub fn claims(&self) -> Vec<Claim> {
         vec![
             Claim::asserted(
@@ -47,7 +50,7 @@ impl Verdict {
                 "beta rises and decays: Eq. 10 peak positive, inside the first half",
                 self.beta_rises_and_decays,
             ),
-            Claim::asserted(
+            Claim::reported(
                 "mu_t over the second half below Eq. 7's scatter",
                 self.mu_t_negligible(),
             ),

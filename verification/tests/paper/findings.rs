@@ -182,10 +182,12 @@ fn finding_6_ds3_above_ds1() {
 /// The transient: Eq. 6 tracks Eq. 7 in the middle layer (their mean difference within the
 /// two-sided 99% Student-t bound of its standard error, the error from 8 batches of consecutive
 /// windows, since neighbouring windows are correlated); beta rises and decays (Eq. 10 with a
-/// positive peak inside the record); mu_t over the second half of the record stays below the
-/// scatter of Eq. 7 itself. (In the first windows it does not: the step's shock raises the
-/// layer pressure ninefold and the monotonic Eq. 11 cannot follow the stored energy's rise and
-/// fall.)
+/// positive peak inside the record). Reported, not asserted: mu_t over the second half of the
+/// record below the scatter of Eq. 7 itself, a bound the suite's 800 grains make wide enough to
+/// hold by noise alone; at 10,000 grains it does not hold (`paper_scale::finding_7`). (In the
+/// first windows mu_t is large at any size: the step's shock raises the layer's pressure
+/// ninefold at 1000 grains, 39-fold at 10,000, and the monotonic Eq. 11 cannot follow the
+/// stored energy's rise and fall.)
 #[test]
 fn finding_7_transient_eq6_tracks_eq7() {
     let report = &data().transient;

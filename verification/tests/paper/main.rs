@@ -7,5 +7,6 @@ mod findings;
 mod lammps_forces;
 mod lammps_plugin;
 mod oblique_and_limits;
+mod paper_scale;
 mod restitution;
 mod series;
