@@ -7,7 +7,7 @@
 //! freedom the quantile is the normal one with the first two terms of the Cornish-Fisher
 //! expansion (Abramowitz and Stegun 26.7.5), whose truncation error falls as `dof^-3`.
 
-use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
+use statrs::distribution::{ChiSquared, ContinuousCDF, Normal, StudentsT};
 
 /// Degrees of freedom above which the quantile comes from the expansion about the normal.
 pub const NORMAL_LIMIT: f64 = 1e4;
@@ -38,9 +38,37 @@ pub fn student_t_quantile(probability: f64, dof: f64) -> f64 {
     t(dof).map_or(f64::NAN, |d| d.inverse_cdf(probability))
 }
 
+/// The `probability` quantile of chi-squared with `dof` degrees of freedom (for the interval of
+/// a variance ratio); NaN for a `dof` that is not finite and positive or a `probability`
+/// outside (0, 1).
+pub fn chi_squared_quantile(probability: f64, dof: f64) -> f64 {
+    if !(probability > 0.0 && probability < 1.0) {
+        return f64::NAN;
+    }
+    ChiSquared::new(dof).map_or(f64::NAN, |d| d.inverse_cdf(probability))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two degrees of freedom are the exponential distribution, `q = -2 ln(1 - p)`; eight from
+    /// the tables (Abramowitz and Stegun 26.8, to their six digits); zero degrees of freedom and
+    /// a probability of 1 are refused.
+    #[test]
+    fn chi_squared_quantiles() {
+        for p in [0.025_f64, 0.5, 0.975] {
+            let exact = -2.0 * (1.0 - p).ln();
+            let q = chi_squared_quantile(p, 2.0);
+            assert!((q - exact).abs() < 1e-9 * exact, "{p}: {q} vs {exact}");
+        }
+        for (p, expected) in [(0.025, 2.17973), (0.975, 17.5345)] {
+            let q = chi_squared_quantile(p, 8.0);
+            assert!((q - expected).abs() < 1e-5 * expected, "{p}: {q}");
+        }
+        assert!(chi_squared_quantile(0.5, 0.0).is_nan());
+        assert!(chi_squared_quantile(1.0, 3.0).is_nan());
+    }
 
     /// Quantiles from standard tables (Abramowitz and Stegun 26.10, to their 1e-9; the 1e6 row is
     /// the normal quantile 1.959964 plus `(z^3 + z) / (4 dof)`), across the switch to the

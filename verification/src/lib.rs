@@ -4,6 +4,7 @@
 //! - [`plan`]: what to run (the quick, paper-sized and suite-sized plans) and the [`plan::Data`] it
 //!   collects;
 //! - [`series`]: the size and parameter series of the paper-scale reproduction;
+//! - [`replicas`]: whether the block errors account for the scatter between replicas;
 //! - [`status`]: where a reproduction stands, read from its checkpoints;
 //! - [`transient`]: the transient's analysis (the fits of Eqs. 10 and 11, Eq. 6);
 //! - [`findings`]: each of the paper's seven findings judged once, by one `check`;
@@ -17,6 +18,7 @@
 pub mod collisions;
 pub mod findings;
 pub mod plan;
+pub mod replicas;
 pub mod series;
 pub mod status;
 pub mod transient;

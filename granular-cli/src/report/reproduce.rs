@@ -418,7 +418,19 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         points_cost(data).0,
         points_cost(data).1
     );
-    let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
+    if data.plan.replicas > 1 {
+        let _ = writeln!(
+            md,
+            "Errors are standard errors across {} replicas (packings from seeds {} to {}), by \
+             which the findings are judged; intervals are 95%.\n",
+            data.plan.replicas,
+            data.plan.template.seed,
+            data.plan.template.seed + data.plan.replicas as u64 - 1
+        );
+        replicas_markdown(&mut md, data);
+    } else {
+        let _ = writeln!(md, "Errors are block standard errors; intervals are 95%.\n");
+    }
     finding_1(&mut md, &f1::check(data)?, data.plan.replicas > 1);
     let _ = writeln!(
         md,
@@ -440,6 +452,58 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
          transient.json, findings.json."
     );
     Ok(md)
+}
+
+/// How the scatter between the replicas compares with the block errors within them
+/// ([`verification::replicas`]), quantity by quantity, each preset's points and all pooled.
+fn replicas_markdown(md: &mut String, data: &Data) {
+    use verification::replicas::{ErrorRatio, QUANTITIES, quantity_ratio};
+    let _ = writeln!(
+        md,
+        "## The errors: scatter between replicas against block errors\n\n\
+         Each entry is rho, the standard deviation of the replicas' means at a point in units \
+         of their block errors' root mean square, pooled over the points (chi-squared with \
+         points x (replicas - 1) degrees of freedom where the block errors are right: rho = 1), \
+         with its 95% interval. Where rho exceeds 1 the block errors understate the scatter \
+         between packings, and a verdict judged by them is that much too confident.\n"
+    );
+    let mut header = String::from("| set |");
+    let mut rule = String::from("|---|");
+    for (name, _) in QUANTITIES {
+        header += &format!(" {name} |");
+        rule += "---|";
+    }
+    let _ = writeln!(md, "{header}\n{rule}");
+    let cell = |r: Option<ErrorRatio>| {
+        r.map_or("n/a".to_string(), |r| {
+            format!(
+                "{:.2} [{:.2}, {:.2}] ({:.0})",
+                r.ratio, r.interval.0, r.interval.1, r.degrees_of_freedom
+            )
+        })
+    };
+    let replicas = data.plan.replicas;
+    let (mut all_across, mut all_block) = (Vec::new(), Vec::new());
+    for ((name, across), (_, block)) in data.sweeps.iter().zip(&data.block_errors) {
+        let mut line = format!("| {name} |");
+        for (_, value) in QUANTITIES {
+            line += &format!(
+                " {} |",
+                cell(quantity_ratio(across, block, replicas, value))
+            );
+        }
+        let _ = writeln!(md, "{line}");
+        all_across.extend(across.iter().cloned());
+        all_block.extend(block.iter().cloned());
+    }
+    let mut line = String::from("| all |");
+    for (_, value) in QUANTITIES {
+        line += &format!(
+            " {} |",
+            cell(quantity_ratio(&all_across, &all_block, replicas, value))
+        );
+    }
+    let _ = writeln!(md, "{line}\n");
 }
 
 /// The size and parameter series beside the plan's own sweeps, each judged on findings 2 to 5
