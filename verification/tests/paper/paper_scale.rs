@@ -234,3 +234,31 @@ fn damping_moves_the_crossover() {
     println!("DS3 with gamma_n 500: {ds3:?}");
     assert!(ds3.interval.1 < 0.55);
 }
+
+/// The replica study beside it (`verification/results/replicas/`: the quick plan, 500 grains,
+/// four packings a preset): pooled over the three presets' 27 points, the scatter of mu
+/// (Eq. 7) between packings is what the block errors say (rho = 0.95 [0.82, 1.12]), while that
+/// of Eq. 5 - Eq. 7 is half of it (0.48 [0.42, 0.57]): judged by block errors, finding 1 is
+/// conservative, and the other findings' errors are right within about 20%.
+#[test]
+fn block_errors_against_replicas() {
+    use verification::replicas::{QUANTITIES, quantity_ratio};
+    let folder = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("results/replicas/checkpoints");
+    let mut plan = Plan::quick();
+    plan.replicas = 4;
+    let status = verification::status::status(&plan, &folder).unwrap();
+    assert!(status.complete(), "{}", status.markdown());
+    let data = collect(&plan, Some(&folder), &|_| {}).unwrap();
+    let (mut across, mut block) = (Vec::new(), Vec::new());
+    for ((_, a), (_, b)) in data.sweeps.iter().zip(&data.block_errors) {
+        across.extend(a.iter().cloned());
+        block.extend(b.iter().cloned());
+    }
+    let ratio = |k: usize| quantity_ratio(&across, &block, plan.replicas, QUANTITIES[k].1).unwrap();
+    for (k, (name, _)) in QUANTITIES.iter().enumerate() {
+        println!("{name}: {:?}", ratio(k));
+    }
+    assert_eq!(ratio(0).degrees_of_freedom, 81.0);
+    assert!(ratio(0).consistent(), "{:?}", ratio(0));
+    assert!(ratio(2).interval.1 < 1.0, "{:?}", ratio(2));
+}
