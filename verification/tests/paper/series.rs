@@ -114,6 +114,10 @@ fn series_sweeps_are_their_presets_sweeps_and_resume() {
     // collected, the transient finished.
     let status = verification::status::status(&plan, &dir).unwrap();
     assert_eq!(status.transient, Some(1.0));
+    assert!(status.complete());
+    let empty = dir.join("empty");
+    let none = verification::status::status(&plan, &empty).unwrap();
+    assert!(!none.complete());
     for ((_, s), (_, points)) in status.series.iter().zip(&data.series) {
         assert_eq!(s.points, 2);
         assert_eq!(s.running, None);
