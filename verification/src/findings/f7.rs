@@ -38,8 +38,8 @@ impl Verdict {
 
     /// The claims. That `mu_t` is negligible is reported, not asserted: its bound, Eq. 7's own
     /// scatter between windows, shrinks with the layer's grains, so at the suite's 800 grains it
-    /// holds by the noise alone (0.055 at 1000 grains), while at 10,000 grains (scatter 0.011)
-    /// the late `mu_t` of 0.027 lies above it.
+    /// holds by the noise alone, while at 10,000 grains the late `mu_t` lies above it
+    /// (verification/results/paper/README.md, finding 7).
     pub fn claims(&self) -> Vec<Claim> {
         vec![
             Claim::asserted(

@@ -185,9 +185,9 @@ fn finding_6_ds3_above_ds1() {
 /// positive peak inside the record). Reported, not asserted: mu_t over the second half of the
 /// record below the scatter of Eq. 7 itself, a bound the suite's 800 grains make wide enough to
 /// hold by noise alone; at 10,000 grains it does not hold (`paper_scale::finding_7`). (In the
-/// first windows mu_t is large at any size: the step's shock raises the layer's pressure
-/// 22.5-fold at 1000 grains, 39-fold at 10,000, and the monotonic Eq. 11 cannot follow the
-/// stored energy's rise and fall.)
+/// first windows mu_t is large at any size: the step's shock raises the layer's pressure many
+/// times over, as REPRODUCTION.md gives it, and the monotonic Eq. 11 cannot follow the stored
+/// energy's rise and fall.)
 #[test]
 fn finding_7_transient_eq6_tracks_eq7() {
     let report = &data().transient;
