@@ -389,6 +389,7 @@ fn points_cost(data: &Data) -> (f64, f64) {
 
 fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
     let mut md = String::new();
+    let cost = points_cost(data);
     let plan = &data.plan;
     let _ = writeln!(md, "# Reproduction of the paper's findings\n");
     let _ = writeln!(
@@ -415,8 +416,8 @@ fn findings_markdown(data: &Data, seconds: f64) -> Result<String, Error> {
         plan.transient_wall_thickness
             .map_or(String::new(), |t| format!(", wall layers {t} thick")),
         seconds,
-        points_cost(data).0,
-        points_cost(data).1
+        cost.0,
+        cost.1
     );
     if data.plan.replicas > 1 {
         let _ = writeln!(

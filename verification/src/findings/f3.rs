@@ -12,11 +12,18 @@ pub fn z_phi_over_i(s: &ShearSummary) -> f64 {
     s.coordination.mean * s.solid_fraction.mean / s.inertial_number.mean
 }
 
-/// The two regimes of `Z phi / I`: power laws fitted below I = 0.055 and above I = 0.19.
+/// The low regime's range of I: up to this.
+pub const LOW_I_UP_TO: f64 = 0.055;
+
+/// The high regime's range of I: from this.
+pub const HIGH_I_FROM: f64 = 0.19;
+
+/// The two regimes of `Z phi / I`: power laws fitted below [`LOW_I_UP_TO`] and above
+/// [`HIGH_I_FROM`].
 pub fn coordination_scaling(points: &[ShearSummary]) -> Result<(Exponent, Exponent), Error> {
     Ok((
-        exponent(points, 0.0, 0.055, z_phi_over_i)?,
-        exponent(points, 0.19, f64::INFINITY, z_phi_over_i)?,
+        exponent(points, 0.0, LOW_I_UP_TO, z_phi_over_i)?,
+        exponent(points, HIGH_I_FROM, f64::INFINITY, z_phi_over_i)?,
     ))
 }
 
@@ -27,8 +34,8 @@ pub fn coordination_scaling_where_resolved(
     points: &[ShearSummary],
 ) -> Result<(Option<Exponent>, Option<Exponent>), Error> {
     Ok((
-        super::exponent_where_resolved(points, 0.0, 0.055, z_phi_over_i)?,
-        super::exponent_where_resolved(points, 0.19, f64::INFINITY, z_phi_over_i)?,
+        super::exponent_where_resolved(points, 0.0, LOW_I_UP_TO, z_phi_over_i)?,
+        super::exponent_where_resolved(points, HIGH_I_FROM, f64::INFINITY, z_phi_over_i)?,
     ))
 }
 

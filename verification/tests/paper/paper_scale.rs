@@ -51,8 +51,8 @@ fn verdicts(finding: u8, claims: &[Claim], expected: &[bool]) {
     assert!(claims.iter().all(|c| c.holds || !c.asserted));
 }
 
-/// Eq. 5 agrees with Eq. 7 at all 27 points (none outside three block errors; each set's mean
-/// difference within 0.01 and three errors), the kinetic stress matters at I = 1 only.
+/// Eq. 5 agrees with Eq. 7 at every point (none outside three block errors; each set's mean
+/// difference within 0.01 and three errors); the kinetic stress matters at the highest I only.
 #[test]
 fn finding_1() {
     let v = f1::check(data()).unwrap();
@@ -72,10 +72,10 @@ fn finding_2() {
     verdicts(2, &f2::check(data()).unwrap().claims(), &[true]);
 }
 
-/// Finding 3: the low-I exponent of `Z phi / I` admits -1, the high-I one (-1.82 [-1.98,
-/// -1.66] for DS1) does not admit -2; the two regimes apart. Finding 4: neither of the paper's
-/// dissipation exponents (`Gamma_s` 1.29 [1.19, 1.39] against 2, `Gamma_n` 2.03 [1.89, 2.17]
-/// against above 2); `Gamma_n` faster than `Gamma_s`.
+/// Finding 3: the low-I exponent of `Z phi / I` admits -1, the high-I one does not admit -2;
+/// the two regimes apart. Finding 4: neither of the paper's dissipation exponents (`Gamma_s`
+/// as I^2, `Gamma_n` faster); `Gamma_n` faster than `Gamma_s`. The exponents are printed and
+/// stand in the run's README.
 #[test]
 fn findings_3_and_4() {
     let v3 = f3::check(data()).unwrap();
@@ -97,8 +97,7 @@ fn findings_3_and_4() {
 }
 
 /// Sliding dominates at low I and the viscous share grows; DS2 never crosses; DS1 and DS3 cross
-/// (0.313 [0.309, 0.318] and 0.054 [0.052, 0.055]) far below the paper's 0.62 and 0.55, whose
-/// values neither interval admits.
+/// below the paper's 0.62 and 0.55, each interval wholly below the paper's value.
 #[test]
 fn finding_5() {
     let v = f5::check(data()).unwrap();
@@ -116,8 +115,8 @@ fn finding_5() {
     }
 }
 
-/// DS3 above DS1 by more than three block errors at every I, on average by +0.0229 +- 0.0012;
-/// both slopes positive.
+/// DS3 above DS1 by more than three block errors at every I and on average; both slopes
+/// positive.
 #[test]
 fn finding_6() {
     let v = f6::check(data()).unwrap();
@@ -126,8 +125,8 @@ fn finding_6() {
 }
 
 /// The transient at 10,000 grains: Eq. 6 tracks Eq. 7 and beta rises and decays, but mu_t over
-/// the second half of the record (largest 0.027) is not below Eq. 7's own window scatter
-/// (0.011), which at this size is five times smaller than at 1000 grains.
+/// the second half of the record is not below Eq. 7's own window scatter, which shrinks with
+/// the layer's grains.
 #[test]
 fn finding_7() {
     let v = f7::check(data()).unwrap();
@@ -236,10 +235,10 @@ fn damping_moves_the_crossover() {
 }
 
 /// The replica study beside it (`verification/results/replicas/`: the quick plan, 500 grains,
-/// four packings a preset): pooled over the three presets' 27 points, the scatter of mu
-/// (Eq. 7) between packings is what the block errors say (rho = 0.95 [0.82, 1.12]), while that
-/// of Eq. 5 - Eq. 7 is half of it (0.48 [0.42, 0.57]): judged by block errors, finding 1 is
-/// conservative, and the other findings' errors are right within about 20%.
+/// four packings a preset): pooled over the three presets' points, the scatter of mu (Eq. 7)
+/// between packings is what the block errors say (1 inside rho's interval), while that of
+/// Eq. 5 - Eq. 7 is smaller (rho's interval below 1): judged by block errors, finding 1 is
+/// conservative. The ratios are printed and stand in that folder's README.
 #[test]
 fn block_errors_against_replicas() {
     use verification::replicas::{QUANTITIES, quantity_ratio};
