@@ -139,6 +139,19 @@ impl<X> Tangential for X where
 {
 }
 
+/// The law built and type-erased, with its models' names ([`LawSpec::compiled`]).
+struct Erased;
+
+impl LawVisitor for Erased {
+    type Output = (Box<dyn std::any::Any>, [&'static str; 3]);
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        law: ContactLaw<N, D, T>,
+    ) -> Result<Self::Output, SimError> {
+        Ok((Box::new(law), [N::NAME, D::NAME, T::NAME]))
+    }
+}
+
 /// Something to do with a concrete law.
 pub trait LawVisitor {
     /// What it gives back.
@@ -155,27 +168,17 @@ impl LawSpec {
     pub fn compiled<N: Normal, D: Damping, T: Tangential>(
         &self,
     ) -> Result<ContactLaw<N, D, T>, SimError> {
-        struct As<N, D, T>(std::marker::PhantomData<(N, D, T)>);
-        impl<N: Normal, D: Damping, T: Tangential> LawVisitor for As<N, D, T> {
-            type Output = ContactLaw<N, D, T>;
-            fn visit<N2: Normal, D2: Damping, T2: Tangential>(
-                self,
-                law: ContactLaw<N2, D2, T2>,
-            ) -> Result<ContactLaw<N, D, T>, SimError> {
-                (&law as &dyn std::any::Any)
-                    .downcast_ref::<ContactLaw<N, D, T>>()
-                    .copied()
-                    .ok_or_else(|| {
-                        SimError::Invalid(format!(
-                            "the law {} + {} + {} is not the run's",
-                            N2::NAME,
-                            D2::NAME,
-                            T2::NAME
-                        ))
-                    })
-            }
-        }
-        self.visit(As(std::marker::PhantomData))
+        // One visitor for every target law (the law built once and erased, then downcast), not
+        // one per target: a visitor per target would compile every law for each of them.
+        let (law, names) = self.visit(Erased)?;
+        law.downcast_ref::<ContactLaw<N, D, T>>()
+            .copied()
+            .ok_or_else(|| {
+                SimError::Invalid(format!(
+                    "the law {} + {} + {} is not the run's",
+                    names[0], names[1], names[2]
+                ))
+            })
     }
 
     /// Build the law and hand it to `visitor`.
@@ -250,5 +253,48 @@ impl LawSpec {
             law = law.with_restitution(target)?;
         }
         visitor.visit(law)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::Preset;
+
+    /// A preset's law (Hertz + viscoelastic + history) compiles as its own type, equal to the
+    /// law a visitor is handed, and not as another: the error names the spec's models.
+    #[test]
+    fn compiled_gives_the_law_of_its_own_type_only() {
+        let spec = Preset::named("ds1").unwrap().law;
+        struct Handed;
+        impl LawVisitor for Handed {
+            type Output = Option<ContactLaw<Hertz, Viscoelastic, HistorySpring>>;
+            fn visit<N: Normal, D: Damping, T: Tangential>(
+                self,
+                law: ContactLaw<N, D, T>,
+            ) -> Result<Self::Output, SimError> {
+                Ok((&law as &dyn std::any::Any).downcast_ref().copied())
+            }
+        }
+        let handed = spec
+            .visit(Handed)
+            .unwrap()
+            .expect("the preset's law is Hertz + viscoelastic + history");
+        let compiled = spec
+            .compiled::<Hertz, Viscoelastic, HistorySpring>()
+            .unwrap();
+        assert_eq!(compiled, handed);
+        let other = spec
+            .compiled::<Hooke, Viscoelastic, HistorySpring>()
+            .unwrap_err();
+        assert_eq!(
+            other.to_string(),
+            format!(
+                "the law {} + {} + {} is not the run's",
+                Hertz::NAME,
+                Viscoelastic::NAME,
+                HistorySpring::NAME
+            )
+        );
     }
 }

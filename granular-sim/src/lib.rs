@@ -17,6 +17,7 @@ pub mod material;
 pub mod measure;
 pub mod names;
 pub mod neighbors;
+pub mod parallel;
 pub mod presets;
 pub mod protocol;
 pub mod simulation;

@@ -355,36 +355,38 @@ fn shear_replicas<N: Normal, D: Damping, T: Tangential>(
     preset: &Preset,
     replicas: u64,
 ) -> Result<Vec<ShearSummary>, Error> {
-    use rayon::prelude::*;
     let run = scene.run();
-    let last = run.seed.checked_add(replicas - 1).ok_or_else(|| {
+    run.seed.checked_add(replicas - 1).ok_or_else(|| {
         invalid(format!(
             "--seed {} with --replicas {replicas}: the replicas' seeds pass 2^64",
             run.seed
         ))
     })?;
+    let count = replicas as usize;
     let summaries = with_threads(scene.threads, || {
-        (run.seed..=last)
-            .into_par_iter()
-            .map(|seed| {
-                let run = ShearRun { seed, ..run };
-                match scene.boundary {
-                    BoundaryKind::LeesEdwards | BoundaryKind::LeesEdwardsConstantVolume => {
-                        let mut sim =
-                            prepare_with(law, preset, run.particles, seed, run.dt_fraction)?;
-                        shear_held(&mut sim, &run, preset, scene.hold())
-                    }
-                    BoundaryKind::Walls => shear_walls_with(
-                        law,
-                        preset,
-                        &run,
-                        preset.wall_layer_fraction,
-                        preset.wall_drag,
-                    )
-                    .map(|(s, _)| s),
+        granular_sim::parallel::map_indices(count, &|k| {
+            let run = ShearRun {
+                seed: run.seed + k as u64,
+                ..run
+            };
+            match scene.boundary {
+                BoundaryKind::LeesEdwards | BoundaryKind::LeesEdwardsConstantVolume => {
+                    let mut sim =
+                        prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
+                    shear_held(&mut sim, &run, preset, scene.hold())
                 }
-            })
-            .collect::<Result<Vec<_>, SimError>>()
+                BoundaryKind::Walls => shear_walls_with(
+                    law,
+                    preset,
+                    &run,
+                    preset.wall_layer_fraction,
+                    preset.wall_drag,
+                )
+                .map(|(s, _)| s),
+            }
+        })
+        .into_iter()
+        .collect::<Result<Vec<_>, SimError>>()
     })?;
     Ok(summaries)
 }

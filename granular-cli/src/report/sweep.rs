@@ -148,6 +148,10 @@ pub fn csv<'a>(points: impl IntoIterator<Item = SweepRow<'a>>) -> Result<String,
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
+/// What the report does with each point: its block summary, and with replicas the errors
+/// across them.
+type Record<'a> = dyn FnMut(&ShearSummary, Option<&ShearSummary>) -> Result<(), SimError> + 'a;
+
 /// Run the sweep and write `sweep.csv`, `sweep.json`, `run.json` and the plots into `out`.
 /// Returns the table to print.
 pub fn sweep<N: Normal, D: Damping, T: Tangential>(
@@ -158,6 +162,38 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
     replicas: usize,
     scene: &str,
     out: &Path,
+) -> Result<String, Error> {
+    // Only the runs depend on the law: the report around them is compiled once.
+    let run = |record: &mut Record| -> Result<(), SimError> {
+        if replicas == 1 {
+            points(law, preset, inertial, template, |s| record(s, None))?;
+        } else {
+            let combined = replicated_points(
+                law,
+                preset,
+                inertial,
+                template,
+                replicas,
+                |_| None,
+                |_, _| {},
+            )?;
+            for point in &combined {
+                record(&point.block, Some(&point.across))?;
+            }
+        }
+        Ok(())
+    };
+    report(preset, inertial, template, replicas, (scene, out), &run)
+}
+
+/// [`sweep`]'s report around `run`, which hands each point to the record it is given.
+fn report(
+    preset: &Preset,
+    inertial: &[f64],
+    template: &ShearRun,
+    replicas: usize,
+    (scene, out): (&str, &Path),
+    run: &dyn Fn(&mut Record) -> Result<(), SimError>,
 ) -> Result<String, Error> {
     if let Some(i) = inertial.iter().find(|i| !(i.is_finite() && **i > 0.0)) {
         return Err(invalid(format!(
@@ -259,22 +295,7 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
             &format!("{:#}\n", serde_json::Value::Array(rows)),
         )
     };
-    if replicas == 1 {
-        points(law, preset, inertial, template, |s| record(s, None))?;
-    } else {
-        let combined = replicated_points(
-            law,
-            preset,
-            inertial,
-            template,
-            replicas,
-            |_| None,
-            |_, _| {},
-        )?;
-        for point in &combined {
-            record(&point.block, Some(&point.across))?;
-        }
-    }
+    run(&mut record)?;
     let column = |value: fn(&ShearSummary) -> f64| -> Vec<(f64, f64)> {
         summaries
             .iter()

@@ -235,7 +235,6 @@ pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
     checkpoint: impl Fn(usize) -> Option<std::path::PathBuf> + Sync,
     each: impl Fn(usize, &ShearSummary) + Sync,
 ) -> Result<Vec<Replicated>, SimError> {
-    use rayon::prelude::*;
     if replicas == 0 {
         return Err(SimError::Invalid(
             "replicas = 0: at least one replica is needed".into(),
@@ -250,18 +249,17 @@ pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
                 template.seed
             ))
         })?;
-    let sweeps: Vec<Vec<ShearSummary>> = (0..replicas)
-        .into_par_iter()
-        .map(|k| {
-            let run = ShearRun {
-                seed: template.seed + k as u64,
-                ..*template
-            };
-            resumable_points(law, preset, inertial, &run, checkpoint(k).as_deref(), |s| {
-                each(k, s);
-                Ok(())
-            })
+    let sweeps: Vec<Vec<ShearSummary>> = crate::parallel::map_indices(replicas, &|k| {
+        let run = ShearRun {
+            seed: template.seed + k as u64,
+            ..*template
+        };
+        resumable_points(law, preset, inertial, &run, checkpoint(k).as_deref(), |s| {
+            each(k, s);
+            Ok(())
         })
-        .collect::<Result<_, _>>()?;
+    })
+    .into_iter()
+    .collect::<Result<_, _>>()?;
     replicated_sweeps(&sweeps, inertial.len())
 }

@@ -138,19 +138,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         for &a in axes {
             self.cell.length[a] *= 1.0 + strain;
         }
-        let (g, after) = (&mut self.grains, self.cell);
-        g.position
-            .par_chunks_mut(GRAIN_CHUNK)
-            .zip(g.velocity.par_chunks_mut(GRAIN_CHUNK))
-            .for_each(|(position, velocity)| {
-                for (p, v) in position.iter_mut().zip(velocity) {
-                    let peculiar = *v - before.streaming_velocity(p.y);
-                    for &a in axes {
-                        p[a] *= 1.0 + strain;
-                    }
-                    *v = peculiar + after.streaming_velocity(p.y);
-                }
-            });
+        strain_grains(&mut self.grains, strain, axes, (before, self.cell));
         self.neighbors.strain(strain);
     }
 
@@ -405,4 +393,27 @@ pub(super) fn set_wall_velocities(walls: &Walls, velocity: &mut [Vector], spin: 
         velocity[i] = walls.velocity(i);
         spin[i] = Vector::zeros();
     }
+}
+
+/// [`Simulation::strain_cell`]'s pass over the grains (free of the law's types: compiled once):
+/// positions strained along `axes`, velocities relative to the mean flow of the cell `before`
+/// kept in the cell `after`.
+fn strain_grains(
+    g: &mut Grains,
+    strain: f64,
+    axes: &[usize],
+    (before, after): (ShearCell, ShearCell),
+) {
+    g.position
+        .par_chunks_mut(GRAIN_CHUNK)
+        .zip(g.velocity.par_chunks_mut(GRAIN_CHUNK))
+        .for_each(|(position, velocity)| {
+            for (p, v) in position.iter_mut().zip(velocity) {
+                let peculiar = *v - before.streaming_velocity(p.y);
+                for &a in axes {
+                    p[a] *= 1.0 + strain;
+                }
+                *v = peculiar + after.streaming_velocity(p.y);
+            }
+        });
 }

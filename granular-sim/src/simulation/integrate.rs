@@ -11,18 +11,107 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// [`Packing::InTheDrift`], the same pass does [`Self::track_and_pack`]'s work and returns
     /// its largest squared displacement.
     pub(super) fn kick_drift_wrap(&mut self, packing: Packing) -> Result<Option<f64>, SimError> {
-        let track = packing == Packing::InTheDrift;
-        let (dt, h, free, cell, walls) = (
-            self.dt,
-            0.5 * self.dt,
-            self.free(),
-            self.cell,
-            self.boundary.walls(),
+        let drift = Drift {
+            dt: self.dt,
+            free: self.free(),
+            cell: self.cell,
+            walls: self.boundary.walls(),
+            steps: self.steps,
+            track: packing == Packing::InTheDrift,
+            tracking: self.tracking(),
+        };
+        drift.run(
+            &mut self.grains,
+            &mut self.pair_grains,
+            (&self.force, &self.torque),
+            self.neighbors.displacements_mut(),
+        )
+    }
+
+    /// What [`Self::track_and_pack`] needs to pack one grain.
+    pub(super) fn tracking(&self) -> Tracking {
+        let area = self.cell.length.x * self.cell.length.z;
+        let h = 0.5 * self.dt;
+        Tracking {
+            dt: self.dt,
+            h,
+            free: self.free(),
+            cell: self.cell,
+            boundary: self.boundary,
+            predicted_walls: self.boundary.walls().map(|mut w| {
+                w.top_velocity += h * w.top_acceleration(w.top_force, area);
+                w
+            }),
+        }
+    }
+
+    /// One pass over the grains: their displacement relative to the mean flow for the
+    /// neighbour list, the predicted full-step velocities (half kick with the old forces; the
+    /// walls' at the top wall's predicted speed), and the packed grains of the pair loop (the
+    /// dashpots see the predicted velocities, the histories the half-step ones). Returns the
+    /// largest squared displacement since the list was built.
+    pub(super) fn track_and_pack(&mut self) -> f64 {
+        self.tracking().run(
+            &self.grains,
+            &mut self.pair_grains,
+            (&self.force, &self.torque),
+            self.neighbors.displacements_mut(),
+        )
+    }
+
+    /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
+    /// the second half kick, the finiteness check; without walls or global damping also the
+    /// kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
+    /// and [`Self::boundary_power_now`] sum, by the same chunks in the same order).
+    pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
+        let kick = SecondKick {
+            h: 0.5 * self.dt,
+            summing: self.boundary == Boundary::LeesEdwards && self.global_damping <= 0.0,
+            cell: self.cell,
+            steps: self.steps,
+        };
+        let sums = kick.run(
+            &self.scatter,
+            &mut self.grains,
+            (&mut self.force, &mut self.torque, &mut self.contact_counts),
         );
+        self.sum_top_force();
+        sums
+    }
+}
+
+// The passes over the grains do not depend on the contact law: as free functions they are
+// compiled once, not once for every law a binary offers (with their parallel iterators' code).
+
+/// The constants of [`Simulation::kick_drift_wrap`]'s pass.
+struct Drift {
+    dt: f64,
+    /// Grains below this index are free, the rest wall grains.
+    free: usize,
+    cell: ShearCell,
+    walls: Option<Walls>,
+    /// Steps taken (for the errors).
+    steps: u64,
+    /// Whether the pass also packs the grains for the pair loop (with `tracking`).
+    track: bool,
+    tracking: Tracking,
+}
+
+impl Drift {
+    /// The pass over `grains`, packing into `packed` when it tracks.
+    fn run(
+        &self,
+        grains: &mut Grains,
+        packed: &mut Vec<PairGrain>,
+        (force, torque): (&[Vector], &[Vector]),
+        displacements: &mut [Vector],
+    ) -> Result<Option<f64>, SimError> {
+        let (dt, free, cell, walls, track) =
+            (self.dt, self.free, self.cell, self.walls, self.track);
+        let h = 0.5 * dt;
         let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
-        let tracking = self.tracking();
-        let n = self.grains.len();
-        let mut packed = std::mem::take(&mut self.pair_grains);
+        let tracking = &self.tracking;
+        let n = grains.len();
         packed.resize(n, PairGrain::default());
         let Grains {
             position,
@@ -31,8 +120,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             radius,
             mass,
             ..
-        } = &mut self.grains;
-        let (radius, mass, force, torque) = (&*radius, &*mass, &self.force, &self.torque);
+        } = grains;
+        let (radius, mass) = (&*radius, &*mass);
         // Per chunk: the first grain out of the gap, the first with a non-finite position, the
         // largest squared displacement.
         let flags: Vec<(Option<usize>, Option<usize>, f64)> = position
@@ -40,11 +129,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
             .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
             .zip(packed.par_chunks_mut(GRAIN_CHUNK))
-            .zip(
-                self.neighbors
-                    .displacements_mut()
-                    .par_chunks_mut(GRAIN_CHUNK),
-            )
+            .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
             .enumerate()
             .map(
                 |(c, ((((position, velocity), spin), packed), displacement))| {
@@ -88,11 +173,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 },
             )
             .collect();
-        self.pair_grains = packed;
         if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
             return Err(SimError::Invalid(format!(
                 "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
-                self.steps, self.grains.position[i].y, walls.bottom_surface, walls.top_surface
+                self.steps, position[i].y, walls.bottom_surface, walls.top_surface
             )));
         }
         if let Some(i) = flags.iter().find_map(|f| f.1) {
@@ -104,74 +188,29 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         Ok(track.then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
     }
+}
 
-    /// What [`Self::track_and_pack`] needs to pack one grain.
-    pub(super) fn tracking(&self) -> Tracking {
-        let area = self.cell.length.x * self.cell.length.z;
-        let h = 0.5 * self.dt;
-        Tracking {
-            dt: self.dt,
-            h,
-            free: self.free(),
-            cell: self.cell,
-            boundary: self.boundary,
-            predicted_walls: self.boundary.walls().map(|mut w| {
-                w.top_velocity += h * w.top_acceleration(w.top_force, area);
-                w
-            }),
-        }
-    }
+/// The constants of [`Simulation::gather_and_kick`]'s pass.
+struct SecondKick {
+    /// Half the step.
+    h: f64,
+    /// Whether the pass sums the kinetic energy and the boundary power's kinetic part.
+    summing: bool,
+    cell: ShearCell,
+    /// Steps taken (for the errors).
+    steps: u64,
+}
 
-    /// One pass over the grains: their displacement relative to the mean flow for the
-    /// neighbour list, the predicted full-step velocities (half kick with the old forces; the
-    /// walls' at the top wall's predicted speed), and the packed grains of the pair loop (the
-    /// dashpots see the predicted velocities, the histories the half-step ones). Returns the
-    /// largest squared displacement since the list was built.
-    pub(super) fn track_and_pack(&mut self) -> f64 {
-        let tracking = self.tracking();
-        let n = self.grains.len();
-        let mut packed = std::mem::take(&mut self.pair_grains);
-        packed.resize(n, PairGrain::default());
-        let g = &self.grains;
-        let (force, torque) = (&self.force, &self.torque);
-        let largest = packed
-            .par_chunks_mut(GRAIN_CHUNK)
-            .zip(
-                self.neighbors
-                    .displacements_mut()
-                    .par_chunks_mut(GRAIN_CHUNK),
-            )
-            .enumerate()
-            .map(|(c, (packed, displacement))| {
-                let mut largest: f64 = 0.0;
-                for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
-                    let i = c * GRAIN_CHUNK + k;
-                    let moved;
-                    (*out, moved) = tracking.pack(
-                        i,
-                        (g.position[i], g.velocity[i], g.angular_velocity[i]),
-                        (force[i], torque[i]),
-                        (g.mass[i], g.radius[i]),
-                        d,
-                    );
-                    largest = largest.max(moved);
-                }
-                largest
-            })
-            .reduce(|| 0.0, f64::max);
-        self.pair_grains = packed;
-        largest
-    }
-
-    /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
-    /// the second half kick, the finiteness check; without walls or global damping also the
-    /// kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
-    /// and [`Self::boundary_power_now`] sum, by the same chunks in the same order).
-    pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
-        let h = 0.5 * self.dt;
-        let summing = self.boundary == Boundary::LeesEdwards && self.global_damping <= 0.0;
-        let cell = self.cell;
-        let parts = std::mem::take(&mut self.scatter);
+impl SecondKick {
+    /// The pass: the loads gathered from `parts` into `(force, torque, count)`, the grains
+    /// kicked.
+    fn run(
+        &self,
+        parts: &[ScatterPart],
+        grains: &mut Grains,
+        (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
+    ) -> Result<Option<GrainSums>, SimError> {
+        let (h, summing, cell) = (self.h, self.summing, self.cell);
         let Grains {
             position,
             velocity,
@@ -179,13 +218,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             radius,
             mass,
             ..
-        } = &mut self.grains;
+        } = grains;
         let (position, radius, mass) = (&*position, &*radius, &*mass);
-        let chunks: Vec<(Option<usize>, GrainSums)> = self
-            .force
+        let chunks: Vec<(Option<usize>, GrainSums)> = force
             .par_chunks_mut(GRAIN_CHUNK)
-            .zip(self.torque.par_chunks_mut(GRAIN_CHUNK))
-            .zip(self.contact_counts.par_chunks_mut(GRAIN_CHUNK))
+            .zip(torque.par_chunks_mut(GRAIN_CHUNK))
+            .zip(counts.par_chunks_mut(GRAIN_CHUNK))
             .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
             .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
             .enumerate()
@@ -194,7 +232,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 let mut sums = GrainSums::default();
                 for k in 0..force.len() {
                     let i = c * GRAIN_CHUNK + k;
-                    (force[k], torque[k], count[k]) = gather(&parts, i);
+                    (force[k], torque[k], count[k]) = gather(parts, i);
                     let (v, w) = (&mut velocity[k], &mut spin[k]);
                     (*v, *w) = half_kick((*v, *w), (force[k], torque[k]), mass[i], radius[i], h);
                     if broken.is_none()
@@ -213,8 +251,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 (broken, sums)
             })
             .collect();
-        self.scatter = parts;
-        self.sum_top_force();
         if let Some(i) = chunks.iter().find_map(|c| c.0) {
             return Err(SimError::NonFinite {
                 what: "velocity",
@@ -276,13 +312,15 @@ pub(super) struct GrainSums {
 
 /// `sum over i < n of term(i)`, by fixed chunks in parallel, the chunks added in order.
 pub(super) fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
+    sum_of_chunks(n, &|chunk| chunk.map(&term).sum::<f64>())
+}
+
+/// [`chunked_sum`]'s parallel part, one call of `chunk_sum` a chunk: not generic, so that
+/// it is compiled once.
+fn sum_of_chunks(n: usize, chunk_sum: &(dyn Fn(std::ops::Range<usize>) -> f64 + Sync)) -> f64 {
     let partial: Vec<f64> = (0..n.div_ceil(GRAIN_CHUNK))
         .into_par_iter()
-        .map(|c| {
-            (c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n))
-                .map(&term)
-                .sum::<f64>()
-        })
+        .map(|c| chunk_sum(c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n)))
         .collect();
     partial.iter().sum()
 }
@@ -302,6 +340,38 @@ pub(super) struct Tracking {
 }
 
 impl Tracking {
+    /// [`Simulation::track_and_pack`]'s pass over `grains`, packing into `packed`.
+    fn run(
+        &self,
+        g: &Grains,
+        packed: &mut Vec<PairGrain>,
+        (force, torque): (&[Vector], &[Vector]),
+        displacements: &mut [Vector],
+    ) -> f64 {
+        packed.resize(g.len(), PairGrain::default());
+        packed
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
+            .enumerate()
+            .map(|(c, (packed, displacement))| {
+                let mut largest: f64 = 0.0;
+                for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
+                    let i = c * GRAIN_CHUNK + k;
+                    let moved;
+                    (*out, moved) = self.pack(
+                        i,
+                        (g.position[i], g.velocity[i], g.angular_velocity[i]),
+                        (force[i], torque[i]),
+                        (g.mass[i], g.radius[i]),
+                        d,
+                    );
+                    largest = largest.max(moved);
+                }
+                largest
+            })
+            .reduce(|| 0.0, f64::max)
+    }
+
     /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow
     /// advanced by one step, and its packed state (the dashpots' predicted full-step
     /// velocities, a half kick with the old forces; wall grains at their wall's). Returns the

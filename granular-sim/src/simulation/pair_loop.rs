@@ -9,23 +9,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// Pack what the pair loop reads of each grain at the current state: the dashpots and
     /// the histories see the same (current) velocities.
     pub(super) fn pack_current(&mut self) {
-        let (grains, free) = (&self.grains, self.free());
-        let mut packed = std::mem::take(&mut self.pair_grains);
-        packed.clear();
-        packed.par_extend((0..grains.len()).into_par_iter().map(|i| PairGrain {
-            position: grains.position[i],
-            radius: grains.radius[i],
-            mass: if i < free {
-                grains.mass[i]
-            } else {
-                f64::INFINITY
-            },
-            rate_velocity: grains.velocity[i],
-            rate_spin: grains.angular_velocity[i],
-            step_velocity: grains.velocity[i],
-            step_spin: grains.angular_velocity[i],
-        }));
-        self.pair_grains = packed;
+        pack_current(&self.grains, self.free(), &mut self.pair_grains);
     }
 
     /// Forces at the current state outside a step, the springs held (the setup pass after
@@ -33,16 +17,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     pub(super) fn evaluate_forces_at_rest(&mut self) -> Result<(), SimError> {
         self.pack_current();
         self.evaluate_pairs(Springs::Hold)?;
-        let parts = std::mem::take(&mut self.scatter);
-        self.force
-            .par_iter_mut()
-            .zip(self.torque.par_iter_mut())
-            .zip(self.contact_counts.par_iter_mut())
-            .enumerate()
-            .for_each(|(g, ((force, torque), count))| {
-                (*force, *torque, *count) = gather(&parts, g);
-            });
-        self.scatter = parts;
+        gather_loads(
+            &self.scatter,
+            (&mut self.force, &mut self.torque, &mut self.contact_counts),
+        );
         self.sum_top_force();
         Ok(())
     }
@@ -91,131 +69,129 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             };
             work.push((range, own, own_records, part));
         }
-        work.par_iter_mut()
-            .for_each(|(range, histories, records, part)| {
-                part.clear(n);
-                let start = range.start;
-                // Pairs before `own_from` finish the chunk the previous part began.
-                let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
-                let pairs = &pairs[range.clone()];
-                // Two passes per block of pairs: the separations and, for the pairs in
-                // overlap, their kinematics; then the law, scatter and sums of those. Each term
-                // still enters its chunk's sums in pair order: released energies and contact
-                // terms have separate sums.
-                let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
-                for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
-                    touching.clear();
-                    for offset in block..(block + PAIR_BLOCK).min(pairs.len()) {
-                        let (i, j) = pairs[offset];
-                        let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                        let (separation, shift, velocity_shift) =
-                            cell.minimum_image(&gi.position, &gj.position);
-                        let reach = gi.radius + gj.radius;
-                        if separation.norm_squared() >= reach * reach {
-                            let history = &mut histories[offset];
-                            if *history != T::History::default() {
-                                let law = law_of(i, j);
-                                // The held force's half of the trapezoid over this step's
-                                // increment is work done, not energy lost.
-                                let released = if !booked {
-                                    0.0
-                                } else if springs == Springs::Advance {
-                                    let si = gi.step_body(Vector::zeros(), Vector::zeros());
-                                    let sj = gj.step_body(shift, velocity_shift);
-                                    let increment = opening_increment(&si, &sj, &separation, dt);
-                                    law.release_over(history, &increment)
-                                } else {
-                                    law.release(history)
-                                };
-                                *history = T::History::default();
-                                part.add(start + offset, own_from, PairSum::Released(released));
-                            }
-                            continue;
-                        }
-                        let bi = gi.rate_body(Vector::zeros(), Vector::zeros());
-                        let bj = gj.rate_body(shift, velocity_shift);
-                        // Every grain's state is checked finite once a step (Simulation::step).
-                        let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
-                            Ok(k) => k,
-                            Err(e) => {
-                                part.error = Some(e);
-                                return;
-                            }
-                        };
-                        let kinematics = if springs == Springs::Advance {
-                            let si = gi.step_body(Vector::zeros(), Vector::zeros());
-                            let sj = gj.step_body(shift, velocity_shift);
-                            kinematics.with_step_velocities(&si, &sj)
-                        } else {
-                            ContactKinematics {
-                                tangential_increment: Vector::zeros(),
-                                ..kinematics
-                            }
-                        };
-                        touching.push((offset, kinematics));
-                    }
-                    for (offset, kinematics) in &touching {
-                        let offset = *offset;
-                        let (i, j) = pairs[offset];
-                        let law = law_of(i, j);
-                        let out = if booked {
-                            law.evaluate(kinematics, &mut histories[offset])
-                        } else {
-                            law.forces(kinematics, &mut histories[offset])
-                                .with_ledger(ContactLedger::default())
-                        };
-                        let c = &out.ledger;
-                        let sliding = sliding_power(
-                            law.tangential.friction(),
-                            &out,
-                            &kinematics.tangential_velocity,
-                        );
-                        let (iu, ju) = (i as usize, j as usize);
-                        let load_i = &mut part.load[iu];
-                        load_i.force += out.force;
-                        load_i.torque += out.torque_i;
-                        load_i.count += 1;
-                        let load_j = &mut part.load[ju];
-                        load_j.force -= out.force;
-                        load_j.torque += out.torque_j;
-                        load_j.count += 1;
-                        if let Some(records) = records.as_deref_mut() {
-                            records[offset] = PairForce {
-                                touching: true,
-                                i,
-                                j,
-                                force: out.force,
-                                branch: kinematics.branch,
-                                elastic: c.normal_elastic + c.tangential_elastic,
-                                dissipation: c.normal_viscous_power
-                                    + c.tangential_viscous_power
-                                    + (c.coulomb_sliding + c.history_projection
-                                        - c.stiffness_change)
-                                        / dt,
-                                stiffness: c.stiffness_change / dt,
-                                sliding,
-                            };
-                        }
-                        let term = PairSum::Contact {
-                            stress: stress_contribution(&kinematics.branch, &out.force),
-                            elastic_virial: if booked {
-                                kinematics.branch.component_mul(&kinematics.normal)
-                                    * out.elastic_normal_force
+        crate::parallel::for_each_mut(&mut work, &|(range, histories, records, part)| {
+            part.clear(n);
+            let start = range.start;
+            // Pairs before `own_from` finish the chunk the previous part began.
+            let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
+            let pairs = &pairs[range.clone()];
+            // Two passes per block of pairs: the separations and, for the pairs in
+            // overlap, their kinematics; then the law, scatter and sums of those. Each term
+            // still enters its chunk's sums in pair order: released energies and contact
+            // terms have separate sums.
+            let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
+            for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
+                touching.clear();
+                for offset in block..(block + PAIR_BLOCK).min(pairs.len()) {
+                    let (i, j) = pairs[offset];
+                    let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                    let (separation, shift, velocity_shift) =
+                        cell.minimum_image(&gi.position, &gj.position);
+                    let reach = gi.radius + gj.radius;
+                    if separation.norm_squared() >= reach * reach {
+                        let history = &mut histories[offset];
+                        if *history != T::History::default() {
+                            let law = law_of(i, j);
+                            // The held force's half of the trapezoid over this step's
+                            // increment is work done, not energy lost.
+                            let released = if !booked {
+                                0.0
+                            } else if springs == Springs::Advance {
+                                let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                                let sj = gj.step_body(shift, velocity_shift);
+                                let increment = opening_increment(&si, &sj, &separation, dt);
+                                law.release_over(history, &increment)
                             } else {
-                                Vector::zeros()
-                            },
-                            ledger: *c,
+                                law.release(history)
+                            };
+                            *history = T::History::default();
+                            part.add(start + offset, own_from, PairSum::Released(released));
+                        }
+                        continue;
+                    }
+                    let bi = gi.rate_body(Vector::zeros(), Vector::zeros());
+                    let bj = gj.rate_body(shift, velocity_shift);
+                    // Every grain's state is checked finite once a step (Simulation::step).
+                    let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
+                        Ok(k) => k,
+                        Err(e) => {
+                            part.error = Some(e);
+                            return;
+                        }
+                    };
+                    let kinematics = if springs == Springs::Advance {
+                        let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                        let sj = gj.step_body(shift, velocity_shift);
+                        kinematics.with_step_velocities(&si, &sj)
+                    } else {
+                        ContactKinematics {
+                            tangential_increment: Vector::zeros(),
+                            ..kinematics
+                        }
+                    };
+                    touching.push((offset, kinematics));
+                }
+                for (offset, kinematics) in &touching {
+                    let offset = *offset;
+                    let (i, j) = pairs[offset];
+                    let law = law_of(i, j);
+                    let out = if booked {
+                        law.evaluate(kinematics, &mut histories[offset])
+                    } else {
+                        law.forces(kinematics, &mut histories[offset])
+                            .with_ledger(ContactLedger::default())
+                    };
+                    let c = &out.ledger;
+                    let sliding = sliding_power(
+                        law.tangential.friction(),
+                        &out,
+                        &kinematics.tangential_velocity,
+                    );
+                    let (iu, ju) = (i as usize, j as usize);
+                    let load_i = &mut part.load[iu];
+                    load_i.force += out.force;
+                    load_i.torque += out.torque_i;
+                    load_i.count += 1;
+                    let load_j = &mut part.load[ju];
+                    load_j.force -= out.force;
+                    load_j.torque += out.torque_j;
+                    load_j.count += 1;
+                    if let Some(records) = records.as_deref_mut() {
+                        records[offset] = PairForce {
+                            touching: true,
+                            i,
+                            j,
+                            force: out.force,
+                            branch: kinematics.branch,
+                            elastic: c.normal_elastic + c.tangential_elastic,
+                            dissipation: c.normal_viscous_power
+                                + c.tangential_viscous_power
+                                + (c.coulomb_sliding + c.history_projection - c.stiffness_change)
+                                    / dt,
+                            stiffness: c.stiffness_change / dt,
                             sliding,
                         };
-                        part.add(start + offset, own_from, term);
                     }
+                    let term = PairSum::Contact {
+                        stress: stress_contribution(&kinematics.branch, &out.force),
+                        elastic_virial: if booked {
+                            kinematics.branch.component_mul(&kinematics.normal)
+                                * out.elastic_normal_force
+                        } else {
+                            Vector::zeros()
+                        },
+                        ledger: *c,
+                        sliding,
+                    };
+                    part.add(start + offset, own_from, term);
                 }
-                // Chunks without a term still count (in order) so that the part's chunks are
-                // the chunks its range begins.
-                let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
-                part.chunks
-                    .resize(begun.max(part.chunks.len()), ChunkSums::default());
-            });
+            }
+            // Chunks without a term still count (in order) so that the part's chunks are
+            // the chunks its range begins.
+            let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
+            part.chunks
+                .resize(begun.max(part.chunks.len()), ChunkSums::default());
+        });
         drop(work);
         self.pair_forces = records;
         self.evaluations += 1;
@@ -445,8 +421,9 @@ pub(super) struct ScatterPart {
 
 impl ScatterPart {
     /// Add the term of the pair at `index` to its chunk's sums (pairs before `own_from`
-    /// finish the chunk the previous part began: they are carried).
-    #[inline]
+    /// finish the chunk the previous part began: they are carried). Always inlined: the term
+    /// is large, and called out of line it is copied for every pair.
+    #[inline(always)]
     fn add(&mut self, index: usize, own_from: usize, term: PairSum) {
         if index < own_from {
             self.carried.push(term);
@@ -477,6 +454,40 @@ pub(super) struct GrainLoad {
     force: Vector,
     torque: Vector,
     count: u32,
+}
+
+/// The grains as the pair loop reads them at their current state (free of the law's types:
+/// compiled once).
+fn pack_current(grains: &Grains, free: usize, packed: &mut Vec<PairGrain>) {
+    packed.clear();
+    packed.par_extend((0..grains.len()).into_par_iter().map(|i| PairGrain {
+        position: grains.position[i],
+        radius: grains.radius[i],
+        mass: if i < free {
+            grains.mass[i]
+        } else {
+            f64::INFINITY
+        },
+        rate_velocity: grains.velocity[i],
+        rate_spin: grains.angular_velocity[i],
+        step_velocity: grains.velocity[i],
+        step_spin: grains.angular_velocity[i],
+    }));
+}
+
+/// Every grain's load gathered from the scatter parts (free of the law's types: compiled once).
+fn gather_loads(
+    parts: &[ScatterPart],
+    (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
+) {
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .zip(counts.par_iter_mut())
+        .enumerate()
+        .for_each(|(g, ((force, torque), count))| {
+            (*force, *torque, *count) = gather(parts, g);
+        });
 }
 
 /// Force, torque and contact count of grain `g`, the parts added in order.
