@@ -253,11 +253,15 @@ fn block_errors_against_replicas() {
         across.extend(a.iter().cloned());
         block.extend(b.iter().cloned());
     }
-    let ratio = |k: usize| quantity_ratio(&across, &block, plan.replicas, QUANTITIES[k].1).unwrap();
-    for (k, (name, _)) in QUANTITIES.iter().enumerate() {
-        println!("{name}: {:?}", ratio(k));
+    let ratio = |wanted: &str| {
+        let (_, quantity) = QUANTITIES.iter().find(|(name, _)| *name == wanted).unwrap();
+        quantity_ratio(&across, &block, plan.replicas, *quantity).unwrap()
+    };
+    for (name, _) in QUANTITIES {
+        println!("{name}: {:?}", ratio(name));
     }
-    assert_eq!(ratio(0).degrees_of_freedom, 81.0);
-    assert!(ratio(0).consistent(), "{:?}", ratio(0));
-    assert!(ratio(2).interval.1 < 1.0, "{:?}", ratio(2));
+    let (mu, difference) = (ratio("mu (Eq. 7)"), ratio("Eq. 5 - Eq. 7"));
+    assert_eq!(mu.degrees_of_freedom, 81.0);
+    assert!(mu.consistent(), "{mu:?}");
+    assert!(difference.interval.1 < 1.0, "{difference:?}");
 }
