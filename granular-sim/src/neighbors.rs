@@ -92,8 +92,9 @@ impl NeighborList {
             let widest = (0..3).max_by_key(|&a| bins[a]).unwrap_or(0);
             bins[widest] = (bins[widest] / 2).max(1);
         }
+        let images = cell.images();
         let within = |i: usize, j: usize| {
-            let (d, _, _) = cell.minimum_image(&grains.position[i], &grains.position[j]);
+            let (d, _, _) = images.minimum_image(&grains.position[i], &grains.position[j]);
             d.norm() < grains.radius[i] + grains.radius[j] + self.skin
         };
         let mut pairs = Vec::new();

@@ -137,8 +137,10 @@ impl Drift {
                     for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate()
                     {
                         let i = c * GRAIN_CHUNK + k;
-                        (*v, *w) =
-                            half_kick((*v, *w), (force[i], torque[i]), mass[i], radius[i], h);
+                        // One pair of divisions for this kick and the packing's predicted one
+                        // (the same h, mass and radius: the same factors).
+                        let rates = kick_rates(mass[i], radius[i], h);
+                        (*v, *w) = kick((*v, *w), (force[i], torque[i]), rates);
                         if let Some(walls) = &walls
                             && i >= free
                         {
@@ -154,7 +156,7 @@ impl Drift {
                             left = Some(i);
                         }
                         cell.wrap(p, v);
-                        if broken.is_none() && !p.iter().all(|c| c.is_finite()) {
+                        if broken.is_none() && !all_finite(&[p]) {
                             broken = Some(i);
                         }
                         if track {
@@ -163,7 +165,7 @@ impl Drift {
                                 i,
                                 (*p, *v, *w),
                                 (force[i], torque[i]),
-                                (mass[i], radius[i]),
+                                (mass[i], radius[i], rates),
                                 &mut displacement[k],
                             );
                             largest = largest.max(moved);
@@ -235,9 +237,7 @@ impl SecondKick {
                     (force[k], torque[k], count[k]) = gather(parts, i);
                     let (v, w) = (&mut velocity[k], &mut spin[k]);
                     (*v, *w) = half_kick((*v, *w), (force[k], torque[k]), mass[i], radius[i], h);
-                    if broken.is_none()
-                        && !(v.iter().all(|c| c.is_finite()) && w.iter().all(|c| c.is_finite()))
-                    {
+                    if broken.is_none() && !all_finite(&[v, w]) {
                         broken = Some(i);
                     }
                     if summing {
@@ -293,10 +293,39 @@ pub(super) fn half_kick(
     radius: f64,
     h: f64,
 ) -> (Vector, Vector) {
-    (
-        velocity + force * (h / mass),
-        spin + torque * (h / (0.4 * mass * radius * radius)),
+    kick(
+        (velocity, spin),
+        (force, torque),
+        kick_rates(mass, radius, h),
     )
+}
+
+/// The factors of a half kick, `(h / m, h / I)`, for a pass that kicks one grain twice.
+#[inline(always)]
+fn kick_rates(mass: f64, radius: f64, h: f64) -> (f64, f64) {
+    (h / mass, h / (0.4 * mass * radius * radius))
+}
+
+/// [`half_kick`] with its factors computed.
+#[inline(always)]
+fn kick(
+    (velocity, spin): (Vector, Vector),
+    (force, torque): (Vector, Vector),
+    (linear, angular): (f64, f64),
+) -> (Vector, Vector) {
+    (velocity + force * linear, spin + torque * angular)
+}
+
+/// Whether every component of `vectors` is finite: `0 x` is zero for a finite `x` and NaN for
+/// an infinite or NaN one, and a sum with a NaN in it is NaN. One comparison instead of a branch
+/// a component, in the passes that check every grain every step.
+#[inline(always)]
+pub(super) fn all_finite(vectors: &[&Vector]) -> bool {
+    let mut zero = 0.0;
+    for v in vectors {
+        zero += (v.x * 0.0 + v.y * 0.0) + v.z * 0.0;
+    }
+    zero == 0.0
 }
 
 /// What the pass after the pair loop sums over the grains.
@@ -358,11 +387,12 @@ impl Tracking {
                 for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
                     let i = c * GRAIN_CHUNK + k;
                     let moved;
+                    let (mass, radius) = (g.mass[i], g.radius[i]);
                     (*out, moved) = self.pack(
                         i,
                         (g.position[i], g.velocity[i], g.angular_velocity[i]),
                         (force[i], torque[i]),
-                        (g.mass[i], g.radius[i]),
+                        (mass, radius, kick_rates(mass, radius, self.h)),
                         d,
                     );
                     largest = largest.max(moved);
@@ -374,21 +404,21 @@ impl Tracking {
 
     /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow
     /// advanced by one step, and its packed state (the dashpots' predicted full-step
-    /// velocities, a half kick with the old forces; wall grains at their wall's). Returns the
-    /// packed grain and the new squared displacement.
+    /// velocities, a half kick with the old forces; wall grains at their wall's). `rates` are
+    /// the grain's [`kick_rates`] at this tracking's `h`. Returns the packed grain and the new
+    /// squared displacement.
     #[inline(always)]
     fn pack(
         &self,
         i: usize,
         (position, velocity, spin): (Vector, Vector, Vector),
         load: (Vector, Vector),
-        (mass, radius): (f64, f64),
+        (mass, radius, rates): (f64, f64, (f64, f64)),
         displacement: &mut Vector,
     ) -> (PairGrain, f64) {
         let flow = self.boundary.mean_flow(&self.cell, position.y);
         *displacement += (velocity - flow) * self.dt;
-        let (mut rate_velocity, mut rate_spin) =
-            half_kick((velocity, spin), load, mass, radius, self.h);
+        let (mut rate_velocity, mut rate_spin) = kick((velocity, spin), load, rates);
         if let Some(walls) = &self.predicted_walls
             && i >= self.free
         {
@@ -405,5 +435,25 @@ impl Tracking {
             step_spin: spin,
         };
         (grain, displacement.norm_squared())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `all_finite` is `is_finite` of every component: each non-finite value in each place is
+    /// caught, the largest finite values are not.
+    #[test]
+    fn all_finite_is_every_component_finite() {
+        let big = Vector::new(f64::MAX, -f64::MAX, f64::MIN_POSITIVE);
+        assert!(all_finite(&[&big, &Vector::new(0.0, -0.0, 1e-320)]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            for k in 0..6 {
+                let mut pair = [big, big];
+                pair[k / 3][k % 3] = bad;
+                assert!(!all_finite(&[&pair[0], &pair[1]]), "{bad} at {k}");
+            }
+        }
     }
 }

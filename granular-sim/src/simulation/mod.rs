@@ -159,7 +159,8 @@ impl<N, D, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// Work of the tangential forces of sliding contacts (the sliding dissipation of Eq. 8),
-    /// since [`Simulation::restart_sliding_dissipation`] or the walls were attached.
+    /// since [`Simulation::restart_sliding_dissipation`] or the walls were attached; a ledger
+    /// channel, so nothing is added while the ledger is off ([`Simulation::set_ledger`]).
     pub fn sliding_dissipation(&self) -> f64 {
         self.sliding_dissipation
     }
@@ -303,8 +304,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// Book (or stop booking) the energy ledger from the next step on. Off, the contacts give
     /// their forces only ([`ContactLaw::forces`], the same forces to the bit) and nothing is
     /// booked for the pressure control or for contacts that open: [`Simulation::ledger`],
-    /// [`Simulation::residual_fraction`] and the energies of [`Simulation::contact_records`]
-    /// then mean nothing, and the shear protocols refuse such a simulation. Switching it on again reopens the ledger from the current state.
+    /// [`Simulation::residual_fraction`], [`Simulation::sliding_dissipation`] and the energies
+    /// of [`Simulation::contact_records`] then mean nothing, and the shear protocols refuse such a simulation. Switching it on again reopens the ledger from the current state.
     pub fn set_ledger(&mut self, on: bool) {
         let reopen = on && !self.ledger_on;
         self.ledger_on = on;

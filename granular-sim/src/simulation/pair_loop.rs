@@ -37,7 +37,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// separations and kinematics first, then the contact law, scatter and sums of the pairs
     /// in overlap, in pair order: the same arithmetic in the same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
-        let (cell, dt) = (&self.cell, self.dt);
+        let (images, dt) = (self.cell.images(), self.dt);
         let (one_law, table, grains) = (&self.law, &self.material_laws, &self.grains);
         let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
         let n = self.grains.len();
@@ -82,11 +82,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
             for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
                 touching.clear();
-                for offset in block..(block + PAIR_BLOCK).min(pairs.len()) {
-                    let (i, j) = pairs[offset];
+                let end = (block + PAIR_BLOCK).min(pairs.len());
+                for (offset, &(i, j)) in (block..end).zip(&pairs[block..end]) {
                     let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
                     let (separation, shift, velocity_shift) =
-                        cell.minimum_image(&gi.position, &gj.position);
+                        images.minimum_image(&gi.position, &gj.position);
                     let reach = gi.radius + gj.radius;
                     if separation.norm_squared() >= reach * reach {
                         let history = &mut histories[offset];
@@ -142,11 +142,16 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                             .with_ledger(ContactLedger::default())
                     };
                     let c = &out.ledger;
-                    let sliding = sliding_power(
-                        law.tangential.friction(),
-                        &out,
-                        &kinematics.tangential_velocity,
-                    );
+                    // Sliding power is a ledger channel (Eq. 8): zero while the ledger is off.
+                    let sliding = if booked {
+                        sliding_power(
+                            law.tangential.friction(),
+                            &out,
+                            &kinematics.tangential_velocity,
+                        )
+                    } else {
+                        0.0
+                    };
                     let (iu, ju) = (i as usize, j as usize);
                     let load_i = &mut part.load[iu];
                     load_i.force += out.force;
@@ -172,16 +177,17 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                             sliding,
                         };
                     }
-                    let term = PairSum::Contact {
-                        stress: stress_contribution(&kinematics.branch, &out.force),
-                        elastic_virial: if booked {
-                            kinematics.branch.component_mul(&kinematics.normal)
-                                * out.elastic_normal_force
-                        } else {
-                            Vector::zeros()
-                        },
-                        ledger: *c,
-                        sliding,
+                    let stress = stress_contribution(&kinematics.branch, &out.force);
+                    let term = if booked {
+                        PairSum::Contact {
+                            stress,
+                            elastic_virial: kinematics.branch.component_mul(&kinematics.normal)
+                                * out.elastic_normal_force,
+                            ledger: *c,
+                            sliding,
+                        }
+                    } else {
+                        PairSum::Unbooked { stress }
                     };
                     part.add(start + offset, own_from, term);
                 }
@@ -311,7 +317,7 @@ pub(super) struct ChunkSums {
 
 impl ChunkSums {
     /// Add one pair's term.
-    #[inline]
+    #[inline(always)]
     fn add(&mut self, term: &PairSum) {
         match term {
             PairSum::Released(energy) => self.released += energy,
@@ -327,6 +333,11 @@ impl ChunkSums {
                 totals.contacts += 1;
                 totals.sliding_power += sliding;
                 add_ledger(&mut totals.ledger, ledger);
+            }
+            PairSum::Unbooked { stress } => {
+                let totals = &mut self.contacts;
+                totals.stress += stress;
+                totals.contacts += 1;
             }
         }
     }
@@ -529,6 +540,10 @@ pub(super) enum PairSum {
         ledger: ContactLedger,
         sliding: f64,
     },
+    /// A contact in overlap in an evaluation without the ledger: its ledger channels, elastic
+    /// virial and sliding power are zero, and the sums they would enter (zero at the start) stay
+    /// zero without them.
+    Unbooked { stress: Tensor },
 }
 
 /// What the pair loop reads of one grain, packed together: the position and radius first (all

@@ -33,6 +33,7 @@ impl ShearCell {
     }
 
     /// Velocity of the image above relative to the cell: `gammadot Ly` along x.
+    #[inline]
     pub fn image_velocity(&self) -> f64 {
         self.shear_rate * self.length.y
     }
@@ -49,31 +50,24 @@ impl ShearCell {
     }
 
     /// The separation `x_i - x_j` of the nearest images, and the image shift applied to j
-    /// (`x_j` image = `x_j + shift`, moving at `v_j + velocity_shift`).
+    /// (`x_j` image = `x_j + shift`, moving at `v_j + velocity_shift`). A loop over many pairs
+    /// takes [`ShearCell::images`] once and asks it instead: the same bits, one division less
+    /// a pair.
+    #[inline]
     pub fn minimum_image(&self, x_i: &Vector, x_j: &Vector) -> (Vector, Vector, Vector) {
+        self.images().minimum_image(x_i, x_j)
+    }
+
+    /// The cell's minimum image with its inverse lengths computed once, for a loop over pairs.
+    #[inline]
+    pub fn images(&self) -> MinimumImage {
         let l = self.length;
-        let mut d = x_i - x_j;
-        let mut shift = Vector::zeros();
-        let mut velocity = Vector::zeros();
-        // y first: crossing it moves the image in x.
-        // Multiplications by the inverse lengths (hoisted out of a pair loop) instead of
-        // divisions: they round differently only where a separation is half a cell length,
-        // where either image is as near.
-        let ny = nearest_integer(d.y * (1.0 / l.y));
-        if ny != 0.0 {
-            d.y -= ny * l.y;
-            d.x -= ny * self.shear_offset;
-            shift.y += ny * l.y;
-            shift.x += ny * self.shear_offset;
-            velocity.x += ny * self.image_velocity();
+        MinimumImage {
+            length: l,
+            inverse_length: Vector::new(1.0 / l.x, 1.0 / l.y, 1.0 / l.z),
+            shear_offset: self.shear_offset,
+            image_velocity: self.image_velocity(),
         }
-        let nx = nearest_integer(d.x * (1.0 / l.x));
-        d.x -= nx * l.x;
-        shift.x += nx * l.x;
-        let nz = nearest_integer(d.z * (1.0 / l.z));
-        d.z -= nz * l.z;
-        shift.z += nz * l.z;
-        (d, shift, velocity)
     }
 
     /// Put a grain back into the cell; crossing y shifts its x by the offset and its x velocity
@@ -105,6 +99,59 @@ impl ShearCell {
     }
 }
 
+/// [`ShearCell::minimum_image`] with the cell's inverse lengths at hand (a value, so that a pair
+/// loop keeps it in registers rather than reading the cell through a reference every pair).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimumImage {
+    length: Vector,
+    inverse_length: Vector,
+    shear_offset: f64,
+    image_velocity: f64,
+}
+
+impl MinimumImage {
+    /// [`ShearCell::minimum_image`].
+    #[inline(always)]
+    pub fn minimum_image(&self, x_i: &Vector, x_j: &Vector) -> (Vector, Vector, Vector) {
+        let d = x_i - x_j;
+        // Most pairs of a neighbour list are nearer than half a cell in every direction: every
+        // image count below is zero, so the separation is `d` itself and the shifts are zero,
+        // the same bits the general path gives (`d - 0 * L` is `d`, signed zeros included).
+        // One branch instead of three, and none of the shift arithmetic.
+        let near = |d: f64, inverse: f64| (d * inverse).abs() < 0.5;
+        let inverse = &self.inverse_length;
+        if near(d.y, inverse.y) & near(d.x, inverse.x) & near(d.z, inverse.z) {
+            return (d, Vector::zeros(), Vector::zeros());
+        }
+        self.nearest_image(d)
+    }
+
+    /// [`ShearCell::minimum_image`] of the separation `d = x_i - x_j`, whatever its size.
+    fn nearest_image(&self, mut d: Vector) -> (Vector, Vector, Vector) {
+        let (l, inverse) = (self.length, self.inverse_length);
+        let mut shift = Vector::zeros();
+        let mut velocity = Vector::zeros();
+        // y first: crossing it moves the image in x.
+        // Multiplications by the inverse lengths instead of divisions: they round differently
+        // only where a separation is half a cell length, where either image is as near.
+        let ny = nearest_integer(d.y * inverse.y);
+        if ny != 0.0 {
+            d.y -= ny * l.y;
+            d.x -= ny * self.shear_offset;
+            shift.y += ny * l.y;
+            shift.x += ny * self.shear_offset;
+            velocity.x += ny * self.image_velocity;
+        }
+        let nx = nearest_integer(d.x * inverse.x);
+        d.x -= nx * l.x;
+        shift.x += nx * l.x;
+        let nz = nearest_integer(d.z * inverse.z);
+        d.z -= nz * l.z;
+        shift.z += nz * l.z;
+        (d, shift, velocity)
+    }
+}
+
 /// `t.round()` (halves away from zero), without the libm call that `round` is on x86-64
 /// without SSE4.1: separations of grains in the cell are within one or two cell lengths.
 #[inline]
@@ -128,6 +175,46 @@ mod tests {
             shear_offset: 1.3,
             shear_rate: 0.5,
         }
+    }
+
+    /// The shortcut for pairs nearer than half a cell gives the general path's bits: separations
+    /// on both sides of every half-cell threshold, signed zeros, and far images.
+    #[test]
+    fn minimum_image_shortcut_gives_the_general_bits() {
+        let c = cell();
+        let half = c.length * 0.5;
+        let near = |h: f64| {
+            [
+                0.0,
+                -0.0,
+                1e-300,
+                -0.2,
+                h - 1e-12,
+                h,
+                h + 1e-12,
+                -h,
+                -h - 1e-12,
+            ]
+        };
+        let bits = |v: &Vector| v.map(f64::to_bits);
+        let mut checked = 0;
+        for dx in near(half.x).into_iter().chain([4.9, -7.3, 12.0]) {
+            for dy in near(half.y).into_iter().chain([5.99, -8.0]) {
+                for dz in near(half.z).into_iter().chain([-6.9, 15.0]) {
+                    let x_j = Vector::new(1.0, 2.0, 3.0);
+                    let x_i = x_j + Vector::new(dx, dy, dz);
+                    let (d, shift, velocity) = c.minimum_image(&x_i, &x_j);
+                    let (d0, shift0, velocity0) = c.images().nearest_image(x_i - x_j);
+                    assert_eq!(
+                        (bits(&d), bits(&shift), bits(&velocity)),
+                        (bits(&d0), bits(&shift0), bits(&velocity0)),
+                        "separation {dx} {dy} {dz}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 12 * 11 * 11);
     }
 
     /// The minimum image of j seen from i is j's image shifted by what `wrap` undoes: wrapping
