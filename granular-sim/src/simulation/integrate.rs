@@ -60,13 +60,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
-    /// the second half kick, the finiteness check; without walls or global damping also the
-    /// kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
+    /// the second half kick, the finiteness check; with the ledger on and without walls or
+    /// global damping also the kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
     /// and [`Self::boundary_power_now`] sum, by the same chunks in the same order).
     pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
         let kick = SecondKick {
             h: 0.5 * self.dt,
-            summing: self.boundary == Boundary::LeesEdwards && self.global_damping <= 0.0,
+            summing: self.ledger_on
+                && self.boundary == Boundary::LeesEdwards
+                && self.global_damping <= 0.0,
             cell: self.cell,
             steps: self.steps,
         };

@@ -310,6 +310,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         let reopen = on && !self.ledger_on;
         self.ledger_on = on;
         if reopen {
+            // Not kept while the ledger was off (the step books it only when on).
+            self.boundary_power = self.boundary_power_now();
             self.open_ledger();
         }
     }
@@ -331,10 +333,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         // First half kick with the old forces, and the first half of their work.
-        let previous = self.contacts.ledger;
-        self.ledger.add_contact_power(&previous, 0.5 * dt);
-        self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
-        self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
+        if self.ledger_on {
+            let previous = self.contacts.ledger;
+            self.ledger.add_contact_power(&previous, 0.5 * dt);
+            self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
+            self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
+        }
         let area = self.cell.length.x * self.cell.length.z;
         if let Boundary::Walls(walls) = &mut self.boundary {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
@@ -391,6 +395,17 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         if self.global_damping > 0.0 {
             self.damp_globally();
         }
+        self.time += dt;
+        self.steps += 1;
+        if self.ledger_on {
+            self.book_second_half(sums, dt);
+        }
+        Ok(())
+    }
+
+    /// The ledger's second half of the step: the new forces' half of the work, the boundary
+    /// power and the kinetic energies (`sums`, when the second kick summed them).
+    fn book_second_half(&mut self, sums: Option<GrainSums>, dt: f64) {
         let (translation, rotation) = match sums {
             Some(GrainSums {
                 boundary_kinetic,
@@ -415,9 +430,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.add_contact_step(&current);
         self.ledger.kinetic_translation = translation;
         self.ledger.kinetic_rotation = rotation;
-        self.time += dt;
-        self.steps += 1;
-        Ok(())
     }
 
     /// The elastic normal virial of the last force evaluation over the axes `confinement`
