@@ -90,6 +90,10 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
     ) -> Vector;
     /// Whether [`TangentialModel::force_lanes`] computes in lanes (crate::lanes).
     const LANE_KERNEL: bool = false;
+    /// Whether the model can give a tangential force, and so a torque. Where it cannot
+    /// ([`Frictionless`]) an integrator need neither advance the contacts' tangential
+    /// displacement nor integrate the grains' spins: contacts never change them.
+    const EXERTS_TORQUE: bool = true;
     /// [`TangentialModel::force`] without the ledger in each lane, to the bit, each lane's
     /// history updated as `force` updates it; by default the scalar code once a lane.
     #[inline]
@@ -137,6 +141,7 @@ impl TangentialModel for Frictionless {
     type History = ();
     const NAME: &'static str = "none";
     const HISTORY_LEN: usize = 0;
+    const EXERTS_TORQUE: bool = false;
     #[inline]
     fn force<B: Bookkeeping>(
         &self,

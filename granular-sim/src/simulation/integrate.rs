@@ -35,6 +35,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         Tracking {
             dt: self.dt,
             h,
+            spins: T::EXERTS_TORQUE,
             free: self.free(),
             cell: self.cell,
             boundary: self.boundary,
@@ -66,6 +67,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
         let kick = SecondKick {
             h: 0.5 * self.dt,
+            spins: T::EXERTS_TORQUE,
             summing: self.ledger_on
                 && self.boundary == Boundary::LeesEdwards
                 && self.global_damping <= 0.0,
@@ -105,6 +107,21 @@ impl Drift {
         &self,
         grains: &mut Grains,
         packed: &mut Vec<PairGrain>,
+        loads: (&[Vector], &[Vector]),
+        displacements: &mut [Vector],
+    ) -> Result<Option<f64>, SimError> {
+        if self.tracking.spins {
+            self.pass::<true>(grains, packed, loads, displacements)
+        } else {
+            self.pass::<false>(grains, packed, loads, displacements)
+        }
+    }
+
+    /// [`Drift::run`] with the spins kicked or left as they are (`SPINS`, decided once a pass).
+    fn pass<const SPINS: bool>(
+        &self,
+        grains: &mut Grains,
+        packed: &mut Vec<PairGrain>,
         (force, torque): (&[Vector], &[Vector]),
         displacements: &mut [Vector],
     ) -> Result<Option<f64>, SimError> {
@@ -141,8 +158,8 @@ impl Drift {
                         let i = c * GRAIN_CHUNK + k;
                         // One pair of divisions for this kick and the packing's predicted one
                         // (the same h, mass and radius: the same factors).
-                        let rates = kick_rates(mass[i], radius[i], h);
-                        (*v, *w) = kick((*v, *w), (force[i], torque[i]), rates);
+                        let rates = kick_rates::<SPINS>(mass[i], radius[i], h);
+                        (*v, *w) = kick::<SPINS>((*v, *w), (force[i], torque[i]), rates);
                         if let Some(walls) = &walls
                             && i >= free
                         {
@@ -163,7 +180,7 @@ impl Drift {
                         }
                         if track {
                             let moved;
-                            (packed[k], moved) = tracking.pack(
+                            (packed[k], moved) = tracking.pack::<SPINS>(
                                 i,
                                 (*p, *v, *w),
                                 (force[i], torque[i]),
@@ -198,6 +215,8 @@ impl Drift {
 struct SecondKick {
     /// Half the step.
     h: f64,
+    /// Whether the contacts can exert torques, so that the spins are kicked.
+    spins: bool,
     /// Whether the pass sums the kinetic energy and the boundary power's kinetic part.
     summing: bool,
     cell: ShearCell,
@@ -209,6 +228,20 @@ impl SecondKick {
     /// The pass: the loads gathered from `parts` into `(force, torque, count)`, the grains
     /// kicked.
     fn run(
+        &self,
+        parts: &[ScatterPart],
+        grains: &mut Grains,
+        loads: (&mut [Vector], &mut [Vector], &mut [u32]),
+    ) -> Result<Option<GrainSums>, SimError> {
+        if self.spins {
+            self.pass::<true>(parts, grains, loads)
+        } else {
+            self.pass::<false>(parts, grains, loads)
+        }
+    }
+
+    /// [`SecondKick::run`] with the spins kicked or left as they are (`SPINS`).
+    fn pass<const SPINS: bool>(
         &self,
         parts: &[ScatterPart],
         grains: &mut Grains,
@@ -238,7 +271,8 @@ impl SecondKick {
                     let i = c * GRAIN_CHUNK + k;
                     (force[k], torque[k], count[k]) = gather(parts, i);
                     let (v, w) = (&mut velocity[k], &mut spin[k]);
-                    (*v, *w) = half_kick((*v, *w), (force[k], torque[k]), mass[i], radius[i], h);
+                    let rates = kick_rates::<SPINS>(mass[i], radius[i], h);
+                    (*v, *w) = kick::<SPINS>((*v, *w), (force[k], torque[k]), rates);
                     if broken.is_none() && !all_finite(&[v, w]) {
                         broken = Some(i);
                     }
@@ -286,36 +320,30 @@ pub(super) enum Packing {
 /// one chunk, the serial order, up to this many grains).
 pub(super) const GRAIN_CHUNK: usize = 512;
 
-/// `(v + F h / m, w + T h / I)`, `I = 2 m R^2 / 5` (a solid sphere): one half kick of one grain.
+/// The factors of one half kick of one grain, `(h / m, h / I)` with `I = 2 m R^2 / 5` (a solid
+/// sphere), computed once for a pass that kicks the grain twice. Without `SPINS` (contacts that
+/// exert no torque: [`TangentialModel::EXERTS_TORQUE`]) there is no angular factor, and
+/// [`kick`] leaves the spin as it is: what a kick by the zero torque gives.
 #[inline(always)]
-pub(super) fn half_kick(
-    (velocity, spin): (Vector, Vector),
-    (force, torque): (Vector, Vector),
-    mass: f64,
-    radius: f64,
-    h: f64,
-) -> (Vector, Vector) {
-    kick(
-        (velocity, spin),
-        (force, torque),
-        kick_rates(mass, radius, h),
-    )
+fn kick_rates<const SPINS: bool>(mass: f64, radius: f64, h: f64) -> (f64, f64) {
+    let angular = if SPINS {
+        h / (0.4 * mass * radius * radius)
+    } else {
+        0.0
+    };
+    (h / mass, angular)
 }
 
-/// The factors of a half kick, `(h / m, h / I)`, for a pass that kicks one grain twice.
+/// `(v + F h / m, w + T h / I)`: one half kick of one grain with its [`kick_rates`] (the spin
+/// left as it is without `SPINS`).
 #[inline(always)]
-fn kick_rates(mass: f64, radius: f64, h: f64) -> (f64, f64) {
-    (h / mass, h / (0.4 * mass * radius * radius))
-}
-
-/// [`half_kick`] with its factors computed.
-#[inline(always)]
-fn kick(
+fn kick<const SPINS: bool>(
     (velocity, spin): (Vector, Vector),
     (force, torque): (Vector, Vector),
     (linear, angular): (f64, f64),
 ) -> (Vector, Vector) {
-    (velocity + force * linear, spin + torque * angular)
+    let spin = if SPINS { spin + torque * angular } else { spin };
+    (velocity + force * linear, spin)
 }
 
 /// Whether every component of `vectors` is finite: `0 x` is zero for a finite `x` and NaN for
@@ -362,6 +390,8 @@ pub(super) struct Tracking {
     dt: f64,
     /// Half the step.
     h: f64,
+    /// Whether the contacts can exert torques, so that the spins are kicked.
+    spins: bool,
     /// Grains below this index are free, the rest wall grains.
     free: usize,
     cell: ShearCell,
@@ -373,6 +403,21 @@ pub(super) struct Tracking {
 impl Tracking {
     /// [`Simulation::track_and_pack`]'s pass over `grains`, packing into `packed`.
     fn run(
+        &self,
+        g: &Grains,
+        packed: &mut Vec<PairGrain>,
+        loads: (&[Vector], &[Vector]),
+        displacements: &mut [Vector],
+    ) -> f64 {
+        if self.spins {
+            self.pass::<true>(g, packed, loads, displacements)
+        } else {
+            self.pass::<false>(g, packed, loads, displacements)
+        }
+    }
+
+    /// [`Tracking::run`] with the spins kicked or left as they are (`SPINS`).
+    fn pass<const SPINS: bool>(
         &self,
         g: &Grains,
         packed: &mut Vec<PairGrain>,
@@ -390,11 +435,11 @@ impl Tracking {
                     let i = c * GRAIN_CHUNK + k;
                     let moved;
                     let (mass, radius) = (g.mass[i], g.radius[i]);
-                    (*out, moved) = self.pack(
+                    (*out, moved) = self.pack::<SPINS>(
                         i,
                         (g.position[i], g.velocity[i], g.angular_velocity[i]),
                         (force[i], torque[i]),
-                        (mass, radius, kick_rates(mass, radius, self.h)),
+                        (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
                         d,
                     );
                     largest = largest.max(moved);
@@ -410,7 +455,7 @@ impl Tracking {
     /// the grain's [`kick_rates`] at this tracking's `h`. Returns the packed grain and the new
     /// squared displacement.
     #[inline(always)]
-    fn pack(
+    fn pack<const SPINS: bool>(
         &self,
         i: usize,
         (position, velocity, spin): (Vector, Vector, Vector),
@@ -420,7 +465,7 @@ impl Tracking {
     ) -> (PairGrain, f64) {
         let flow = self.boundary.mean_flow(&self.cell, position.y);
         *displacement += (velocity - flow) * self.dt;
-        let (mut rate_velocity, mut rate_spin) = kick((velocity, spin), load, rates);
+        let (mut rate_velocity, mut rate_spin) = kick::<SPINS>((velocity, spin), load, rates);
         if let Some(walls) = &self.predicted_walls
             && i >= self.free
         {

@@ -119,7 +119,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                             return;
                         }
                     };
-                    let kinematics = if springs == Springs::Advance {
+                    // A model without tangential force never reads the increment.
+                    let kinematics = if springs == Springs::Advance && T::EXERTS_TORQUE {
                         let si = gi.step_body(Vector::zeros(), Vector::zeros());
                         let sj = gj.step_body(shift, velocity_shift);
                         kinematics.with_step_velocities(&si, &sj)
@@ -153,13 +154,19 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         0.0
                     };
                     let (iu, ju) = (i as usize, j as usize);
+                    // Without tangential force the torques are zero, and the loads' (zero at
+                    // the start) stay zero without them.
                     let load_i = &mut part.load[iu];
                     load_i.force += out.force;
-                    load_i.torque += out.torque_i;
+                    if T::EXERTS_TORQUE {
+                        load_i.torque += out.torque_i;
+                    }
                     load_i.count += 1;
                     let load_j = &mut part.load[ju];
                     load_j.force -= out.force;
-                    load_j.torque += out.torque_j;
+                    if T::EXERTS_TORQUE {
+                        load_j.torque += out.torque_j;
+                    }
                     load_j.count += 1;
                     if let Some(records) = records.as_deref_mut() {
                         records[offset] = PairForce {

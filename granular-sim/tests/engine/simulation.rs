@@ -1,7 +1,7 @@
 //! The assembly integrator: momentum, the ledger's closure at second order with and without
 //! Lees-Edwards shear, and histories that survive neighbour-list rebuilds.
 
-use granular_core::{ContactLaw, Frictionless, Hertz, Undamped, Vector};
+use granular_core::{ContactLaw, Frictionless, Hertz, Undamped, Vector, Viscoelastic};
 use granular_sim::presets::Preset;
 use granular_sim::simulation::Simulation;
 use granular_sim::state::cell::ShearCell;
@@ -423,4 +423,42 @@ fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
         granular_sim::protocol::shear::ShearState::begin(&mut sim, &run, &preset).unwrap();
         assert_eq!(sim.ledger_on(), ledger);
     }
+}
+
+/// Frictionless contacts exert no torque: through collisions, a dashpot and Lees-Edwards images,
+/// every grain's spin stays what it was to the bit, and the translation does not depend on the
+/// spins (the same gas with every spin zeroed moves the same to the bit). The step skips the
+/// spins and the tangential increments for such a law; this is what that may not change.
+#[test]
+fn frictionless_grains_keep_their_spins_and_move_as_if_they_had_none() {
+    let law = ContactLaw::new(
+        Hertz::new(1e5).unwrap(),
+        Viscoelastic::new(20.0).unwrap(),
+        Frictionless,
+    );
+    let (cell, spinning) = gas(0.5);
+    let mut still = spinning.clone();
+    still.angular_velocity.fill(Vector::zeros());
+    let dt = 0.02 * contact_time();
+    let mut runs = [spinning.clone(), still]
+        .map(|grains| Simulation::new(law, cell, grains, dt, 0.2).unwrap());
+    let mut contacts = 0;
+    for _ in 0..400 {
+        for sim in &mut runs {
+            sim.step().unwrap();
+        }
+        contacts += runs[0].contact_sums().contacts;
+    }
+    assert!(
+        contacts > 1000,
+        "{contacts} contact-steps: the gas hardly collided"
+    );
+    let bits = |v: &[Vector]| v.iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>();
+    let [a, b] = &runs;
+    assert_eq!(
+        bits(&a.grains().angular_velocity),
+        bits(&spinning.angular_velocity)
+    );
+    assert_eq!(bits(&a.grains().position), bits(&b.grains().position));
+    assert_eq!(bits(&a.grains().velocity), bits(&b.grains().velocity));
 }
