@@ -305,7 +305,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// their forces only ([`ContactLaw::forces`], the same forces to the bit) and nothing is
     /// booked for the pressure control or for contacts that open: [`Simulation::ledger`],
     /// [`Simulation::residual_fraction`], [`Simulation::sliding_dissipation`] and the energies
-    /// of [`Simulation::contact_records`] then mean nothing, and the shear protocols refuse such a simulation. Switching it on again reopens the ledger from the current state.
+    /// of [`Simulation::contact_records`] then mean nothing, and the shear protocols refuse such
+    /// a simulation. Switching it on again reopens the ledger from the current state.
     pub fn set_ledger(&mut self, on: bool) {
         let reopen = on && !self.ledger_on;
         self.ledger_on = on;
