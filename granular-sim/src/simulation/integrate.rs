@@ -62,8 +62,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
     /// the second half kick, the finiteness check; with the ledger on and without walls or
-    /// global damping also the kinetic energy and the kinetic part of the boundary power (what [`Self::kinetic_energy`]
-    /// and [`Self::boundary_power_now`] sum, by the same chunks in the same order).
+    /// global damping also the kinetic energy and the kinetic part of the boundary power (what
+    /// [`Self::kinetic_energy`] and [`Self::boundary_power_now`] sum, by the same chunks in the
+    /// same order).
     pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
         let kick = SecondKick {
             h: 0.5 * self.dt,
@@ -127,9 +128,10 @@ impl Drift {
     ) -> Result<Option<f64>, SimError> {
         let (dt, free, cell, walls, track) =
             (self.dt, self.free, self.cell, self.walls, self.track);
-        let h = 0.5 * dt;
-        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
         let tracking = &self.tracking;
+        // The tracking's half step (`dt / 2`), so that the kick's factors are the packing's too.
+        let h = tracking.h;
+        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
         let n = grains.len();
         packed.resize(n, PairGrain::default());
         let Grains {

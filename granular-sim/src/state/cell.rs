@@ -51,8 +51,8 @@ impl ShearCell {
 
     /// The separation `x_i - x_j` of the nearest images, and the image shift applied to j
     /// (`x_j` image = `x_j + shift`, moving at `v_j + velocity_shift`). A loop over many pairs
-    /// takes [`ShearCell::images`] once and asks it instead: the same bits, one division less
-    /// a pair.
+    /// takes [`ShearCell::images`] once and asks it instead: the same bits, without the three
+    /// divisions of the inverse lengths a call.
     #[inline]
     pub fn minimum_image(&self, x_i: &Vector, x_j: &Vector) -> (Vector, Vector, Vector) {
         self.images().minimum_image(x_i, x_j)
@@ -114,10 +114,11 @@ impl MinimumImage {
     #[inline(always)]
     pub fn minimum_image(&self, x_i: &Vector, x_j: &Vector) -> (Vector, Vector, Vector) {
         let d = x_i - x_j;
-        // Most pairs of a neighbour list are nearer than half a cell in every direction: every
-        // image count below is zero, so the separation is `d` itself and the shifts are zero,
-        // the same bits the general path gives (`d - 0 * L` is `d`, signed zeros included).
-        // One branch instead of three, and none of the shift arithmetic.
+        // A neighbour pair not across a face of the cell is nearer than half a cell in every
+        // direction (the cell is many grains wide): every image count below is zero, so the
+        // separation is `d` itself and the shifts are zero, the same bits the general path gives
+        // (`d - 0 * L` is `d`, signed zeros included). One branch instead of three, and none of
+        // the shift arithmetic.
         let near = |d: f64, inverse: f64| (d * inverse).abs() < 0.5;
         let inverse = &self.inverse_length;
         if near(d.y, inverse.y) & near(d.x, inverse.x) & near(d.z, inverse.z) {
