@@ -85,6 +85,11 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// nothing the ledger gives, as `granular bench`, evaluates forces only).
     #[serde(skip, default = "on")]
     ledger_on: bool,
+    /// Whether the last force evaluation booked its contacts' ledger channels (their elastic
+    /// energies and powers, which the next step's first half books and an opening ledger
+    /// starts from). Checkpoints say so only when it did not (a run without the ledger).
+    #[serde(default = "on", skip_serializing_if = "is_on")]
+    contacts_booked: bool,
     /// Force evaluations so far (since the simulation was made or loaded).
     #[serde(skip)]
     evaluations: u64,
@@ -247,6 +252,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             scatter: Vec::new(),
             record_contacts: true,
             ledger_on: true,
+            contacts_booked: true,
             evaluations: 0,
             recorded_at: None,
             sliding_dissipation: 0.0,
@@ -306,7 +312,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// booked for the pressure control or for contacts that open: [`Simulation::ledger`],
     /// [`Simulation::residual_fraction`], [`Simulation::sliding_dissipation`] and the energies
     /// of [`Simulation::contact_records`] then mean nothing, and the shear protocols refuse such
-    /// a simulation. Switching it on again reopens the ledger from the current state.
+    /// a simulation. Switching it on again reopens the ledger ([`Simulation::open_ledger`]):
+    /// after steps without it, at the end of the next step, the first whose contacts are booked.
     pub fn set_ledger(&mut self, on: bool) {
         let reopen = on && !self.ledger_on;
         self.ledger_on = on;
@@ -317,8 +324,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
     }
 
-    /// Start the ledger afresh from the current state.
+    /// Start the ledger afresh from the current state: its stored energy, the kinetic energies
+    /// and the contacts' elastic energies of the last force evaluation, is its `initial`. Where
+    /// that evaluation did not book its contacts (steps without the ledger, which leave no
+    /// elastic energies and no powers for the next step's first half), the ledger opens instead
+    /// at the end of the next step, whose contacts are booked; until then it holds what it held.
     pub fn open_ledger(&mut self) {
+        if !self.contacts_booked {
+            return;
+        }
         let (translation, rotation) = self.kinetic_energy();
         self.ledger = EnergyLedger {
             kinetic_translation: translation,
@@ -333,8 +347,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// One velocity-Verlet step.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
+        // The step books the ledger when it is on and the last evaluation booked the contacts
+        // its first half needs; when it is on without them, the ledger opens at the step's end.
+        let booking = self.ledger_on && self.contacts_booked;
         // First half kick with the old forces, and the first half of their work.
-        if self.ledger_on {
+        if booking {
             let previous = self.contacts.ledger;
             self.ledger.add_contact_power(&previous, 0.5 * dt);
             self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
@@ -377,7 +394,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             self.rebuild_neighbors();
         }
         self.evaluate_pairs(Springs::Advance)?;
-        if let (Some((c, strain)), Some(start), true) = (control, virial_start, self.ledger_on) {
+        if let (Some((c, strain)), Some(start), true) = (control, virial_start, booking) {
             let work = control_work(strain, start, self.elastic_virial(c.confinement));
             self.ledger.boundary_work += work;
             self.pressure_work += work;
@@ -398,8 +415,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         self.time += dt;
         self.steps += 1;
-        if self.ledger_on {
+        if booking {
             self.book_second_half(sums, dt);
+        } else if self.ledger_on {
+            self.boundary_power = self.boundary_power_now();
+            self.open_ledger();
         }
         Ok(())
     }
@@ -471,4 +491,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 /// Serde's default of the switches that are on unless turned off (contact records, the ledger).
 fn on() -> bool {
     true
+}
+
+/// Whether a flag is on (serde leaves such a flag out of checkpoints: on is the default).
+fn is_on(flag: &bool) -> bool {
+    *flag
 }

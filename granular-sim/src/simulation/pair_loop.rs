@@ -44,6 +44,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         let pairs = &self.neighbors.pairs;
         let recording = self.record_contacts;
         let booked = self.ledger_on;
+        self.contacts_booked = booked;
         let mut records = std::mem::take(&mut self.pair_forces);
         records.clear();
         if recording {

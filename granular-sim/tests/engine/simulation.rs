@@ -425,6 +425,47 @@ fn a_simulation_without_its_ledger_steps_the_same_trajectory() {
     }
 }
 
+/// Switched back on after steps without it, the ledger opens on booked contacts: at the end of
+/// the next step it holds what a simulation booked throughout holds when opened then (its
+/// stored elastic energies included; an unbooked evaluation has none to give), and it books
+/// every later step as that one does, to the bit.
+#[test]
+fn a_ledger_switched_back_on_opens_on_booked_contacts() {
+    use granular_sim::simulation::Velocities;
+    let preset = Preset::named("ds1").unwrap();
+    let mut booked = granular_sim::protocol::prepare::prepare(&preset, 150, 3, 0.02).unwrap();
+    booked.set_shear_rate(0.5, Velocities::AsTheyAre).unwrap();
+    let mut switched = booked.clone();
+    switched.set_ledger(false);
+    for _ in 0..50 {
+        booked.step().unwrap();
+        switched.step().unwrap();
+    }
+    switched.set_ledger(true);
+    booked.step().unwrap();
+    switched.step().unwrap();
+    booked.open_ledger();
+    booked.restart_sliding_dissipation();
+    switched.restart_sliding_dissipation();
+    let stored = switched.ledger();
+    assert!(
+        stored.normal_elastic > 0.0 && stored.tangential_elastic > 0.0,
+        "{stored:?}"
+    );
+    assert_eq!(switched.ledger(), booked.ledger());
+    for _ in 0..100 {
+        booked.step().unwrap();
+        switched.step().unwrap();
+    }
+    assert!(booked.ledger().dissipated() > 0.0);
+    assert_eq!(switched.ledger(), booked.ledger());
+    assert_eq!(
+        switched.sliding_dissipation().to_bits(),
+        booked.sliding_dissipation().to_bits()
+    );
+    assert_eq!(switched.grains().velocity, booked.grains().velocity);
+}
+
 /// Frictionless contacts exert no torque: through collisions, a dashpot and Lees-Edwards images,
 /// every grain's spin stays what it was to the bit, and the translation does not depend on the
 /// spins (the same gas with every spin zeroed moves the same to the bit). The step skips the
