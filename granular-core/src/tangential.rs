@@ -77,6 +77,12 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
     const NAME: &'static str;
     /// Number of f64 the history holds (for embedding codes that allocate it).
     const HISTORY_LEN: usize;
+    /// Whether `history` is the default one, that of a pair not in contact: exactly
+    /// `*history == Self::History::default()`. A pair loop asks this of every pair a step.
+    #[inline(always)]
+    fn at_rest(history: &Self::History) -> bool {
+        *history == Self::History::default()
+    }
     /// Tangential force on i (step 1-5 above), booking the tangential ledger channels.
     /// `scale` is the normal model's `s`, `normal_force` the normal force magnitude with its
     /// damping part (the Coulomb limit is `mu_p |normal_force|`, as LAMMPS).
@@ -221,6 +227,14 @@ impl TangentialModel for HistorySpring {
     type History = SpringHistory;
     const NAME: &'static str = "history";
     const HISTORY_LEN: usize = 4;
+
+    /// Every component `== 0.0` (a zero of either sign; NaN is not): the components' bits
+    /// without their sign bits are all zero. One test, no branch a component.
+    #[inline(always)]
+    fn at_rest(history: &SpringHistory) -> bool {
+        let d = &history.displacement;
+        (d.x.to_bits() | d.y.to_bits() | d.z.to_bits() | history.scale.to_bits()) << 1 == 0
+    }
 
     #[inline]
     fn force<B: Bookkeeping>(

@@ -421,3 +421,34 @@ proptest! {
         same(&ContactLaw::new(Hooke::new(2000.0).unwrap(), Undamped, Frictionless), &k, ())?;
     }
 }
+
+/// A component for the rest test: zeros of either sign, NaN, infinities, the smallest subnormal
+/// and ordinary values, so that each way a history can differ from the default is drawn.
+fn component() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(0.0),
+        Just(-0.0),
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(-f64::from_bits(1)),
+        -1.0..1.0f64,
+    ]
+}
+
+proptest! {
+    /// `TangentialModel::at_rest` is `history == History::default()` for every history the
+    /// spring can hold, NaN and signed zeros included: the pair loop asks it of every pair.
+    #[test]
+    fn a_spring_history_is_at_rest_exactly_where_it_equals_the_default(
+        (x, y, z, scale) in (component(), component(), component(), component())
+    ) {
+        let history = granular_core::SpringHistory {
+            displacement: Vector::new(x, y, z),
+            scale,
+        };
+        let expected = history == granular_core::SpringHistory::default();
+        prop_assert_eq!(HistorySpring::at_rest(&history), expected);
+        prop_assert!(Mindlin::at_rest(&Default::default()));
+        prop_assert!(Frictionless::at_rest(&()));
+    }
+}

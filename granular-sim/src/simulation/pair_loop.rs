@@ -33,9 +33,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// into its own buffers in pair order; the sums are formed by fixed chunks of
     /// [`PAIR_CHUNK`] pairs in pair order and then over chunks in order (a chunk cut by a part
     /// boundary is finished from the later part's per-pair terms). Nothing depends on the
-    /// number of threads. Each part runs its pairs by blocks of [`PAIR_BLOCK`] in two passes,
-    /// separations and kinematics first, then the contact law, scatter and sums of the pairs
-    /// in overlap, in pair order: the same arithmetic in the same order as one pass.
+    /// number of threads. Each part runs its pairs by blocks of [`PAIR_BLOCK`] in two passes:
+    /// the separations first, the pairs in overlap and the contacts that opened compacted into
+    /// lists without a branch on the outcome (a test that is true for about four pairs in ten
+    /// mispredicts as a branch); then those, each list in pair order: the same arithmetic in the
+    /// same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
         let (images, dt) = (self.cell.images(), self.dt);
         let (one_law, table, grains) = (&self.law, &self.material_laws, &self.grains);
@@ -76,40 +78,57 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             // Pairs before `own_from` finish the chunk the previous part began.
             let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
             let pairs = &pairs[range.clone()];
-            // Two passes per block of pairs: the separations and, for the pairs in
-            // overlap, their kinematics; then the law, scatter and sums of those. Each term
-            // still enters its chunk's sums in pair order: released energies and contact
-            // terms have separate sums.
-            let mut touching: Vec<(usize, ContactKinematics)> = Vec::with_capacity(PAIR_BLOCK);
+            // Two passes per block of pairs. The first tests every pair's separation and
+            // compacts, without a branch on the outcome, the offsets of the pairs in overlap
+            // and of the pairs apart whose history is not at rest (contacts that opened). The
+            // second books those that opened, then evaluates those in overlap, each in pair
+            // order: each term still enters its chunk's sums in pair order (released energies
+            // and contact terms have separate sums).
+            let mut touching = [0usize; PAIR_BLOCK];
+            let mut opened = [0usize; PAIR_BLOCK];
             for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
-                touching.clear();
                 let end = (block + PAIR_BLOCK).min(pairs.len());
+                let (mut in_overlap, mut opening) = (0, 0);
                 for (offset, &(i, j)) in (block..end).zip(&pairs[block..end]) {
                     let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                    let (separation, shift, velocity_shift) =
-                        images.minimum_image(&gi.position, &gj.position);
+                    let (separation, _, _) = images.minimum_image(&gi.position, &gj.position);
                     let reach = gi.radius + gj.radius;
-                    if separation.norm_squared() >= reach * reach {
-                        let history = &mut histories[offset];
-                        if *history != T::History::default() {
-                            let law = law_of(i, j);
-                            // The held force's half of the trapezoid over this step's
-                            // increment is work done, not energy lost.
-                            let released = if !booked {
-                                0.0
-                            } else if springs == Springs::Advance {
-                                let si = gi.step_body(Vector::zeros(), Vector::zeros());
-                                let sj = gj.step_body(shift, velocity_shift);
-                                let increment = opening_increment(&si, &sj, &separation, dt);
-                                law.release_over(history, &increment)
-                            } else {
-                                law.release(history)
-                            };
-                            *history = T::History::default();
-                            part.add(start + offset, own_from, PairSum::Released(released));
-                        }
-                        continue;
-                    }
+                    // A NaN separation counts as overlap: the kinematics then refuse it.
+                    let apart = separation.norm_squared() >= reach * reach;
+                    let overlap = !apart;
+                    let open = apart & !T::at_rest(&histories[offset]);
+                    touching[in_overlap] = offset;
+                    in_overlap += usize::from(overlap);
+                    opened[opening] = offset;
+                    opening += usize::from(open);
+                }
+                for &offset in &opened[..opening] {
+                    let (i, j) = pairs[offset];
+                    let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                    let history = &mut histories[offset];
+                    let law = law_of(i, j);
+                    // The held force's half of the trapezoid over this step's increment is work
+                    // done, not energy lost.
+                    let released = if !booked {
+                        0.0
+                    } else if springs == Springs::Advance {
+                        let (separation, shift, velocity_shift) =
+                            images.minimum_image(&gi.position, &gj.position);
+                        let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                        let sj = gj.step_body(shift, velocity_shift);
+                        let increment = opening_increment(&si, &sj, &separation, dt);
+                        law.release_over(history, &increment)
+                    } else {
+                        law.release(history)
+                    };
+                    *history = T::History::default();
+                    part.add(start + offset, own_from, PairSum::Released(released));
+                }
+                for &offset in &touching[..in_overlap] {
+                    let (i, j) = pairs[offset];
+                    let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                    let (_, shift, velocity_shift) =
+                        images.minimum_image(&gi.position, &gj.position);
                     let bi = gi.rate_body(Vector::zeros(), Vector::zeros());
                     let bj = gj.rate_body(shift, velocity_shift);
                     // Every grain's state is checked finite once a step (Simulation::step).
@@ -121,7 +140,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                         }
                     };
                     // A model without tangential force never reads the increment.
-                    let kinematics = if springs == Springs::Advance && T::EXERTS_TORQUE {
+                    let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
                         let si = gi.step_body(Vector::zeros(), Vector::zeros());
                         let sj = gj.step_body(shift, velocity_shift);
                         kinematics.with_step_velocities(&si, &sj)
@@ -131,11 +150,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                             ..kinematics
                         }
                     };
-                    touching.push((offset, kinematics));
-                }
-                for (offset, kinematics) in &touching {
-                    let offset = *offset;
-                    let (i, j) = pairs[offset];
                     let law = law_of(i, j);
                     let out = if booked {
                         law.evaluate(kinematics, &mut histories[offset])
@@ -310,9 +324,9 @@ pub(super) struct PairForce {
 /// [`SCATTER_PARTS`] the loop runs in.
 pub(super) const PAIR_CHUNK: usize = 2048;
 
-/// Pairs per block of the pair loop's two passes (separations and kinematics, then the law):
-/// a block's kinematics (160 bytes a pair in overlap, up to 40 KiB) fit a 48 KiB L1 data
-/// cache. What the blocks buy is measured in `benches/RESULTS.md`.
+/// Pairs per block of the pair loop's two passes (the separations, then the pairs in overlap and
+/// the contacts that opened): a block's grains and histories stay in cache between the two.
+/// What the blocks buy is measured in `benches/RESULTS.md`.
 pub(super) const PAIR_BLOCK: usize = 256;
 
 /// Sums of one chunk of pairs.
