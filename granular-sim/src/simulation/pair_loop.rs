@@ -35,9 +35,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// boundary is finished from the later part's per-pair terms). Nothing depends on the
     /// number of threads. Each part runs its pairs by blocks of [`PAIR_BLOCK`] in two passes:
     /// the separations first, the pairs in overlap and the contacts that opened compacted into
-    /// lists without a branch on the outcome (a test that is true for about four pairs in ten
-    /// mispredicts as a branch); then those, each list in pair order: the same arithmetic in the
-    /// same order as one pass.
+    /// lists without a branch on the outcome (as a branch, this test mispredicts more than any
+    /// other of the step: `benches/RESULTS.md`); then those, each list in pair order: the same
+    /// arithmetic in the same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
         let (images, dt) = (self.cell.images(), self.dt);
         let (one_law, table, grains) = (&self.law, &self.material_laws, &self.grains);
