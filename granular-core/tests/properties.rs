@@ -448,7 +448,11 @@ proptest! {
         };
         let expected = history == granular_core::SpringHistory::default();
         prop_assert_eq!(HistorySpring::at_rest(&history), expected);
-        prop_assert!(Mindlin::at_rest(&Default::default()));
-        prop_assert!(Frictionless::at_rest(&()));
+        // The default test (`==`) of the other histories, on the same components.
+        let mindlin = granular_core::MindlinHistory {
+            force: Vector::new(x, y, z),
+            contact_radius: scale,
+        };
+        prop_assert_eq!(Mindlin::at_rest(&mindlin), expected);
     }
 }

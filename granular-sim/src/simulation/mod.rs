@@ -317,7 +317,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     pub fn set_ledger(&mut self, on: bool) {
         let reopen = on && !self.ledger_on;
         self.ledger_on = on;
-        if reopen {
+        // After steps without it the ledger opens at the end of the next step instead.
+        if reopen && self.contacts_booked {
             // Not kept while the ledger was off (the step books it only when on).
             self.boundary_power = self.boundary_power_now();
             self.open_ledger();

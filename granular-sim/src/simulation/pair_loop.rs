@@ -325,8 +325,8 @@ pub(super) struct PairForce {
 pub(super) const PAIR_CHUNK: usize = 2048;
 
 /// Pairs per block of the pair loop's two passes (the separations, then the pairs in overlap and
-/// the contacts that opened): a block's grains and histories stay in cache between the two.
-/// What the blocks buy is measured in `benches/RESULTS.md`.
+/// the contacts that opened): both passes read the same block's grains and histories. What the
+/// blocks buy is measured in `benches/RESULTS.md`.
 pub(super) const PAIR_BLOCK: usize = 256;
 
 /// Sums of one chunk of pairs.
