@@ -155,13 +155,24 @@ impl Drift {
             .map(
                 |(c, ((((position, velocity), spin), packed), displacement))| {
                     let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
-                    for (k, ((p, v), w)) in position.iter_mut().zip(velocity).zip(spin).enumerate()
+                    // The chunk's grains of every array, zipped: no bounds check a grain.
+                    let from = c * GRAIN_CHUNK;
+                    let to = from + position.len();
+                    let constants = mass[from..to]
+                        .iter()
+                        .zip(&radius[from..to])
+                        .zip(&force[from..to])
+                        .zip(&torque[from..to]);
+                    let grains = position.iter_mut().zip(velocity).zip(spin);
+                    let outputs = packed.iter_mut().zip(displacement.iter_mut());
+                    for (k, ((((p, v), w), (((&mass, &radius), &force), &torque)), (out, d))) in
+                        grains.zip(constants).zip(outputs).enumerate()
                     {
-                        let i = c * GRAIN_CHUNK + k;
+                        let i = from + k;
                         // One pair of divisions for this kick and the packing's predicted one
                         // (the same h, mass and radius: the same factors).
-                        let rates = kick_rates::<SPINS>(mass[i], radius[i], h);
-                        (*v, *w) = kick::<SPINS>((*v, *w), (force[i], torque[i]), rates);
+                        let rates = kick_rates::<SPINS>(mass, radius, h);
+                        (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
                         if let Some(walls) = &walls
                             && i >= free
                         {
@@ -182,12 +193,12 @@ impl Drift {
                         }
                         if track {
                             let moved;
-                            (packed[k], moved) = tracking.pack::<SPINS>(
+                            (*out, moved) = tracking.pack::<SPINS>(
                                 i,
                                 (*p, *v, *w),
-                                (force[i], torque[i]),
-                                (mass[i], radius[i], rates),
-                                &mut displacement[k],
+                                (force, torque),
+                                (mass, radius, rates),
+                                d,
                             );
                             largest = largest.max(moved);
                         }
@@ -269,20 +280,33 @@ impl SecondKick {
             .map(|(c, ((((force, torque), count), velocity), spin))| {
                 let mut broken = None;
                 let mut sums = GrainSums::default();
-                for k in 0..force.len() {
-                    let i = c * GRAIN_CHUNK + k;
-                    (force[k], torque[k], count[k]) = gather(parts, i);
-                    let (v, w) = (&mut velocity[k], &mut spin[k]);
-                    let rates = kick_rates::<SPINS>(mass[i], radius[i], h);
-                    (*v, *w) = kick::<SPINS>((*v, *w), (force[k], torque[k]), rates);
+                // The chunk's grains of every array, zipped: no bounds check a grain.
+                let from = c * GRAIN_CHUNK;
+                let to = from + force.len();
+                const { assert!(SCATTER_PARTS == 2, "the gather below adds two parts") };
+                let [first, second] = [0, 1].map(|k| &parts[k].load[from..to]);
+                let loads = force.iter_mut().zip(torque).zip(count);
+                let grains = velocity.iter_mut().zip(spin);
+                let constants = position[from..to]
+                    .iter()
+                    .zip(&mass[from..to])
+                    .zip(&radius[from..to]);
+                let gathered = first.iter().zip(second);
+                for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
+                    loads.zip(grains).zip(constants).zip(gathered).enumerate()
+                {
+                    // The parts added in order (`gather`).
+                    (*f, *t, *n) = (a.force + b.force, a.torque + b.torque, a.count + b.count);
+                    let rates = kick_rates::<SPINS>(mass, radius, h);
+                    (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
                     if broken.is_none() && !all_finite(&[v, w]) {
-                        broken = Some(i);
+                        broken = Some(from + k);
                     }
                     if summing {
-                        let peculiar = *v - cell.streaming_velocity(position[i].y);
-                        sums.boundary_kinetic += mass[i] * peculiar.y * peculiar.x;
-                        sums.translation += 0.5 * mass[i] * peculiar.norm_squared();
-                        let inertia = 0.4 * mass[i] * radius[i] * radius[i];
+                        let peculiar = *v - cell.streaming_velocity(x.y);
+                        sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
+                        sums.translation += 0.5 * mass * peculiar.norm_squared();
+                        let inertia = 0.4 * mass * radius * radius;
                         sums.rotation += 0.5 * inertia * w.norm_squared();
                     }
                 }

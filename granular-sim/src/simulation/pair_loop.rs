@@ -89,17 +89,22 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
                 let end = (block + PAIR_BLOCK).min(pairs.len());
                 let (mut in_overlap, mut opening) = (0, 0);
-                for (offset, &(i, j)) in (block..end).zip(&pairs[block..end]) {
+                let tested = (block..end)
+                    .zip(&pairs[block..end])
+                    .zip(&histories[block..end]);
+                for ((offset, &(i, j)), history) in tested {
                     let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
                     let (separation, _, _) = images.minimum_image(&gi.position, &gj.position);
                     let reach = gi.radius + gj.radius;
                     // A NaN separation counts as overlap: the kinematics then refuse it.
                     let apart = separation.norm_squared() >= reach * reach;
                     let overlap = !apart;
-                    let open = apart & !T::at_rest(&histories[offset]);
-                    touching[in_overlap] = offset;
+                    let open = apart & !T::at_rest(history);
+                    // Both counts are below the block's length before its last pair: the
+                    // remainder changes no index, and spares a bounds check a pair.
+                    touching[in_overlap % PAIR_BLOCK] = offset;
                     in_overlap += usize::from(overlap);
-                    opened[opening] = offset;
+                    opened[opening % PAIR_BLOCK] = offset;
                     opening += usize::from(open);
                 }
                 for &offset in &opened[..opening] {
@@ -114,7 +119,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     } else if springs == Springs::Advance {
                         let (separation, shift, velocity_shift) =
                             images.minimum_image(&gi.position, &gj.position);
-                        let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                        let si = gi.step_body(NO_SHIFT, NO_SHIFT);
                         let sj = gj.step_body(shift, velocity_shift);
                         let increment = opening_increment(&si, &sj, &separation, dt);
                         law.release_over(history, &increment)
@@ -129,7 +134,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
                     let (_, shift, velocity_shift) =
                         images.minimum_image(&gi.position, &gj.position);
-                    let bi = gi.rate_body(Vector::zeros(), Vector::zeros());
+                    let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
                     let bj = gj.rate_body(shift, velocity_shift);
                     // Every grain's state is checked finite once a step (Simulation::step).
                     let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
@@ -141,7 +146,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     };
                     // A model without tangential force never reads the increment.
                     let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
-                        let si = gi.step_body(Vector::zeros(), Vector::zeros());
+                        let si = gi.step_body(NO_SHIFT, NO_SHIFT);
                         let sj = gj.step_body(shift, velocity_shift);
                         kinematics.with_step_velocities(&si, &sj)
                     } else {
@@ -443,7 +448,7 @@ pub(super) const SCATTER_PARTS: usize = 2;
 #[derive(Debug, Clone, Default)]
 pub(super) struct ScatterPart {
     /// Per grain, in grain order.
-    load: Vec<GrainLoad>,
+    pub(super) load: Vec<GrainLoad>,
     /// Sums of the chunks that begin in this part, in order.
     chunks: Vec<ChunkSums>,
     /// Terms of the pairs at the start of the part that finish a chunk begun before it.
@@ -484,9 +489,9 @@ impl ScatterPart {
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(64))]
 pub(super) struct GrainLoad {
-    force: Vector,
-    torque: Vector,
-    count: u32,
+    pub(super) force: Vector,
+    pub(super) torque: Vector,
+    pub(super) count: u32,
 }
 
 /// The grains as the pair loop reads them at their current state (free of the law's types:
@@ -567,6 +572,11 @@ pub(super) enum PairSum {
     /// zero without them.
     Unbooked { stress: Tensor },
 }
+
+/// The shift of a grain's own body (not an image): negative zeros, because `x + (-0.0)` is `x`
+/// for every `x`, signed zeros included (IEEE 754), so that the compiler drops the additions
+/// (with `+0.0` it may not: `-0.0 + 0.0` is `+0.0`).
+pub(super) const NO_SHIFT: Vector = Vector::new(-0.0, -0.0, -0.0);
 
 /// What the pair loop reads of one grain, packed together: the position and radius first (all
 /// an open pair needs), then the dashpots' and the history's velocities. Gathered once a step,

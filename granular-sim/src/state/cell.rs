@@ -72,15 +72,24 @@ impl ShearCell {
 
     /// Put a grain back into the cell; crossing y shifts its x by the offset and its x velocity
     /// by `gammadot Ly`. Returns the number of y crossings (positive upward).
+    #[inline(always)]
     pub fn wrap(&self, position: &mut Vector, velocity: &mut Vector) -> i32 {
         let l = self.length;
-        // Most grains stay inside over a step: nothing to do, and no libm floor or fmod.
+        // Most grains stay inside over a step: nothing to do, and no libm floor or fmod (the
+        // test inlined into the passes over the grains, the rest a call).
         if (0.0..l.x).contains(&position.x)
             && (0.0..l.y).contains(&position.y)
             && (0.0..l.z).contains(&position.z)
         {
             return 0;
         }
+        self.wrap_outside(position, velocity)
+    }
+
+    /// [`ShearCell::wrap`] of a grain outside the cell.
+    #[inline(never)]
+    fn wrap_outside(&self, position: &mut Vector, velocity: &mut Vector) -> i32 {
+        let l = self.length;
         let ny = (position.y / l.y).floor();
         if ny != 0.0 {
             position.y -= ny * l.y;
