@@ -457,14 +457,24 @@ impl Tracking {
             .enumerate()
             .map(|(c, (packed, displacement))| {
                 let mut largest: f64 = 0.0;
-                for (k, (out, d)) in packed.iter_mut().zip(displacement).enumerate() {
-                    let i = c * GRAIN_CHUNK + k;
+                // The chunk's grains of every array, zipped: no bounds check a grain.
+                let from = c * GRAIN_CHUNK;
+                let to = from + packed.len();
+                let states = g.position[from..to]
+                    .iter()
+                    .zip(&g.velocity[from..to])
+                    .zip(&g.angular_velocity[from..to]);
+                let constants = g.mass[from..to].iter().zip(&g.radius[from..to]);
+                let loads = force[from..to].iter().zip(&torque[from..to]);
+                let outputs = packed.iter_mut().zip(displacement);
+                for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), (out, d))) in
+                    states.zip(constants).zip(loads).zip(outputs).enumerate()
+                {
                     let moved;
-                    let (mass, radius) = (g.mass[i], g.radius[i]);
                     (*out, moved) = self.pack::<SPINS>(
-                        i,
-                        (g.position[i], g.velocity[i], g.angular_velocity[i]),
-                        (force[i], torque[i]),
+                        from + k,
+                        (x, v, w),
+                        (f, t),
                         (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
                         d,
                     );
