@@ -575,7 +575,8 @@ pub(super) enum PairSum {
 
 /// The shift of a grain's own body (not an image): negative zeros, because `x + (-0.0)` is `x`
 /// for every `x`, signed zeros included (IEEE 754), so that the compiler drops the additions
-/// (with `+0.0` it may not: `-0.0 + 0.0` is `+0.0`).
+/// (with `+0.0` it may not: `-0.0 + 0.0` is `+0.0`). A component that is `-0.0` stays so in the
+/// body, where zero shifts of `+0.0` made it `+0.0`: only the sign of a zero can differ.
 pub(super) const NO_SHIFT: Vector = Vector::new(-0.0, -0.0, -0.0);
 
 /// What the pair loop reads of one grain, packed together: the position and radius first (all
