@@ -76,7 +76,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             steps: self.steps,
         };
         let sums = kick.run(
-            &self.scatter,
+            &mut self.scatter,
             &mut self.grains,
             (&mut self.force, &mut self.torque, &mut self.contact_counts),
         );
@@ -238,11 +238,11 @@ struct SecondKick {
 }
 
 impl SecondKick {
-    /// The pass: the loads gathered from `parts` into `(force, torque, count)`, the grains
-    /// kicked.
+    /// The pass: the loads gathered from `parts` into `(force, torque, count)` (the parts left
+    /// zero), the grains kicked.
     fn run(
         &self,
-        parts: &[ScatterPart],
+        parts: &mut [ScatterPart; SCATTER_PARTS],
         grains: &mut Grains,
         loads: (&mut [Vector], &mut [Vector], &mut [u32]),
     ) -> Result<Option<GrainSums>, SimError> {
@@ -256,7 +256,7 @@ impl SecondKick {
     /// [`SecondKick::run`] with the spins kicked or left as they are (`SPINS`).
     fn pass<const SPINS: bool>(
         &self,
-        parts: &[ScatterPart],
+        parts: &mut [ScatterPart; SCATTER_PARTS],
         grains: &mut Grains,
         (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
     ) -> Result<Option<GrainSums>, SimError> {
@@ -270,49 +270,56 @@ impl SecondKick {
             ..
         } = grains;
         let (position, radius, mass) = (&*position, &*radius, &*mass);
+        let [first, second] = parts;
+        let parts = first
+            .load
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(second.load.par_chunks_mut(GRAIN_CHUNK));
         let chunks: Vec<(Option<usize>, GrainSums)> = force
             .par_chunks_mut(GRAIN_CHUNK)
             .zip(torque.par_chunks_mut(GRAIN_CHUNK))
             .zip(counts.par_chunks_mut(GRAIN_CHUNK))
             .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
             .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+            .zip(parts)
             .enumerate()
-            .map(|(c, ((((force, torque), count), velocity), spin))| {
-                let mut broken = None;
-                let mut sums = GrainSums::default();
-                // The chunk's grains of every array, zipped: no bounds check a grain.
-                let from = c * GRAIN_CHUNK;
-                let to = from + force.len();
-                const { assert!(SCATTER_PARTS == 2, "the gather below adds two parts") };
-                let [first, second] = [0, 1].map(|k| &parts[k].load[from..to]);
-                let loads = force.iter_mut().zip(torque).zip(count);
-                let grains = velocity.iter_mut().zip(spin);
-                let constants = position[from..to]
-                    .iter()
-                    .zip(&mass[from..to])
-                    .zip(&radius[from..to]);
-                let gathered = first.iter().zip(second);
-                for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
-                    loads.zip(grains).zip(constants).zip(gathered).enumerate()
-                {
-                    // The parts added in order (`gather`).
-                    (*f, *t, *n) = (a.force + b.force, a.torque + b.torque, a.count + b.count);
-                    let rates = kick_rates::<SPINS>(mass, radius, h);
-                    (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
-                    if broken.is_none() && !all_finite(&[v, w]) {
-                        broken = Some(from + k);
+            .map(
+                |(c, (((((force, torque), count), velocity), spin), (first, second)))| {
+                    let mut broken = None;
+                    let mut sums = GrainSums::default();
+                    // The chunk's grains of every array, zipped: no bounds check a grain.
+                    let from = c * GRAIN_CHUNK;
+                    let to = from + force.len();
+                    let loads = force.iter_mut().zip(torque).zip(count);
+                    let grains = velocity.iter_mut().zip(spin);
+                    let constants = position[from..to]
+                        .iter()
+                        .zip(&mass[from..to])
+                        .zip(&radius[from..to]);
+                    let gathered = first.iter_mut().zip(second);
+                    for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
+                        loads.zip(grains).zip(constants).zip(gathered).enumerate()
+                    {
+                        // The parts added in order, and left zero for the next pair loop.
+                        (*f, *t, *n) = take_loads(a, b);
+                        let rates = kick_rates::<SPINS>(mass, radius, h);
+                        (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
+                        if broken.is_none() && !all_finite(&[v, w]) {
+                            broken = Some(from + k);
+                        }
+                        if summing {
+                            let peculiar = *v - cell.streaming_velocity(x.y);
+                            sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
+                            sums.translation += 0.5 * mass * peculiar.norm_squared();
+                            let inertia = 0.4 * mass * radius * radius;
+                            sums.rotation += 0.5 * inertia * w.norm_squared();
+                        }
                     }
-                    if summing {
-                        let peculiar = *v - cell.streaming_velocity(x.y);
-                        sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
-                        sums.translation += 0.5 * mass * peculiar.norm_squared();
-                        let inertia = 0.4 * mass * radius * radius;
-                        sums.rotation += 0.5 * inertia * w.norm_squared();
-                    }
-                }
-                (broken, sums)
-            })
+                    (broken, sums)
+                },
+            )
             .collect();
+        (first.zeroed, second.zeroed) = (true, true);
         if let Some(i) = chunks.iter().find_map(|c| c.0) {
             return Err(SimError::NonFinite {
                 what: "velocity",

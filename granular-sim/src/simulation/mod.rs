@@ -76,7 +76,7 @@ pub struct Simulation<N, D, T: TangentialModel> {
     pair_grains: Vec<PairGrain>,
     /// Per-part buffers of the parallel force scatter.
     #[serde(skip)]
-    scatter: Vec<ScatterPart>,
+    scatter: [ScatterPart; SCATTER_PARTS],
     /// Whether force evaluations keep the per-contact records of
     /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
     #[serde(skip, default = "on")]
@@ -249,7 +249,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pressure_control: None,
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
-            scatter: Vec::new(),
+            scatter: Default::default(),
             record_contacts: true,
             ledger_on: true,
             contacts_booked: true,

@@ -18,7 +18,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.pack_current();
         self.evaluate_pairs(Springs::Hold)?;
         gather_loads(
-            &self.scatter,
+            &mut self.scatter,
             (&mut self.force, &mut self.torque, &mut self.contact_counts),
         );
         self.sum_top_force();
@@ -53,7 +53,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             records.resize(pairs.len(), PairForce::default());
         }
         let mut parts = std::mem::take(&mut self.scatter);
-        parts.resize_with(SCATTER_PARTS, ScatterPart::default);
         let per = pairs.len().div_ceil(SCATTER_PARTS).max(1);
         let packed = &self.pair_grains;
         // Each part's pairs, histories and records.
@@ -455,6 +454,9 @@ pub(super) struct ScatterPart {
     carried: Vec<PairSum>,
     /// The first contact the kinematics refused.
     error: Option<granular_core::ParameterError>,
+    /// Whether `load` is all zero: the gather after the pair loop zeroes what it reads, so that
+    /// no pass over the buffers zeroes them before the next loop.
+    pub(super) zeroed: bool,
 }
 
 impl ScatterPart {
@@ -474,10 +476,14 @@ impl ScatterPart {
         }
     }
 
-    /// Zeroed for `n` grains.
+    /// Zeroed for `n` grains: the loads are written only where the gather did not leave them
+    /// zero for as many grains (a loop that stopped at an error, a new count).
     fn clear(&mut self, n: usize) {
-        self.load.clear();
-        self.load.resize(n, GrainLoad::default());
+        if !(self.zeroed && self.load.len() == n) {
+            self.load.clear();
+            self.load.resize(n, GrainLoad::default());
+        }
+        self.zeroed = false;
         self.chunks.clear();
         self.carried.clear();
         self.error = None;
@@ -513,36 +519,32 @@ fn pack_current(grains: &Grains, free: usize, packed: &mut Vec<PairGrain>) {
     }));
 }
 
-/// Every grain's load gathered from the scatter parts (free of the law's types: compiled once).
+/// Every grain's load gathered from the scatter parts, which are left zero (free of the law's
+/// types: compiled once).
 fn gather_loads(
-    parts: &[ScatterPart],
+    parts: &mut [ScatterPart; SCATTER_PARTS],
     (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
 ) {
+    let [first, second] = parts;
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
         .zip(counts.par_iter_mut())
-        .enumerate()
-        .for_each(|(g, ((force, torque), count))| {
-            (*force, *torque, *count) = gather(parts, g);
+        .zip(first.load.par_iter_mut().zip(second.load.par_iter_mut()))
+        .for_each(|(((force, torque), count), (a, b))| {
+            (*force, *torque, *count) = take_loads(a, b);
         });
+    first.zeroed = true;
+    second.zeroed = true;
 }
 
-/// Force, torque and contact count of grain `g`, the parts added in order.
-#[inline]
-pub(super) fn gather(parts: &[ScatterPart], g: usize) -> (Vector, Vector, u32) {
-    let GrainLoad {
-        mut force,
-        mut torque,
-        mut count,
-    } = parts[0].load[g];
-    for part in &parts[1..] {
-        let load = &part.load[g];
-        force += load.force;
-        torque += load.torque;
-        count += load.count;
-    }
-    (force, torque, count)
+/// Force, torque and contact count of one grain from the two parts' loads `a` and `b`, added in
+/// order; both are left zero.
+#[inline(always)]
+pub(super) fn take_loads(a: &mut GrainLoad, b: &mut GrainLoad) -> (Vector, Vector, u32) {
+    let sum = (a.force + b.force, a.torque + b.torque, a.count + b.count);
+    (*a, *b) = (GrainLoad::default(), GrainLoad::default());
+    sum
 }
 
 /// Whether a force evaluation advances the tangential springs (a step) or holds them (the
