@@ -117,7 +117,16 @@ impl NeighborList {
         let bin_of = |p: &Vector| flat([bin_along(0, p.x), bin_along(1, p.y), bin_along(2, p.z)]);
         // The grains of each bin, in grain order: a counting sort into one flat array.
         let bin_count = bins[0] * bins[1] * bins[2];
-        let home: Vec<usize> = grains.position.par_iter().map(bin_of).collect();
+        // Grains by fixed chunks in parallel, each chunk's pairs in order, the chunks joined in
+        // order: the list does not depend on the number of threads. One chunk is built on the
+        // calling thread (a hand-off costs more than a second thread gains there).
+        const GRAINS_PER_TASK: usize = 512;
+        let serial = n <= GRAINS_PER_TASK;
+        let home: Vec<usize> = if serial {
+            grains.position.iter().map(bin_of).collect()
+        } else {
+            grains.position.par_iter().map(bin_of).collect()
+        };
         let mut start = vec![0usize; bin_count + 1];
         for &b in &home {
             start[b + 1] += 1;
@@ -132,50 +141,50 @@ impl NeighborList {
             filled[b] += 1;
         }
         let bin_members = |b: usize| &members[start[b]..start[b + 1]];
-        // Grains by fixed chunks in parallel, each chunk's pairs in order, the chunks joined in
-        // order: the list does not depend on the number of threads.
-        const GRAINS_PER_TASK: usize = 512;
-        let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(GRAINS_PER_TASK))
-            .into_par_iter()
-            .map(|c| {
-                let mut pairs = Vec::new();
-                let mut candidates = Vec::new();
-                for i in c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n) {
-                    let p = &grains.position[i];
-                    candidates.clear();
-                    let by = bin_along(1, p.y) as isize;
-                    let bz = bin_along(2, p.z) as isize;
-                    for dy in -1..=1isize {
-                        let row = by + dy;
-                        // Across the y boundary the image row is displaced by the offset.
-                        let crossing = row.div_euclid(bins[1] as isize) as f64;
-                        let y_bin = row.rem_euclid(bins[1] as isize) as usize;
-                        let bx = bin_along(0, p.x - crossing * cell.shear_offset) as isize;
-                        for dx in -1..=1isize {
-                            let x_bin = (bx + dx).rem_euclid(bins[0] as isize) as usize;
-                            for dz in -1..=1isize {
-                                let z_bin = (bz + dz).rem_euclid(bins[2] as isize) as usize;
-                                candidates.extend(
-                                    bin_members(flat([x_bin, y_bin, z_bin]))
-                                        .iter()
-                                        .copied()
-                                        .filter(|&j| j as usize > i),
-                                );
-                            }
+        let chunk_pairs = |c: usize| {
+            let mut pairs = Vec::new();
+            let mut candidates = Vec::new();
+            for i in c * GRAINS_PER_TASK..((c + 1) * GRAINS_PER_TASK).min(n) {
+                let p = &grains.position[i];
+                candidates.clear();
+                let by = bin_along(1, p.y) as isize;
+                let bz = bin_along(2, p.z) as isize;
+                for dy in -1..=1isize {
+                    let row = by + dy;
+                    // Across the y boundary the image row is displaced by the offset.
+                    let crossing = row.div_euclid(bins[1] as isize) as f64;
+                    let y_bin = row.rem_euclid(bins[1] as isize) as usize;
+                    let bx = bin_along(0, p.x - crossing * cell.shear_offset) as isize;
+                    for dx in -1..=1isize {
+                        let x_bin = (bx + dx).rem_euclid(bins[0] as isize) as usize;
+                        for dz in -1..=1isize {
+                            let z_bin = (bz + dz).rem_euclid(bins[2] as isize) as usize;
+                            candidates.extend(
+                                bin_members(flat([x_bin, y_bin, z_bin]))
+                                    .iter()
+                                    .copied()
+                                    .filter(|&j| j as usize > i),
+                            );
                         }
                     }
-                    candidates.sort_unstable();
-                    candidates.dedup();
-                    pairs.extend(
-                        candidates
-                            .iter()
-                            .filter(|&&j| within(i, j as usize))
-                            .map(|&j| (i as u32, j)),
-                    );
                 }
-                pairs
-            })
-            .collect();
+                candidates.sort_unstable();
+                candidates.dedup();
+                pairs.extend(
+                    candidates
+                        .iter()
+                        .filter(|&&j| within(i, j as usize))
+                        .map(|&j| (i as u32, j)),
+                );
+            }
+            pairs
+        };
+        let tasks = 0..n.div_ceil(GRAINS_PER_TASK);
+        let chunks: Vec<Vec<(u32, u32)>> = if serial {
+            tasks.map(chunk_pairs).collect()
+        } else {
+            tasks.into_par_iter().map(chunk_pairs).collect()
+        };
         pairs.reserve(chunks.iter().map(Vec::len).sum());
         for chunk in chunks {
             pairs.extend(chunk);

@@ -6,9 +6,14 @@
 
 use rayon::prelude::*;
 
-/// `work(item)` for every item, in parallel on the current pool.
-pub fn for_each_mut<W: Send>(items: &mut [W], work: &(dyn Fn(&mut W) + Sync)) {
-    items.par_iter_mut().for_each(work);
+/// `work(item)` for every item, in parallel on the current pool, or in order on the calling
+/// thread where `serial` (work too small to hand to another thread).
+pub fn for_each_mut<W: Send>(items: &mut [W], serial: bool, work: &(dyn Fn(&mut W) + Sync)) {
+    if serial {
+        items.iter_mut().for_each(work);
+    } else {
+        items.par_iter_mut().for_each(work);
+    }
 }
 
 /// `work(k)` for every `k < n`, in parallel on the current pool, the results in the order of `k`.

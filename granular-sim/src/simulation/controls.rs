@@ -404,16 +404,21 @@ fn strain_grains(
     axes: &[usize],
     (before, after): (ShearCell, ShearCell),
 ) {
-    g.position
-        .par_chunks_mut(GRAIN_CHUNK)
-        .zip(g.velocity.par_chunks_mut(GRAIN_CHUNK))
-        .for_each(|(position, velocity)| {
-            for (p, v) in position.iter_mut().zip(velocity) {
-                let peculiar = *v - before.streaming_velocity(p.y);
-                for &a in axes {
-                    p[a] *= 1.0 + strain;
-                }
-                *v = peculiar + after.streaming_velocity(p.y);
+    let chunk = |(position, velocity): (&mut [Vector], &mut [Vector])| {
+        for (p, v) in position.iter_mut().zip(velocity) {
+            let peculiar = *v - before.streaming_velocity(p.y);
+            for &a in axes {
+                p[a] *= 1.0 + strain;
             }
-        });
+            *v = peculiar + after.streaming_velocity(p.y);
+        }
+    };
+    if on_the_caller(g.len()) {
+        chunk((&mut g.position, &mut g.velocity));
+    } else {
+        g.position
+            .par_chunks_mut(GRAIN_CHUNK)
+            .zip(g.velocity.par_chunks_mut(GRAIN_CHUNK))
+            .for_each(chunk);
+    }
 }

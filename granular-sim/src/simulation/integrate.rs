@@ -143,70 +143,85 @@ impl Drift {
             ..
         } = grains;
         let (radius, mass) = (&*radius, &*mass);
+        let chunk = |(c, ((((position, velocity), spin), packed), displacement)): DriftChunk| {
+            let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
+            // The chunk's grains of every array, zipped: no bounds check a grain.
+            let from = c * GRAIN_CHUNK;
+            let to = from + position.len();
+            let constants = mass[from..to]
+                .iter()
+                .zip(&radius[from..to])
+                .zip(&force[from..to])
+                .zip(&torque[from..to]);
+            let grains = position.iter_mut().zip(velocity).zip(spin);
+            let outputs = packed.iter_mut().zip(displacement.iter_mut());
+            for (k, ((((p, v), w), (((&mass, &radius), &force), &torque)), (out, d))) in
+                grains.zip(constants).zip(outputs).enumerate()
+            {
+                let i = from + k;
+                // One pair of divisions for this kick and the packing's predicted one
+                // (the same h, mass and radius: the same factors).
+                let rates = kick_rates::<SPINS>(mass, radius, h);
+                (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
+                if let Some(walls) = &walls
+                    && i >= free
+                {
+                    *v = walls.velocity(i);
+                    *w = Vector::zeros();
+                }
+                *p += *v * dt;
+                if let Some(ceiling) = ceiling
+                    && i < free
+                    && left.is_none()
+                    && !(0.0..ceiling).contains(&p.y)
+                {
+                    left = Some(i);
+                }
+                cell.wrap(p, v);
+                if broken.is_none() && !all_finite(&[p]) {
+                    broken = Some(i);
+                }
+                if track {
+                    let moved;
+                    (*out, moved) = tracking.pack::<SPINS>(
+                        i,
+                        (*p, *v, *w),
+                        (force, torque),
+                        (mass, radius, rates),
+                        d,
+                    );
+                    largest = largest.max(moved);
+                }
+            }
+            (left, broken, largest)
+        };
         // Per chunk: the first grain out of the gap, the first with a non-finite position, the
         // largest squared displacement.
-        let flags: Vec<(Option<usize>, Option<usize>, f64)> = position
-            .par_chunks_mut(GRAIN_CHUNK)
-            .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
-            .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
-            .zip(packed.par_chunks_mut(GRAIN_CHUNK))
-            .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
-            .enumerate()
-            .map(
-                |(c, ((((position, velocity), spin), packed), displacement))| {
-                    let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
-                    // The chunk's grains of every array, zipped: no bounds check a grain.
-                    let from = c * GRAIN_CHUNK;
-                    let to = from + position.len();
-                    let constants = mass[from..to]
-                        .iter()
-                        .zip(&radius[from..to])
-                        .zip(&force[from..to])
-                        .zip(&torque[from..to]);
-                    let grains = position.iter_mut().zip(velocity).zip(spin);
-                    let outputs = packed.iter_mut().zip(displacement.iter_mut());
-                    for (k, ((((p, v), w), (((&mass, &radius), &force), &torque)), (out, d))) in
-                        grains.zip(constants).zip(outputs).enumerate()
-                    {
-                        let i = from + k;
-                        // One pair of divisions for this kick and the packing's predicted one
-                        // (the same h, mass and radius: the same factors).
-                        let rates = kick_rates::<SPINS>(mass, radius, h);
-                        (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
-                        if let Some(walls) = &walls
-                            && i >= free
-                        {
-                            *v = walls.velocity(i);
-                            *w = Vector::zeros();
-                        }
-                        *p += *v * dt;
-                        if let Some(ceiling) = ceiling
-                            && i < free
-                            && left.is_none()
-                            && !(0.0..ceiling).contains(&p.y)
-                        {
-                            left = Some(i);
-                        }
-                        cell.wrap(p, v);
-                        if broken.is_none() && !all_finite(&[p]) {
-                            broken = Some(i);
-                        }
-                        if track {
-                            let moved;
-                            (*out, moved) = tracking.pack::<SPINS>(
-                                i,
-                                (*p, *v, *w),
-                                (force, torque),
-                                (mass, radius, rates),
-                                d,
-                            );
-                            largest = largest.max(moved);
-                        }
-                    }
-                    (left, broken, largest)
-                },
-            )
-            .collect();
+        let flags: Vec<(Option<usize>, Option<usize>, f64)> = if on_the_caller(n) {
+            vec![chunk((
+                0,
+                (
+                    (
+                        (
+                            (&mut position[..], &mut velocity[..]),
+                            &mut angular_velocity[..],
+                        ),
+                        &mut packed[..],
+                    ),
+                    &mut displacements[..],
+                ),
+            ))]
+        } else {
+            position
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(packed.par_chunks_mut(GRAIN_CHUNK))
+                .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
+                .enumerate()
+                .map(chunk)
+                .collect()
+        };
         if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
             return Err(SimError::Invalid(format!(
                 "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
@@ -223,6 +238,19 @@ impl Drift {
         Ok(track.then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
     }
 }
+
+/// One chunk of [`Drift::pass`]: its number, and its grains' positions, velocities, spins,
+/// packed grains and displacements.
+type DriftChunk<'a> = (
+    usize,
+    (
+        (
+            ((&'a mut [Vector], &'a mut [Vector]), &'a mut [Vector]),
+            &'a mut [PairGrain],
+        ),
+        &'a mut [Vector],
+    ),
+);
 
 /// The constants of [`Simulation::gather_and_kick`]'s pass.
 struct SecondKick {
@@ -270,55 +298,63 @@ impl SecondKick {
             ..
         } = grains;
         let (position, radius, mass) = (&*position, &*radius, &*mass);
+        let grain_count = force.len();
         let [first, second] = parts;
-        let parts = first
-            .load
-            .par_chunks_mut(GRAIN_CHUNK)
-            .zip(second.load.par_chunks_mut(GRAIN_CHUNK));
-        let chunks: Vec<(Option<usize>, GrainSums)> = force
-            .par_chunks_mut(GRAIN_CHUNK)
-            .zip(torque.par_chunks_mut(GRAIN_CHUNK))
-            .zip(counts.par_chunks_mut(GRAIN_CHUNK))
-            .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
-            .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
-            .zip(parts)
-            .enumerate()
-            .map(
-                |(c, (((((force, torque), count), velocity), spin), (first, second)))| {
-                    let mut broken = None;
-                    let mut sums = GrainSums::default();
-                    // The chunk's grains of every array, zipped: no bounds check a grain.
-                    let from = c * GRAIN_CHUNK;
-                    let to = from + force.len();
-                    let loads = force.iter_mut().zip(torque).zip(count);
-                    let grains = velocity.iter_mut().zip(spin);
-                    let constants = position[from..to]
-                        .iter()
-                        .zip(&mass[from..to])
-                        .zip(&radius[from..to]);
-                    let gathered = first.iter_mut().zip(second);
-                    for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
-                        loads.zip(grains).zip(constants).zip(gathered).enumerate()
-                    {
-                        // The parts added in order, and left zero for the next pair loop.
-                        (*f, *t, *n) = take_loads(a, b);
-                        let rates = kick_rates::<SPINS>(mass, radius, h);
-                        (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
-                        if broken.is_none() && !all_finite(&[v, w]) {
-                            broken = Some(from + k);
-                        }
-                        if summing {
-                            let peculiar = *v - cell.streaming_velocity(x.y);
-                            sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
-                            sums.translation += 0.5 * mass * peculiar.norm_squared();
-                            let inertia = 0.4 * mass * radius * radius;
-                            sums.rotation += 0.5 * inertia * w.norm_squared();
-                        }
+        let chunk =
+            |(c, (((((force, torque), count), velocity), spin), (first, second))): KickChunk| {
+                let mut broken = None;
+                let mut sums = GrainSums::default();
+                // The chunk's grains of every array, zipped: no bounds check a grain.
+                let from = c * GRAIN_CHUNK;
+                let to = from + force.len();
+                let loads = force.iter_mut().zip(torque).zip(count);
+                let grains = velocity.iter_mut().zip(spin);
+                let constants = position[from..to]
+                    .iter()
+                    .zip(&mass[from..to])
+                    .zip(&radius[from..to]);
+                let gathered = first.iter_mut().zip(second);
+                for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
+                    loads.zip(grains).zip(constants).zip(gathered).enumerate()
+                {
+                    // The parts added in order, and left zero for the next pair loop.
+                    (*f, *t, *n) = take_loads(a, b);
+                    let rates = kick_rates::<SPINS>(mass, radius, h);
+                    (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
+                    if broken.is_none() && !all_finite(&[v, w]) {
+                        broken = Some(from + k);
                     }
-                    (broken, sums)
-                },
-            )
-            .collect();
+                    if summing {
+                        let peculiar = *v - cell.streaming_velocity(x.y);
+                        sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
+                        sums.translation += 0.5 * mass * peculiar.norm_squared();
+                        let inertia = 0.4 * mass * radius * radius;
+                        sums.rotation += 0.5 * inertia * w.norm_squared();
+                    }
+                }
+                (broken, sums)
+            };
+        let chunks: Vec<(Option<usize>, GrainSums)> = if on_the_caller(grain_count) {
+            let loads = ((&mut force[..], &mut torque[..]), &mut counts[..]);
+            let grains = (&mut velocity[..], &mut angular_velocity[..]);
+            let parts = (&mut first.load[..], &mut second.load[..]);
+            vec![chunk((0, (((loads, grains.0), grains.1), parts)))]
+        } else {
+            let parts = first
+                .load
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(second.load.par_chunks_mut(GRAIN_CHUNK));
+            force
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(torque.par_chunks_mut(GRAIN_CHUNK))
+                .zip(counts.par_chunks_mut(GRAIN_CHUNK))
+                .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(parts)
+                .enumerate()
+                .map(chunk)
+                .collect()
+        };
         (first.zeroed, second.zeroed) = (true, true);
         if let Some(i) = chunks.iter().find_map(|c| c.0) {
             return Err(SimError::NonFinite {
@@ -339,6 +375,22 @@ impl SecondKick {
     }
 }
 
+/// One chunk of [`SecondKick::pass`]: its number, and its grains' forces, torques, contact
+/// counts, velocities, spins and the two scatter parts' loads.
+type KickChunk<'a> = (
+    usize,
+    (
+        (
+            (
+                ((&'a mut [Vector], &'a mut [Vector]), &'a mut [u32]),
+                &'a mut [Vector],
+            ),
+            &'a mut [Vector],
+        ),
+        (&'a mut [GrainLoad], &'a mut [GrainLoad]),
+    ),
+);
+
 /// Where the step packs the grains for the pair loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Packing {
@@ -352,6 +404,14 @@ pub(super) enum Packing {
 /// chunk in grain order and then over chunks in order, do not depend on the number of threads;
 /// one chunk, the serial order, up to this many grains).
 pub(super) const GRAIN_CHUNK: usize = 512;
+
+/// Whether a pass over `n` grains runs on the calling thread: at most one chunk, which one
+/// thread does either way, so that the pool would add only its hand-off (a caller outside the
+/// pool waits for a worker to take the chunk and finish it). The same arithmetic.
+#[inline]
+pub(super) fn on_the_caller(n: usize) -> bool {
+    n <= GRAIN_CHUNK
+}
 
 /// The factors of one half kick of one grain, `(h / m, h / I)` with `I = 2 m R^2 / 5` (a solid
 /// sphere), computed once for a pass that kicks the grain twice. Without `SPINS` (contacts that
@@ -410,10 +470,13 @@ pub(super) fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -
 /// [`chunked_sum`]'s parallel part, one call of `chunk_sum` a chunk: not generic, so that
 /// it is compiled once.
 fn sum_of_chunks(n: usize, chunk_sum: &(dyn Fn(std::ops::Range<usize>) -> f64 + Sync)) -> f64 {
-    let partial: Vec<f64> = (0..n.div_ceil(GRAIN_CHUNK))
-        .into_par_iter()
-        .map(|c| chunk_sum(c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n)))
-        .collect();
+    let chunk = |c: usize| chunk_sum(c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n));
+    let chunks = 0..n.div_ceil(GRAIN_CHUNK);
+    let partial: Vec<f64> = if on_the_caller(n) {
+        chunks.map(chunk).collect()
+    } else {
+        chunks.into_par_iter().map(chunk).collect()
+    };
     partial.iter().sum()
 }
 
@@ -458,38 +521,43 @@ impl Tracking {
         displacements: &mut [Vector],
     ) -> f64 {
         packed.resize(g.len(), PairGrain::default());
-        packed
-            .par_chunks_mut(GRAIN_CHUNK)
-            .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
-            .enumerate()
-            .map(|(c, (packed, displacement))| {
-                let mut largest: f64 = 0.0;
-                // The chunk's grains of every array, zipped: no bounds check a grain.
-                let from = c * GRAIN_CHUNK;
-                let to = from + packed.len();
-                let states = g.position[from..to]
-                    .iter()
-                    .zip(&g.velocity[from..to])
-                    .zip(&g.angular_velocity[from..to]);
-                let constants = g.mass[from..to].iter().zip(&g.radius[from..to]);
-                let loads = force[from..to].iter().zip(&torque[from..to]);
-                let outputs = packed.iter_mut().zip(displacement);
-                for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), (out, d))) in
-                    states.zip(constants).zip(loads).zip(outputs).enumerate()
-                {
-                    let moved;
-                    (*out, moved) = self.pack::<SPINS>(
-                        from + k,
-                        (x, v, w),
-                        (f, t),
-                        (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
-                        d,
-                    );
-                    largest = largest.max(moved);
-                }
-                largest
-            })
-            .reduce(|| 0.0, f64::max)
+        let chunk = |(c, (packed, displacement)): (usize, (&mut [PairGrain], &mut [Vector]))| {
+            let mut largest: f64 = 0.0;
+            // The chunk's grains of every array, zipped: no bounds check a grain.
+            let from = c * GRAIN_CHUNK;
+            let to = from + packed.len();
+            let states = g.position[from..to]
+                .iter()
+                .zip(&g.velocity[from..to])
+                .zip(&g.angular_velocity[from..to]);
+            let constants = g.mass[from..to].iter().zip(&g.radius[from..to]);
+            let loads = force[from..to].iter().zip(&torque[from..to]);
+            let outputs = packed.iter_mut().zip(displacement);
+            for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), (out, d))) in
+                states.zip(constants).zip(loads).zip(outputs).enumerate()
+            {
+                let moved;
+                (*out, moved) = self.pack::<SPINS>(
+                    from + k,
+                    (x, v, w),
+                    (f, t),
+                    (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
+                    d,
+                );
+                largest = largest.max(moved);
+            }
+            largest
+        };
+        if on_the_caller(g.len()) {
+            chunk((0, (&mut packed[..], displacements)))
+        } else {
+            packed
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
+                .enumerate()
+                .map(chunk)
+                .reduce(|| 0.0, f64::max)
+        }
     }
 
     /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow

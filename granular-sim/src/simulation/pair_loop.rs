@@ -71,7 +71,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             };
             work.push((range, own, own_records, part));
         }
-        crate::parallel::for_each_mut(&mut work, &|(range, histories, records, part)| {
+        let serial = pairs.len() <= SERIAL_PAIRS;
+        crate::parallel::for_each_mut(&mut work, serial, &|(range, histories, records, part)| {
             part.clear(n);
             let start = range.start;
             // Pairs before `own_from` finish the chunk the previous part began.
@@ -327,6 +328,11 @@ pub(super) struct PairForce {
 /// order, then over chunks in order) do not depend on the number of threads, nor on the
 /// [`SCATTER_PARTS`] the loop runs in.
 pub(super) const PAIR_CHUNK: usize = 2048;
+
+/// Up to this many pairs the pair loop's parts run one after the other on the calling thread
+/// (the same arithmetic): a second thread gains less than the hand-off costs there (measured
+/// in `benches/RESULTS.md`, "Small simulations on the calling thread").
+pub(super) const SERIAL_PAIRS: usize = 1024;
 
 /// Pairs per block of the pair loop's two passes (the separations, then the pairs in overlap and
 /// the contacts that opened): both passes read the same block's grains and histories. What the

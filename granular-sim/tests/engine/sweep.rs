@@ -57,7 +57,7 @@ impl Checkpointed {
             &self.template,
             Some(&self.path),
             PointCheckpoints {
-                every: std::time::Duration::ZERO,
+                every: running_point_checkpoints(halt_after),
                 halt_after,
             },
             |_| Ok(()),
@@ -76,6 +76,17 @@ impl Checkpointed {
             |_| Ok(()),
         )
         .unwrap()
+    }
+}
+
+/// How often a test's sweep checkpoints its running point: after every step where it is to halt
+/// (so that it halts `k` steps into the point), never where it runs to its end (a shear run's
+/// unit is one step, and a checkpoint a step was half of these tests' time; a run that is not to
+/// halt is judged by its summaries, and by the point files it reads and removes).
+pub(crate) fn running_point_checkpoints(halt_after: Option<(usize, usize)>) -> std::time::Duration {
+    match halt_after {
+        Some(_) => std::time::Duration::ZERO,
+        None => std::time::Duration::MAX,
     }
 }
 

@@ -148,7 +148,7 @@ fn a_sweep_between_walls_is_its_points_and_resumes() {
             &template,
             Some(&path),
             PointCheckpoints {
-                every: std::time::Duration::ZERO,
+                every: crate::sweep::running_point_checkpoints(halt_after),
                 halt_after,
             },
             |_| Ok(()),
