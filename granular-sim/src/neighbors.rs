@@ -117,9 +117,8 @@ impl NeighborList {
         let bin_of = |p: &Vector| flat([bin_along(0, p.x), bin_along(1, p.y), bin_along(2, p.z)]);
         // The grains of each bin, in grain order: a counting sort into one flat array.
         let bin_count = bins[0] * bins[1] * bins[2];
-        // Grains by fixed chunks in parallel, each chunk's pairs in order, the chunks joined in
-        // order: the list does not depend on the number of threads. One chunk is built on the
-        // calling thread (a hand-off costs more than a second thread gains there).
+        // Grains by fixed chunks (tasks) in parallel; as few grains as one task are done on the
+        // calling thread, where a hand-off to the pool would cost more than it gains.
         const GRAINS_PER_TASK: usize = 512;
         let serial = n <= GRAINS_PER_TASK;
         let home: Vec<usize> = if serial {
@@ -141,6 +140,8 @@ impl NeighborList {
             filled[b] += 1;
         }
         let bin_members = |b: usize| &members[start[b]..start[b + 1]];
+        // Each task's pairs in order, the tasks joined in order: the list does not depend on the
+        // number of threads.
         let chunk_pairs = |c: usize| {
             let mut pairs = Vec::new();
             let mut candidates = Vec::new();

@@ -336,9 +336,11 @@ impl SecondKick {
             };
         let chunks: Vec<(Option<usize>, GrainSums)> = if on_the_caller(grain_count) {
             let loads = ((&mut force[..], &mut torque[..]), &mut counts[..]);
-            let grains = (&mut velocity[..], &mut angular_velocity[..]);
-            let parts = (&mut first.load[..], &mut second.load[..]);
-            vec![chunk((0, (((loads, grains.0), grains.1), parts)))]
+            let grains = ((loads, &mut velocity[..]), &mut angular_velocity[..]);
+            vec![chunk((
+                0,
+                (grains, (&mut first.load[..], &mut second.load[..])),
+            ))]
         } else {
             let parts = first
                 .load

@@ -26,8 +26,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// The pair loop over the packed grains: forces scattered into the parts' per-grain
-    /// buffers (gathered by the caller with [`gather`]), the springs advanced or held,
-    /// the contact sums formed, records kept when [`Simulation::record_contacts`] is set.
+    /// buffers (gathered, and left zero, by the second kick or [`gather_loads`], each grain with
+    /// [`take_loads`]), the springs advanced or held, the contact sums formed, records kept when
+    /// [`Simulation::record_contacts`] is set.
     ///
     /// The pairs are split into [`SCATTER_PARTS`] fixed parts run in parallel, each scattering
     /// into its own buffers in pair order; the sums are formed by fixed chunks of
@@ -331,7 +332,7 @@ pub(super) const PAIR_CHUNK: usize = 2048;
 
 /// Up to this many pairs the pair loop's parts run one after the other on the calling thread
 /// (the same arithmetic): a second thread gains less than the hand-off costs there (measured
-/// in `benches/RESULTS.md`, "Small simulations on the calling thread").
+/// in `benches/RESULTS.md`, "Small simulations on the calling thread, and no zeroing pass").
 pub(super) const SERIAL_PAIRS: usize = 1024;
 
 /// Pairs per block of the pair loop's two passes (the separations, then the pairs in overlap and

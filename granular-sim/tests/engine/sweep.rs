@@ -79,10 +79,10 @@ impl Checkpointed {
     }
 }
 
-/// How often a test's sweep checkpoints its running point: after every step where it is to halt
-/// (so that it halts `k` steps into the point), never where it runs to its end (a shear run's
-/// unit is one step, and a checkpoint a step was half of these tests' time; a run that is not to
-/// halt is judged by its summaries, and by the point files it reads and removes).
+/// How often a test's sweep checkpoints its running point: after every unit where it is to halt
+/// (so that it halts `k` units into the point), never where it runs to its end (a shear run's
+/// unit is one step, and a checkpoint a step was half of the longest such test's time; a run
+/// that is not to halt is judged by its summaries, and by the point files it reads and removes).
 pub(crate) fn running_point_checkpoints(halt_after: Option<(usize, usize)>) -> std::time::Duration {
     match halt_after {
         Some(_) => std::time::Duration::ZERO,
