@@ -19,6 +19,7 @@ pub mod collisions;
 pub mod findings;
 pub mod plan;
 pub mod replicas;
+mod schedule;
 pub mod series;
 pub mod status;
 pub mod transient;

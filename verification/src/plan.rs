@@ -11,7 +11,6 @@ use granular_sim::measure::summary::ShearSummary;
 use granular_sim::presets::{Preset, PresetName};
 use granular_sim::protocol::shear::ShearRun;
 use granular_sim::protocol::transient::TransientRun;
-use rayon::prelude::*;
 use serde::Serialize;
 
 /// What to run.
@@ -158,7 +157,9 @@ impl Data {
 }
 
 /// Run the sweeps (presets and their replicas in parallel) and the transient; `progress` is
-/// told each point. With `checkpoints`, each sweep saves its state after every point into that
+/// told each point. The series' sweeps begin first, in their order (they are small, so that an
+/// invocation stopped early has them), then the rest, the most grain-steps first; each thread
+/// of the pool takes the next job as it finishes one. With `checkpoints`, each sweep saves its state after every point into that
 /// folder (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...) and its
 /// running point beside it (`sweep-ds1.point.json`) every
 /// [`granular_sim::protocol::sweep::POINT_CHECKPOINT_EVERY`], the transient into
@@ -196,7 +197,6 @@ pub fn collect(
             plan.replicas
         ))
     })?;
-    // The series first: their sweeps are small, so that an invocation stopped early has them.
     let jobs: Vec<Job> = (0..plan.series.len())
         .map(Job::Series)
         .chain(
@@ -206,6 +206,30 @@ pub fn collect(
         )
         .chain(std::iter::once(Job::Transient))
         .collect();
+    // What orders the jobs after the series: the grain-steps of each at its least strains (zero
+    // where the preset is unknown: the job says why when it runs).
+    let grain_steps = |job: &Job| -> f64 {
+        match job {
+            Job::Sweep(name, replica_seed) => Preset::new(*name).map_or(0.0, |preset| {
+                let run = |inertial: f64| ShearRun {
+                    inertial,
+                    seed: *replica_seed,
+                    ..plan.template
+                };
+                let strain = plan.template.transient_strain + plan.template.strain;
+                let steps: f64 = (plan.inertial.iter())
+                    .map(|&i| strain * run(i).steps_per_strain(&preset))
+                    .sum();
+                steps * plan.template.particles as f64
+            }),
+            Job::Transient => Preset::new(PresetName::Ds1).map_or(0.0, |preset| {
+                plan.transient.least_steps(&preset) * plan.transient.particles as f64
+            }),
+            Job::Series(_) => 0.0,
+        }
+    };
+    let costs: Vec<f64> = jobs.iter().map(grain_steps).collect();
+    let order = crate::schedule::longest_first(&costs, plan.series.len());
     // One sweep of the plan's I, checkpointed in `file` of the folder, each point told.
     let sweep_points = |preset: &Preset, template: &ShearRun, file: &str, label: &str| {
         granular_sim::protocol::sweep::resumable_points(
@@ -242,9 +266,11 @@ pub fn collect(
         )?
         .ok_or_else(|| Error::Invalid(format!("{label}: the sweep halted")))
     };
-    let results: Vec<Result<Outcome, Error>> = jobs
-        .par_iter()
-        .map(|job| match job {
+    let run = |k: usize| -> Result<Outcome, Error> {
+        let Some(job) = jobs.get(k) else {
+            return Err(Error::Invalid(format!("job {k} of {}", jobs.len())));
+        };
+        match job {
             Job::Sweep(name, replica_seed) => {
                 let preset = Preset::new(*name)?;
                 let file = sweep_file(*name, *replica_seed, seed);
@@ -295,8 +321,9 @@ pub fn collect(
                 progress("transient done");
                 Ok(Outcome::Transient(Box::new(report)))
             }
-        })
-        .collect();
+        }
+    };
+    let results = crate::schedule::pull_in_order(&order, &run);
     let mut runs: Vec<(PresetName, Vec<ShearSummary>)> = Vec::new();
     let mut report = None;
     let mut series = Vec::new();

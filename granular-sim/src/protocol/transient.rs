@@ -75,13 +75,9 @@ impl TransientRun {
     /// times its least strain) at the slow rate, then the record at the fast one, at the time
     /// step of [`prepare`](crate::protocol::prepare::prepare) and the mixture's equivalent diameter.
     pub fn check_steps(&self, preset: &Preset) -> Result<(), SimError> {
-        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, preset.pressure);
-        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles, self.seed);
-        // Steps per unit strain at inertial number I: H / (V dt), V = I H sqrt(P / rho) / d.
-        let per_strain =
-            |inertial: f64| d * (preset.density / preset.pressure).sqrt() / (inertial * dt);
         let preshear = 10.0 * self.preshear_strain.max(1.0);
-        let longest = preshear * per_strain(self.from) + self.strain * per_strain(self.to);
+        let longest = preshear * self.steps_per_strain(preset, self.from)
+            + self.strain * self.steps_per_strain(preset, self.to);
         crate::limits::check_steps(
             longest,
             self.max_steps,
@@ -92,6 +88,22 @@ impl TransientRun {
                 crate::limits::show(self.to)
             ),
         )
+    }
+
+    /// The fewest steps the run takes: the pre-shear's least strain at the slow rate, then the
+    /// record at the fast one (what orders a plan's jobs, the longest first).
+    pub fn least_steps(&self, preset: &Preset) -> f64 {
+        self.preshear_strain * self.steps_per_strain(preset, self.from)
+            + self.strain * self.steps_per_strain(preset, self.to)
+    }
+
+    /// Steps per unit strain at inertial number `inertial`, before the packing is made:
+    /// `H / (V dt)` with the walls' speed `V = I H sqrt(P / rho) / d`, at the time step of
+    /// [`prepare`](crate::protocol::prepare::prepare) and the mixture's equivalent diameter.
+    pub fn steps_per_strain(&self, preset: &Preset, inertial: f64) -> f64 {
+        let dt = self.dt_fraction * crate::protocol::prepare::contact_time(preset, preset.pressure);
+        let d = crate::protocol::prepare::mixture_diameter(preset, self.particles, self.seed);
+        d * (preset.density / preset.pressure).sqrt() / (inertial * dt)
     }
 
     /// Check every value against its limit.

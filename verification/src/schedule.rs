@@ -1,0 +1,120 @@
+//! How a plan's jobs share the pool's threads: each thread takes the next job not yet begun as
+//! soon as it finishes one, the jobs begun in a fixed order, the longest first. Rayon's split
+//! of a slice in halves hands each thread its half up front: with the suite's four jobs, one
+//! thread ran DS1 then DS2 while the other ran DS3 then the transient and sat idle for the
+//! last third. Where the jobs run changes none of their results: each job's arithmetic does not
+//! depend on the number of threads it is given.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The order to begin `costs.len()` jobs in: the first `leading` in their own order, then the
+/// rest by decreasing cost (equal or incomparable costs in their own order).
+pub(crate) fn longest_first(costs: &[f64], leading: usize) -> Vec<usize> {
+    let leading = leading.min(costs.len());
+    let mut rest: Vec<usize> = (leading..costs.len()).collect();
+    // `total_cmp` orders NaN above every number: an unknown cost goes first, not lost.
+    rest.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]));
+    (0..leading).chain(rest).collect()
+}
+
+/// `work(k)` for every `k` in `order` (a permutation of `0..order.len()`: [`longest_first`]),
+/// one job at a time on each thread of the current pool, each thread taking the next of `order`
+/// as it finishes one; the results in the order of `k`. A `k` out of range or repeated is
+/// skipped: the result then has fewer entries than `order`.
+pub(crate) fn pull_in_order<R: Send>(
+    order: &[usize],
+    work: &(dyn Fn(usize) -> R + Sync),
+) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let taken: Vec<AtomicUsize> = order.iter().map(|_| AtomicUsize::new(0)).collect();
+    let per_thread: Vec<Vec<(usize, R)>> = rayon::broadcast(|_| {
+        let mut done = Vec::new();
+        loop {
+            let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                return done;
+            };
+            let fresh = taken
+                .get(k)
+                .is_some_and(|t| t.fetch_add(1, Ordering::Relaxed) == 0);
+            if fresh {
+                done.push((k, work(k)));
+            }
+        }
+    });
+    let mut all: Vec<(usize, R)> = per_thread.into_iter().flatten().collect();
+    all.sort_by_key(|&(k, _)| k);
+    all.into_iter().map(|(_, r)| r).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+    use std::time::{Duration, Instant};
+
+    #[test]
+    fn the_leading_jobs_first_then_the_longest() {
+        assert_eq!(
+            longest_first(&[1.0, 5.0, 2.0, 9.0, 2.0], 1),
+            [0, 3, 1, 2, 4]
+        );
+        assert_eq!(longest_first(&[1.0, 5.0, 2.0], 0), [1, 2, 0]);
+        assert_eq!(longest_first(&[1.0, 5.0], 7), [0, 1]);
+        assert_eq!(longest_first(&[1.0, f64::NAN, 3.0], 0), [1, 2, 0]);
+        assert!(longest_first(&[], 0).is_empty());
+    }
+
+    /// Every job runs once whatever the threads, its result at its place; on one thread the jobs
+    /// run in the order given.
+    #[test]
+    fn each_job_once_its_result_in_place() {
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let begun = Mutex::new(Vec::new());
+            let order = [3, 0, 4, 1, 2];
+            let results = pool.install(|| {
+                pull_in_order(&order, &|k| {
+                    begun.lock().unwrap().push(k);
+                    10 * k
+                })
+            });
+            assert_eq!(results, [0, 10, 20, 30, 40], "{threads} threads");
+            let mut begun = begun.into_inner().unwrap();
+            if threads == 1 {
+                assert_eq!(begun, order);
+            }
+            begun.sort_unstable();
+            assert_eq!(begun, [0, 1, 2, 3, 4]);
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let results = pool.install(|| pull_in_order(&[1, 1, 9, 0], &|k| k));
+        assert_eq!(results, [0, 1]);
+    }
+
+    /// The suite's four jobs (the times the findings' runs took, scaled down: DS2 the longest,
+    /// then DS1, DS3 and the transient) on two threads end when the slower pair does, DS1 and
+    /// DS3 one after the other: 344 units, where rayon's halves (DS1 then DS2 on one thread)
+    /// take 379. Waking late can only add time: below 379 is the schedule, 35 units (70 ms) of
+    /// margin for the wake-ups.
+    #[test]
+    fn two_threads_end_with_the_slower_pair() {
+        let unit = Duration::from_millis(2);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let costs = [175.0, 204.0, 169.0, 83.0];
+        let order = longest_first(&costs, 0);
+        assert_eq!(order, [1, 0, 2, 3]);
+        let start = Instant::now();
+        pool.install(|| pull_in_order(&order, &|k| std::thread::sleep(unit.mul_f64(costs[k]))));
+        let took = start.elapsed().as_secs_f64() / unit.as_secs_f64();
+        assert!((344.0..379.0).contains(&took), "{took} units");
+    }
+}
