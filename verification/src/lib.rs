@@ -5,6 +5,7 @@
 //!   collects;
 //! - [`series`]: the size and parameter series of the paper-scale reproduction;
 //! - [`replicas`]: whether the block errors account for the scatter between replicas;
+//! - [`schedule`]: how the plan's jobs share the threads, the longest first;
 //! - [`status`]: where a reproduction stands, read from its checkpoints;
 //! - [`transient`]: the transient's analysis (the fits of Eqs. 10 and 11, Eq. 6);
 //! - [`findings`]: each of the paper's seven findings judged once, by one `check`;
@@ -19,7 +20,7 @@ pub mod collisions;
 pub mod findings;
 pub mod plan;
 pub mod replicas;
-mod schedule;
+pub mod schedule;
 pub mod series;
 pub mod status;
 pub mod transient;

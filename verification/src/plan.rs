@@ -159,9 +159,10 @@ impl Data {
 /// Run the sweeps (presets and their replicas in parallel) and the transient; `progress` is
 /// told each point. The series' sweeps begin first, in their order (they are small, so that an
 /// invocation stopped early has them), then the rest, the most grain-steps first; each thread
-/// of the pool takes the next job as it finishes one. With `checkpoints`, each sweep saves its state after every point into that
-/// folder (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...) and its
-/// running point beside it (`sweep-ds1.point.json`) every
+/// of the pool takes the next job as it finishes one ([`crate::schedule`]). With
+/// `checkpoints`, each sweep saves its state after every point into that folder
+/// (`sweep-ds1.json`, the replicas beyond the first `sweep-ds1-seed2.json`, ...) and its running
+/// point beside it (`sweep-ds1.point.json`) every
 /// [`granular_sim::protocol::sweep::POINT_CHECKPOINT_EVERY`], the transient into
 /// `transient.json` as often and once finished, and each resumes from its file.
 pub fn collect(

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The order to begin `costs.len()` jobs in: the first `leading` in their own order, then the
 /// rest by decreasing cost (equal or incomparable costs in their own order).
-pub(crate) fn longest_first(costs: &[f64], leading: usize) -> Vec<usize> {
+pub fn longest_first(costs: &[f64], leading: usize) -> Vec<usize> {
     let leading = leading.min(costs.len());
     let mut rest: Vec<usize> = (leading..costs.len()).collect();
     // `total_cmp` orders NaN above every number: an unknown cost goes first, not lost.
@@ -21,10 +21,7 @@ pub(crate) fn longest_first(costs: &[f64], leading: usize) -> Vec<usize> {
 /// one job at a time on each thread of the current pool, each thread taking the next of `order`
 /// as it finishes one; the results in the order of `k`. A `k` out of range or repeated is
 /// skipped: the result then has fewer entries than `order`.
-pub(crate) fn pull_in_order<R: Send>(
-    order: &[usize],
-    work: &(dyn Fn(usize) -> R + Sync),
-) -> Vec<R> {
+pub fn pull_in_order<R: Send>(order: &[usize], work: &(dyn Fn(usize) -> R + Sync)) -> Vec<R> {
     let next = AtomicUsize::new(0);
     let taken: Vec<AtomicUsize> = order.iter().map(|_| AtomicUsize::new(0)).collect();
     let per_thread: Vec<Vec<(usize, R)>> = rayon::broadcast(|_| {
