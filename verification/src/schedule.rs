@@ -97,11 +97,11 @@ mod tests {
     /// The suite's four jobs (the times the findings' runs took, scaled down: DS2 the longest,
     /// then DS1, DS3 and the transient) on two threads end when the slower pair does, DS1 and
     /// DS3 one after the other: 344 units, where rayon's halves (DS1 then DS2 on one thread)
-    /// take 379. Waking late can only add time: below 379 is the schedule, 35 units (70 ms) of
+    /// take 379. Waking late can only add time: below 379 is the schedule, 35 units (140 ms) of
     /// margin for the wake-ups.
     #[test]
     fn two_threads_end_with_the_slower_pair() {
-        let unit = Duration::from_millis(2);
+        let unit = Duration::from_millis(4);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
