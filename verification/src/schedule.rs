@@ -1,18 +1,18 @@
 //! How a plan's jobs share the pool's threads: each thread takes the next job not yet begun as
 //! soon as it finishes one, the jobs begun in a fixed order, the longest first. Rayon's split
 //! of a slice in halves hands each thread its half up front: with the suite's four jobs, one
-//! thread ran DS1 then DS2 while the other ran DS3 then the transient and sat idle for the
-//! last third. Where the jobs run changes none of their results: each job's arithmetic does not
+//! thread ran DS1 then DS2 while the other ran DS3 then the transient and then sat idle
+//! (benches/RESULTS.md, the test suite's time). Where the jobs run changes none of their results: each job's arithmetic does not
 //! depend on the number of threads it is given.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The order to begin `costs.len()` jobs in: the first `leading` in their own order, then the
-/// rest by decreasing cost (equal or incomparable costs in their own order).
+/// rest by decreasing cost (equal costs in their own order).
 pub fn longest_first(costs: &[f64], leading: usize) -> Vec<usize> {
     let leading = leading.min(costs.len());
     let mut rest: Vec<usize> = (leading..costs.len()).collect();
-    // `total_cmp` orders NaN above every number: an unknown cost goes first, not lost.
+    // `total_cmp` orders a positive NaN above every number: an unknown cost goes first.
     rest.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]));
     (0..leading).chain(rest).collect()
 }
