@@ -230,7 +230,6 @@ pub fn collect(
         }
     };
     let costs: Vec<f64> = jobs.iter().map(grain_steps).collect();
-    let order = crate::schedule::longest_first(&costs, plan.series.len());
     // One sweep of the plan's I, checkpointed in `file` of the folder, each point told.
     let sweep_points = |preset: &Preset, template: &ShearRun, file: &str, label: &str| {
         granular_sim::protocol::sweep::resumable_points(
@@ -324,7 +323,7 @@ pub fn collect(
             }
         }
     };
-    let results = crate::schedule::pull_in_order(&order, &run);
+    let results = crate::schedule::run_longest_first(&costs, plan.series.len(), &run);
     let mut runs: Vec<(PresetName, Vec<ShearSummary>)> = Vec::new();
     let mut report = None;
     let mut series = Vec::new();

@@ -17,26 +17,22 @@ pub fn longest_first(costs: &[f64], leading: usize) -> Vec<usize> {
     (0..leading).chain(rest).collect()
 }
 
-/// `work(k)` for every `k` in `order` (a permutation of `0..order.len()`: [`longest_first`]),
-/// one job at a time on each thread of the current pool, each thread taking the next of `order`
-/// as it finishes one; the results in the order of `k`. A `k` out of range or repeated is
-/// skipped: the result then has fewer entries than `order`.
-pub fn pull_in_order<R: Send>(order: &[usize], work: &(dyn Fn(usize) -> R + Sync)) -> Vec<R> {
+/// `work(k)` for every job `k < costs.len()`, one job at a time on each thread of the current
+/// pool, the jobs begun in [`longest_first`]'s order and each thread taking the next as it
+/// finishes one; the results in the order of `k`.
+pub fn run_longest_first<R: Send>(
+    costs: &[f64],
+    leading: usize,
+    work: &(dyn Fn(usize) -> R + Sync),
+) -> Vec<R> {
+    let order = longest_first(costs, leading);
     let next = AtomicUsize::new(0);
-    let taken: Vec<AtomicUsize> = order.iter().map(|_| AtomicUsize::new(0)).collect();
     let per_thread: Vec<Vec<(usize, R)>> = rayon::broadcast(|_| {
         let mut done = Vec::new();
-        loop {
-            let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) else {
-                return done;
-            };
-            let fresh = taken
-                .get(k)
-                .is_some_and(|t| t.fetch_add(1, Ordering::Relaxed) == 0);
-            if fresh {
-                done.push((k, work(k)));
-            }
+        while let Some(&k) = order.get(next.fetch_add(1, Ordering::Relaxed)) {
+            done.push((k, work(k)));
         }
+        done
     });
     let mut all: Vec<(usize, R)> = per_thread.into_iter().flatten().collect();
     all.sort_by_key(|&(k, _)| k);
@@ -62,18 +58,18 @@ mod tests {
     }
 
     /// Every job runs once whatever the threads, its result at its place; on one thread the jobs
-    /// run in the order given.
+    /// run longest first.
     #[test]
     fn each_job_once_its_result_in_place() {
+        let costs = [4.0, 2.0, 1.0, 5.0, 3.0];
         for threads in [1, 2, 3] {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap();
             let begun = Mutex::new(Vec::new());
-            let order = [3, 0, 4, 1, 2];
             let results = pool.install(|| {
-                pull_in_order(&order, &|k| {
+                run_longest_first(&costs, 0, &|k| {
                     begun.lock().unwrap().push(k);
                     10 * k
                 })
@@ -81,17 +77,11 @@ mod tests {
             assert_eq!(results, [0, 10, 20, 30, 40], "{threads} threads");
             let mut begun = begun.into_inner().unwrap();
             if threads == 1 {
-                assert_eq!(begun, order);
+                assert_eq!(begun, [3, 0, 4, 1, 2]);
             }
             begun.sort_unstable();
             assert_eq!(begun, [0, 1, 2, 3, 4]);
         }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        let results = pool.install(|| pull_in_order(&[1, 1, 9, 0], &|k| k));
-        assert_eq!(results, [0, 1]);
     }
 
     /// The suite's four jobs (the times the findings' runs took, scaled down: DS2 the longest,
@@ -107,10 +97,11 @@ mod tests {
             .build()
             .unwrap();
         let costs = [175.0, 204.0, 169.0, 83.0];
-        let order = longest_first(&costs, 0);
-        assert_eq!(order, [1, 0, 2, 3]);
+        assert_eq!(longest_first(&costs, 0), [1, 0, 2, 3]);
         let start = Instant::now();
-        pool.install(|| pull_in_order(&order, &|k| std::thread::sleep(unit.mul_f64(costs[k]))));
+        pool.install(|| {
+            run_longest_first(&costs, 0, &|k| std::thread::sleep(unit.mul_f64(costs[k])))
+        });
         let took = start.elapsed().as_secs_f64() / unit.as_secs_f64();
         assert!((344.0..379.0).contains(&took), "{took} units");
     }
