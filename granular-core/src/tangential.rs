@@ -83,6 +83,11 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
     fn at_rest(history: &Self::History) -> bool {
         *history == Self::History::default()
     }
+    /// The history of the same contact seen from its other grain, for the pair `(j, i)` when
+    /// it was kept for `(i, j)` (a renumbering of the grains can swap a pair's order): the
+    /// vectors it holds on i are negated (exactly: IEEE negation only flips the sign), its
+    /// scalars kept.
+    fn reversed(history: &Self::History) -> Self::History;
     /// Tangential force on i (step 1-5 above), booking the tangential ledger channels.
     /// `scale` is the normal model's `s`, `normal_force` the normal force magnitude with its
     /// damping part (the Coulomb limit is `mu_p |normal_force|`, as LAMMPS).
@@ -148,6 +153,7 @@ impl TangentialModel for Frictionless {
     const NAME: &'static str = "none";
     const HISTORY_LEN: usize = 0;
     const EXERTS_TORQUE: bool = false;
+    fn reversed(_: &()) {}
     #[inline]
     fn force<B: Bookkeeping>(
         &self,
@@ -234,6 +240,13 @@ impl TangentialModel for HistorySpring {
     fn at_rest(history: &SpringHistory) -> bool {
         let d = &history.displacement;
         (d.x.to_bits() | d.y.to_bits() | d.z.to_bits() | history.scale.to_bits()) << 1 == 0
+    }
+
+    fn reversed(history: &SpringHistory) -> SpringHistory {
+        SpringHistory {
+            displacement: -history.displacement,
+            scale: history.scale,
+        }
     }
 
     #[inline]
@@ -411,6 +424,13 @@ impl TangentialModel for Mindlin {
     type History = MindlinHistory;
     const NAME: &'static str = "mindlin";
     const HISTORY_LEN: usize = 4;
+
+    fn reversed(history: &MindlinHistory) -> MindlinHistory {
+        MindlinHistory {
+            force: -history.force,
+            contact_radius: history.contact_radius,
+        }
+    }
 
     #[inline]
     fn force<B: Bookkeeping>(

@@ -101,6 +101,39 @@ proptest! {
         prop_assert!((outs.force + out.force).norm() <= 1e-9 * (1.0 + out.force.norm()));
     }
 
+    /// `TangentialModel::reversed` is the history seen from the other grain: the pair (j, i)
+    /// evaluated with the reversed history gives minus the force of (i, j), and its history
+    /// after the step is the reversed one of (i, j)'s, for the history spring and Mindlin,
+    /// stuck and sliding. The same arithmetic with every vector's sign flipped, up to the
+    /// order of a few sums: bounded at 1e-12 of the scales (rounding is 1e-16 relative).
+    #[test]
+    fn a_reversed_history_is_the_contact_seen_from_the_other_grain((i, j) in pair(), xi in vector(1e-2)) {
+        fn check<T: TangentialModel>(
+            law: ContactLaw<Hertz, Viscoelastic, T>,
+            (i, j): (&Body, &Body),
+            history: T::History,
+            held: fn(&T::History) -> Vector,
+        ) -> Result<(), TestCaseError> {
+            let k = ContactKinematics::between(i, j, 1e-4).unwrap();
+            let ks = ContactKinematics::between(j, i, 1e-4).unwrap();
+            let (mut h, mut hs) = (history, T::reversed(&history));
+            let out = law.evaluate(&k, &mut h);
+            let outs = law.evaluate(&ks, &mut hs);
+            let scale = 1.0 + out.force.norm();
+            prop_assert!((outs.force + out.force).norm() <= 1e-12 * scale);
+            let after = held(&T::reversed(&h)) - held(&hs);
+            prop_assert!(after.norm() <= 1e-12 * (1e-3 + held(&h).norm()), "{after}");
+            prop_assert_eq!(T::reversed(&T::reversed(&h)), h);
+            Ok(())
+        }
+        let k = ContactKinematics::between(&i, &j, 1e-4).unwrap();
+        check(ds1(), (&i, &j), history(xi, &k.normal, 0.0), |h| h.displacement)?;
+        let mindlin = ContactLaw::new(Hertz::new(1e5).unwrap(), Viscoelastic::new(2000.0).unwrap(), Mindlin::new(1e5, 1000.0, 0.4).unwrap());
+        let held = (xi - k.normal * xi.dot(&k.normal)) * 1e2;
+        let radius = (k.overlap * k.effective_radius).sqrt();
+        check(mindlin, (&i, &j), granular_core::MindlinHistory { force: held, contact_radius: radius }, |h| h.force)?;
+    }
+
     /// Coulomb: |F_t| <= mu_p |F_n| (to rounding), for the history spring and Mindlin.
     #[test]
     fn tangential_force_within_the_coulomb_cone((i, j) in pair(), xi in vector(1e-2)) {

@@ -4,7 +4,9 @@ use crate::args::*;
 use crate::error::Error;
 use crate::with_threads;
 use granular_sim::SimError;
+use granular_sim::names::Named as _;
 use granular_sim::presets::{Preset, PresetName};
+use granular_sim::protocol::bench::ScalingOrder;
 
 #[derive(clap::Args)]
 pub(crate) struct BenchArgs {
@@ -119,6 +121,10 @@ pub(crate) struct ScalingArgs {
     /// Threads of the force loop.
     #[arg(long, default_value_t = 1)]
     pub(crate) threads: usize,
+    /// The grains' numbering: tiled (each copy's together), mixed (at random, as a long run
+    /// mixes them), sorted (mixed, then renumbered in spatial order as a run's sorts do).
+    #[arg(long, value_parser = named::<ScalingOrder>(), default_value = "tiled")]
+    pub(crate) order: ScalingOrder,
     /// One JSON object per size, one per line.
     #[arg(long)]
     pub(crate) json: bool,
@@ -132,12 +138,15 @@ pub(crate) fn run_scaling(args: &ScalingArgs) -> Result<(), Error> {
             granular_sim::protocol::bench::SCALING_BASE,
             &args.sizes,
             args.steps,
+            args.order,
         )
     })?;
     if !args.json {
         println!(
-            "# granular scaling: {} thread(s), {} steps each\n| N | neighbour build, ns per grain | step, ns per grain | contacts per grain |\n|---|---|---|---|",
-            args.threads, args.steps
+            "# granular scaling: {} thread(s), {} steps each, grains {}\n| N | neighbour build, ns per grain | step, ns per grain | contacts per grain |\n|---|---|---|---|",
+            args.threads,
+            args.steps,
+            args.order.name()
         );
     }
     for r in rows {

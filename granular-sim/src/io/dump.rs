@@ -1,5 +1,7 @@
 //! LAMMPS-style text dumps (`dump custom ... id type radius x y z vx vy vz omegax omegay
-//! omegaz`), one frame every so many steps, which OVITO and LAMMPS's own tools read. Types: 1
+//! omegaz`), one frame every so many steps, which OVITO and LAMMPS's own tools read. `id` is the
+//! grain's identifier plus one, the same grain in every frame however the run renumbers its
+//! grains ([`crate::state::grains::Grains::id_of`]). Types: 1
 //! flowing grains, 2 bottom-wall grains, 3 top-wall grains. Under Lees-Edwards the box is
 //! triclinic (`ITEM: BOX BOUNDS xy xz yz`, tilt `xy` the current image offset), so that a viewer
 //! draws the sheared images where they are; between walls it is orthogonal, fixed in y.
@@ -103,7 +105,7 @@ impl Dump {
             let _ = writeln!(
                 text,
                 "{} {kind} {} {} {} {} {} {} {} {} {} {}",
-                i + 1,
+                g.id_of(i) + 1,
                 g.radius[i],
                 p.x,
                 p.y,

@@ -181,7 +181,7 @@ pub fn export_lammps(
         let _ = writeln!(
             data,
             "{} 1 {} {} {} {} {}",
-            i + 1,
+            g.id_of(i) + 1,
             2.0 * g.radius[i],
             g.mass[i] / volume,
             p.x,
@@ -195,7 +195,7 @@ pub fn export_lammps(
         let _ = writeln!(
             data,
             "{} {} {} {} {} {} {}",
-            i + 1,
+            g.id_of(i) + 1,
             v.x,
             v.y,
             v.z,
@@ -290,11 +290,46 @@ pub fn copies_for(particles: usize, base: usize) -> [usize; 3] {
     best
 }
 
+/// The numbering of the grains `granular scaling` times.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(into = "&'static str")]
+pub enum ScalingOrder {
+    /// As tiled: each copy's grains together, in the prepared packing's spatial order.
+    #[default]
+    Tiled,
+    /// Numbered at random (seeded): the order a long run mixes its grains into.
+    Mixed,
+    /// Numbered at random, then renumbered in spatial order by the simulation
+    /// ([`crate::simulation::Simulation::sort_grains`]): what the run's sorts give it.
+    Sorted,
+}
+
+crate::named!(ScalingOrder, "grain order", Tiled => "tiled", Mixed => "mixed", Sorted => "sorted");
+
+/// The grains of `sim` numbered at random (a seeded shuffle, the same on every machine).
+fn mixed(sim: &PresetSimulation) -> Result<PresetSimulation, SimError> {
+    let mut random = crate::state::packing::Random::new(1);
+    let mut order: Vec<usize> = (0..sim.grains().len()).collect();
+    for i in (1..order.len()).rev() {
+        let k = ((random.uniform() * (i + 1) as f64) as usize).min(i);
+        order.swap(i, k);
+    }
+    crate::simulation::Simulation::new(
+        *sim.law(),
+        *sim.cell(),
+        sim.grains().permuted(&order),
+        sim.dt(),
+        sim.skin(),
+    )
+}
+
 /// One size of `granular scaling`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ScalingRow {
     /// Grains.
     pub particles: usize,
+    /// Their numbering.
+    pub order: ScalingOrder,
     /// Seconds per neighbour build, per grain (nanoseconds).
     pub build_ns_per_grain: f64,
     /// Seconds per step, per grain (nanoseconds).
@@ -309,13 +344,15 @@ pub struct ScalingRow {
 pub const SCALING_BASE: usize = 1000;
 
 /// Cost of one neighbour build and of one step per grain at each of `sizes` (a prepared
-/// packing of `base` grains tiled, in shear at I = 0.1), `steps` steps each. `granular scaling`
-/// tiles [`SCALING_BASE`] grains.
+/// packing of `base` grains tiled, in shear at I = 0.1, its grains numbered in `order`),
+/// `steps` steps each, the simulation's own sorts off. `granular scaling` tiles
+/// [`SCALING_BASE`] grains.
 pub fn scaling(
     preset: &Preset,
     base: usize,
     sizes: &[usize],
     steps: u64,
+    order: ScalingOrder,
 ) -> Result<Vec<ScalingRow>, SimError> {
     if steps == 0 {
         return Err(SimError::Invalid(
@@ -331,6 +368,13 @@ pub fn scaling(
         .iter()
         .map(|&particles| {
             let mut sim = tiled_shear(preset, &packing, copies_for(particles, base), 0.1)?;
+            if order != ScalingOrder::Tiled {
+                sim = mixed(&sim)?;
+            }
+            if order == ScalingOrder::Sorted {
+                sim.sort_grains();
+            }
+            sim.set_sort_interval(Some(0));
             sim.set_record_contacts(false);
             let n = sim.grains().len();
             let started = std::time::Instant::now();
@@ -351,6 +395,7 @@ pub fn scaling(
             let step = started.elapsed().as_secs_f64() / steps as f64;
             Ok(ScalingRow {
                 particles: n,
+                order,
                 build_ns_per_grain: 1e9 * build / n as f64,
                 step_ns_per_grain: 1e9 * step / n as f64,
                 contacts_per_grain: sim.contact_sums().contacts as f64 / n as f64,

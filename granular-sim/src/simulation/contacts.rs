@@ -35,7 +35,8 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             .collect();
     }
 
-    /// The history of pair `(i, j)` (`i < j`), when the pair is in the neighbour list.
+    /// The history of pair `(i, j)` (`i < j`, the current numbering: [`Grains::index_of`] finds
+    /// a grain by its identifier), seen from `i`, when the pair is in the neighbour list.
     pub fn history(&self, i: u32, j: u32) -> Option<T::History> {
         let k = self.neighbors.pairs.binary_search(&(i, j)).ok()?;
         self.histories.get(k).copied()
@@ -56,6 +57,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.histories
             .iter_mut()
             .for_each(|h| *h = T::History::default());
+    }
+
+    /// The neighbour-list skin.
+    pub fn skin(&self) -> f64 {
+        self.neighbors.skin
     }
 
     /// Change the neighbour-list skin; the list is rebuilt at once, histories carried over.

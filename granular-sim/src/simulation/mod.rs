@@ -25,12 +25,15 @@ mod contacts;
 mod controls;
 mod integrate;
 mod observables;
+mod order;
 mod pair_loop;
 mod validate;
 
 pub use controls::{Confinement, PressureControl, Velocities};
 use controls::{control_work, set_wall_velocities};
 use integrate::*;
+use order::Sorting;
+pub use order::{SORT_FROM_GRAINS, SORT_INTERVAL};
 use pair_loop::*;
 pub use pair_loop::{ContactRecord, ContactSums};
 pub use validate::MIN_SOLID_FRACTION;
@@ -115,6 +118,9 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// are of several materials ([`Simulation::set_material_laws`]); empty for one (`law`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     material_laws: Vec<ContactLaw<N, D, T>>,
+    /// When the grains are renumbered in spatial order ([`Simulation::sort_grains`]).
+    #[serde(default, skip_serializing_if = "Sorting::is_default")]
+    sorting: Sorting,
 }
 
 /// What a simulation holds, read without its law's traits.
@@ -129,9 +135,11 @@ impl<N, D, T: TangentialModel> Simulation<N, D, T> {
         &self.cell
     }
 
-    /// The grains (flowing first, then the walls' when there are walls). Read only: grains are
-    /// added or removed by building a new simulation, so every per-grain array keeps their
-    /// count.
+    /// The grains (flowing first, then the walls' when there are walls), in the current
+    /// numbering: a run renumbers them in spatial order now and then
+    /// ([`Simulation::sort_grains`]), and each keeps its identifier ([`Grains::id_of`]). Read
+    /// only: grains are added or removed by building a new simulation, so every per-grain
+    /// array keeps their count.
     pub fn grains(&self) -> &Grains {
         &self.grains
     }
@@ -212,7 +220,7 @@ impl<N, D, T: TangentialModel> Simulation<N, D, T> {
         self.boundary.walls().map_or(self.grains.len(), |w| w.free)
     }
 
-    /// Contact force on grain `i` at the last evaluation.
+    /// Contact force on grain `i` (of the current numbering) at the last evaluation.
     pub fn force(&self, i: usize) -> Vector {
         self.force[i]
     }
@@ -260,6 +268,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pressure_work: 0.0,
             boundary: Boundary::LeesEdwards,
             material_laws: Vec::new(),
+            sorting: Sorting::default(),
         };
         simulation.evaluate_forces_at_rest()?;
         simulation.boundary_power = simulation.boundary_power_now();
@@ -392,7 +401,11 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         };
         self.neighbors.record_shear(self.shear_rate(), dt);
         if self.neighbors.stale_given(largest) {
-            self.rebuild_neighbors();
+            if self.sort_due() {
+                self.sort_grains();
+            } else {
+                self.rebuild_neighbors();
+            }
         }
         self.evaluate_pairs(Springs::Advance)?;
         if let (Some((c, strain)), Some(start), true) = (control, virial_start, booking) {

@@ -424,9 +424,9 @@ pub(super) fn sliding_power(
 /// One contact of the last force evaluation, as measurements need it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactRecord {
-    /// The pair.
+    /// The pair's first grain (an index of the current numbering, `i < j`).
     pub i: usize,
-    /// The pair.
+    /// The pair's second grain.
     pub j: usize,
     /// Branch vector from (the image of) j to i.
     pub branch: Vector,

@@ -73,6 +73,23 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         ] {
             length(what, len, n, "grains")?;
         }
+        if !g.id.is_empty() {
+            length("grains.id", g.id.len(), n, "grains")?;
+            // Each identifier once: a permutation of the indices.
+            let mut seen = vec![false; n];
+            for (i, &id) in g.id.iter().enumerate() {
+                match seen.get_mut(id as usize) {
+                    Some(once) if !*once => *once = true,
+                    _ => {
+                        return Err(invalid(format!(
+                            "grains.id[{i}] = {id}: the identifiers must be 0 to {} (the \
+                             grains), each once",
+                            n - 1
+                        )));
+                    }
+                }
+            }
+        }
         if !self.material_laws.is_empty() {
             let count = self.material_laws.len().isqrt();
             if count * count != self.material_laws.len()

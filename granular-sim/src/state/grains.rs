@@ -19,6 +19,11 @@ pub struct Grains {
     /// of one material (as checkpoints of one material keep it).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub material: Vec<u16>,
+    /// Each grain's identifier, which stays with it when a simulation renumbers its grains in
+    /// spatial order ([`crate::simulation::Simulation::sort_grains`]): what dumps and exports
+    /// write. Empty while every grain's identifier is its index (as until the first sort).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub id: Vec<u32>,
 }
 
 impl Grains {
@@ -38,7 +43,24 @@ impl Grains {
         self.material.get(i).map_or(0, |&m| usize::from(m))
     }
 
-    /// The grains in the order `order` (a permutation of their indices).
+    /// The identifier of grain `i` (its index until the grains are renumbered).
+    #[inline]
+    pub fn id_of(&self, i: usize) -> usize {
+        self.id.get(i).map_or(i, |&id| id as usize)
+    }
+
+    /// The index of the grain identified as `id`, if there is one.
+    pub fn index_of(&self, id: usize) -> Option<usize> {
+        if self.id.is_empty() {
+            (id < self.len()).then_some(id)
+        } else {
+            self.id.iter().position(|&k| k as usize == id)
+        }
+    }
+
+    /// The grains in the order `order` (a permutation of their indices). Identifiers go with
+    /// their grains where they are kept; where they are not, the new indices are the
+    /// identifiers (a new numbering, as a packing's).
     pub fn permuted(&self, order: &[usize]) -> Self {
         Self {
             position: order.iter().map(|&i| self.position[i]).collect(),
@@ -50,6 +72,11 @@ impl Grains {
                 Vec::new()
             } else {
                 order.iter().map(|&i| self.material[i]).collect()
+            },
+            id: if self.id.is_empty() {
+                Vec::new()
+            } else {
+                order.iter().map(|&i| self.id[i]).collect()
             },
         }
     }

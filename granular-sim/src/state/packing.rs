@@ -145,6 +145,7 @@ pub fn tile(
         radius: Vec::with_capacity(count),
         mass: Vec::with_capacity(count),
         material: Vec::new(),
+        id: Vec::new(),
     };
     let l = cell.length;
     for a in 0..copies[0] {
@@ -176,6 +177,12 @@ pub fn tile(
 /// a row, on bins about `width` wide. Neighbours then sit close in memory, and stay close under
 /// shear along x (a row moves as one). The order of grains within a bin is kept.
 pub fn spatial_order(cell: &ShearCell, grains: &Grains, width: f64) -> Grains {
+    grains.permuted(&spatial_permutation(cell, &grains.position, width))
+}
+
+/// The order of [`spatial_order`]: the indices of `positions` sorted by bin (stable, so that
+/// grains of one bin keep their order).
+pub fn spatial_permutation(cell: &ShearCell, positions: &[Vector], width: f64) -> Vec<usize> {
     // A width that is not a positive number gives one bin (the order is kept).
     let width = if width.is_finite() && width > 0.0 {
         width
@@ -189,9 +196,9 @@ pub fn spatial_order(cell: &ShearCell, grains: &Grains, width: f64) -> Grains {
         ((t * count as f64) as usize).min(count - 1)
     };
     let key = |p: &Vector| (bin(p.y, 1, by) * bz + bin(p.z, 2, bz)) * bx + bin(p.x, 0, bx);
-    let mut order: Vec<usize> = (0..grains.len()).collect();
-    order.sort_by_key(|&i| key(&grains.position[i]));
-    grains.permuted(&order)
+    let mut order: Vec<usize> = (0..positions.len()).collect();
+    order.sort_by_key(|&i| key(&positions[i]));
+    order
 }
 
 #[cfg(test)]

@@ -54,10 +54,18 @@ fn shear_residual_falls_with_dt() {
 /// tiles are copies, and the three steps of one homogeneous shear keep them copies up to the
 /// rounding of their shifted positions, which opens or closes no contact unless one lies within
 /// rounding of touching (none does in this seeded packing: 2.275 contacts a grain in both).
+/// Numbered at random, or so and then sorted, the same grains keep the same contacts (the
+/// sums' order changes only their rounding).
 #[test]
 fn scaling_tiles_the_packing() {
+    use granular_sim::protocol::bench::{ScalingOrder, scaling};
     let preset = Preset::named("ds1").unwrap();
-    let rows = granular_sim::protocol::bench::scaling(&preset, 200, &[200, 1600], 2).unwrap();
+    let rows = scaling(&preset, 200, &[200, 1600], 2, ScalingOrder::Tiled).unwrap();
+    for order in [ScalingOrder::Mixed, ScalingOrder::Sorted] {
+        let other = scaling(&preset, 200, &[1600], 2, order).unwrap();
+        assert_eq!(other[0].order, order);
+        assert_eq!(other[0].contacts_per_grain, rows[1].contacts_per_grain);
+    }
     assert_eq!(rows[0].particles, 200);
     assert_eq!(rows[1].particles, 1600);
     for r in &rows {

@@ -13,5 +13,6 @@ mod scene_laws;
 mod scenes;
 mod shear;
 mod simulation;
+mod sorting;
 mod sweep;
 mod walls;
