@@ -110,7 +110,7 @@ pub enum Protocol {
         /// scale `sqrt(P / rho)` of the scene's pressure and mean density.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         normal_speeds: Option<Vec<f64>>,
-        /// Tangential speeds of the contact point, each at least zero. Default [0] (head-on).
+        /// Tangential speeds of the contact point, each at least zero. Default `[0]` (head-on).
         #[serde(default = "head_on")]
         tangential_speeds: Vec<f64>,
         /// Each class against a flat wall of infinite mass. Default false (each pair).

@@ -112,7 +112,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// packing to a solid fraction (`crate::protocol::prepare::bring_to_solid_fraction`). The
     /// forces are those of the last evaluation until the next step's. The work of the strain is
     /// not booked: the ledger is to be reopened after it. Refused between walls, and for a
-    /// strain not finite or beyond [`MAX_STRAIN_PER_STEP`] either way.
+    /// strain not finite or beyond `MAX_STRAIN_PER_STEP` (0.01) either way.
     pub fn strain_isotropically(&mut self, strain: f64) -> Result<(), SimError> {
         if self.boundary != Boundary::LeesEdwards {
             return Err(SimError::Invalid(
@@ -350,7 +350,7 @@ pub(super) fn control_work(strain: f64, virial_start: f64, virial_end: f64) -> f
 
 /// Pressure control: the cell is strained at the rate `rate (P - P_target) / P_target`
 /// (first-order relaxation, time scale 1/rate), positions affinely with it; peculiar velocities
-/// are kept. Its work on the elastic normal forces ([`control_work`]) is booked as boundary
+/// are kept. Its work on the elastic normal forces (`control_work`) is booked as boundary
 /// work.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PressureControl {

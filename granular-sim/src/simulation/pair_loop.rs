@@ -270,7 +270,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// The contacts of the last force evaluation, in pair order. Errors when that evaluation
-    /// kept no records ([`Simulation::record_contacts`] was off).
+    /// kept no records ([`Simulation::set_record_contacts`] had switched them off).
     pub fn contact_records(&self) -> Result<impl Iterator<Item = ContactRecord> + '_, SimError> {
         if self.recorded_at != Some(self.evaluations) {
             return Err(SimError::Invalid(format!(
