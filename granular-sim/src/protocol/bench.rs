@@ -308,12 +308,7 @@ crate::named!(ScalingOrder, "grain order", Tiled => "tiled", Mixed => "mixed", S
 
 /// The grains of `sim` numbered at random (a seeded shuffle, the same on every machine).
 fn mixed(sim: &PresetSimulation) -> Result<PresetSimulation, SimError> {
-    let mut random = crate::state::packing::Random::new(1);
-    let mut order: Vec<usize> = (0..sim.grains().len()).collect();
-    for i in (1..order.len()).rev() {
-        let k = ((random.uniform() * (i + 1) as f64) as usize).min(i);
-        order.swap(i, k);
-    }
+    let order = crate::state::packing::Random::new(1).permutation(sim.grains().len());
     crate::simulation::Simulation::new(
         *sim.law(),
         *sim.cell(),

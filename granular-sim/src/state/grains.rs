@@ -49,7 +49,8 @@ impl Grains {
         self.id.get(i).map_or(i, |&id| id as usize)
     }
 
-    /// The index of the grain identified as `id`, if there is one.
+    /// The index of the grain identified as `id`, if there is one (a search over the grains
+    /// once they are renumbered).
     pub fn index_of(&self, id: usize) -> Option<usize> {
         if self.id.is_empty() {
             (id < self.len()).then_some(id)

@@ -26,6 +26,16 @@ impl Random {
         z ^= z >> 31;
         (z >> 11) as f64 / (1u64 << 53) as f64
     }
+
+    /// A permutation of `0..count` drawn uniformly (Fisher-Yates).
+    pub fn permutation(&mut self, count: usize) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..count).collect();
+        for i in (1..count).rev() {
+            let k = ((self.uniform() * (i + 1) as f64) as usize).min(i);
+            order.swap(i, k);
+        }
+        order
+    }
 }
 
 /// Diameters of `count` grains: half `small`, half `large` by number (the large ones first).
@@ -226,6 +236,20 @@ mod tests {
                 .to_string()
                 .contains("0.74")
         );
+    }
+
+    /// A drawn permutation holds every index once, moves most of them, and is the same from the
+    /// same seed.
+    #[test]
+    fn permutations_are_permutations_and_seeded() {
+        let order = Random::new(4).permutation(1000);
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert!(sorted.iter().enumerate().all(|(k, &i)| i == k));
+        // A uniform permutation fixes one index on average: far fewer than 100.
+        assert!(order.iter().enumerate().filter(|&(k, &i)| i == k).count() < 100);
+        assert_eq!(order, Random::new(4).permutation(1000));
+        assert!(Random::new(4).permutation(0).is_empty());
     }
 
     /// A tiled packing has the contacts of its tile, once per copy, and rejects a sheared cell.

@@ -18,12 +18,7 @@ fn mixed_gas() -> PresetSimulation {
     let (mut cell, grains) = random_loose(&bidisperse(2000, 1.0, 1.2), 1.0, 0.3, 11).unwrap();
     cell.shear_rate = 0.5;
     let mut random = Random::new(3);
-    let mut order: Vec<usize> = (0..grains.len()).collect();
-    for i in (1..order.len()).rev() {
-        let k = ((random.uniform() * (i + 1) as f64) as usize).min(i);
-        order.swap(i, k);
-    }
-    let mut grains = grains.permuted(&order);
+    let mut grains = grains.permuted(&random.permutation(grains.len()));
     let mut v = || Vector::new(random.uniform(), random.uniform(), random.uniform()) * 2.0;
     for i in 0..grains.len() {
         grains.velocity[i] =
