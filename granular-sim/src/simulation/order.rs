@@ -11,9 +11,9 @@ use crate::state::packing::spatial_permutation;
 /// Steps between renumberings where the simulation sorts by default (LAMMPS's default too).
 pub const SORT_INTERVAL: u64 = 1000;
 
-/// The simulations that sort by default: from this many grains, where the state (about 600
-/// bytes a grain) outgrows the caches and a mixed order costs the step its memory's latency
-/// (measured in `benches/RESULTS.md`, "The grains renumbered in spatial order"). Smaller ones
+/// The simulations that sort by default: from this many grains, where the state outgrows the
+/// caches and a mixed order costs the step its memory's latency (measured in
+/// `benches/RESULTS.md`, "The grains renumbered in spatial order"). Smaller ones
 /// keep the order they were made in, and their arithmetic: the states their runs leave ran no
 /// faster sorted.
 pub const SORT_FROM_GRAINS: usize = 16_384;

@@ -96,6 +96,11 @@ fn a_renumbering_keeps_every_grain_and_contact_and_brings_neighbours_close() {
     let mut ids = sim.grains().id.clone();
     ids.sort_unstable();
     assert!(ids.iter().enumerate().all(|(k, &id)| id as usize == k));
+    // Identifiers and indices translate both ways; an identifier of no grain finds none.
+    let g = sim.grains();
+    assert!((0..g.len()).all(|i| g.index_of(g.id_of(i)) == Some(i)));
+    assert_eq!(g.index_of(g.len()), None);
+    assert_eq!(twin.grains().index_of(7), Some(7));
     // The same grains and springs to the bit, under new numbers.
     let after = by_id(&sim);
     let grains = before
