@@ -261,3 +261,68 @@ fn a_shear_checkpoint_written_before_the_move_loads_and_continues() {
     println!("{got:#018x?}");
     assert_eq!(got, SHEAR_RESUMED);
 }
+
+/// 2400 DS1 grains at solid fraction 0.3, random velocities of order 1 about a shear flow at
+/// gammadot = 0.5, in the order of their insertion (random in space), 20 steps in: large enough
+/// that the pair loop's two parts run in parallel (more than 1024 pairs) and the grains span
+/// five chunks of the passes.
+fn gas() -> Sim {
+    use granular_sim::state::packing::{Random, bidisperse, random_loose};
+    let (mut cell, mut grains) = random_loose(&bidisperse(2400, 1.0, 1.2), 1.0, 0.3, 5).unwrap();
+    cell.shear_rate = 0.5;
+    let mut random = Random::new(8);
+    let mut v = || Vector::new(random.uniform(), random.uniform(), random.uniform()) * 2.0;
+    for i in 0..grains.len() {
+        grains.velocity[i] =
+            v() - Vector::repeat(1.0) + cell.streaming_velocity(grains.position[i].y);
+        grains.angular_velocity[i] = v() - Vector::repeat(1.0);
+    }
+    let law = Preset::named("ds1").unwrap().law().unwrap();
+    let mut sim = Simulation::new(law, cell, grains, 2e-3, 0.2).unwrap();
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    sim
+}
+
+/// The gas's digests on `threads` threads after 150 more steps: in its insertion order with the
+/// ledger, renumbered in space order with the ledger, in its insertion order without the ledger
+/// (forces only: no kinetic sums in the kick).
+fn gas_digests(threads: usize) -> [[u64; 2]; 3] {
+    let steps = |mut sim: Sim| {
+        for _ in 0..150 {
+            sim.step().unwrap();
+        }
+        digest(&sim)
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| {
+            let start = gas();
+            let mut sorted = start.clone();
+            sorted.sort_grains();
+            let mut unbooked = start.clone();
+            unbooked.set_ledger(false);
+            [steps(start), steps(sorted), steps(unbooked)]
+        })
+}
+
+/// The gas's digests (trajectory, ledger) by scene, recorded at 334a76e, before the second half
+/// kick moved into the pair loop's sweep: the sweep kicks the same grains with the same loads in
+/// the same arithmetic, and sums the kinetic terms by the same chunks.
+const GOLDEN_GAS: [[u64; 2]; 3] = [
+    [0xecb0_40f0_5671_17cd, 0xcf7a_029b_e94f_db31],
+    [0x3964_48ec_e8a0_7b38, 0x764d_f19f_d292_25ce],
+    [0xecb0_40f0_5671_17cd, 0x6e73_ea2d_6a4a_697f],
+];
+
+#[test]
+fn a_gas_in_two_parallel_parts_keeps_its_arithmetic_on_one_and_two_threads() {
+    for threads in [1, 2] {
+        let got = gas_digests(threads);
+        println!("{threads} thread(s): {got:#018x?}");
+        assert_eq!(got, GOLDEN_GAS, "the gas on {threads} thread(s)");
+    }
+}
