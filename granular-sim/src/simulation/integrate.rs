@@ -36,7 +36,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             dt: self.dt,
             h,
             spins: T::EXERTS_TORQUE,
-            owned: self.ownership.boundary,
             free: self.free(),
             cell: self.cell,
             boundary: self.boundary,
@@ -61,13 +60,13 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         )
     }
 
-    /// The constants of the second half kick, which the pair loop's sweep gives each grain as
-    /// soon as its load is final ([`KickPart`]): with the ledger on and without walls or global
-    /// damping it also sums the kinetic energy and the kinetic part of the boundary power (what
+    /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
+    /// the second half kick, the finiteness check; with the ledger on and without walls or
+    /// global damping also the kinetic energy and the kinetic part of the boundary power (what
     /// [`Self::kinetic_energy`] and [`Self::boundary_power_now`] sum, by the same chunks in the
     /// same order).
-    pub(super) fn second_kick(&self) -> SecondKick {
-        SecondKick {
+    pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
+        let kick = SecondKick {
             h: 0.5 * self.dt,
             spins: T::EXERTS_TORQUE,
             summing: self.ledger_on
@@ -75,7 +74,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 && self.global_damping <= 0.0,
             cell: self.cell,
             steps: self.steps,
-        }
+        };
+        let sums = kick.run(
+            &mut self.scatter,
+            &mut self.grains,
+            (&mut self.force, &mut self.torque, &mut self.contact_counts),
+        );
+        self.sum_top_force();
+        sums
     }
 }
 
@@ -137,9 +143,10 @@ impl Drift {
             ..
         } = grains;
         let (radius, mass) = (&*radius, &*mass);
-        let chunk = |(from, ((((position, velocity), spin), packed), displacement)): DriftChunk| {
+        let chunk = |(c, ((((position, velocity), spin), packed), displacement)): DriftChunk| {
             let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
-            // The piece's grains of every array, zipped: no bounds check a grain.
+            // The chunk's grains of every array, zipped: no bounds check a grain.
+            let from = c * GRAIN_CHUNK;
             let to = from + position.len();
             let constants = mass[from..to]
                 .iter()
@@ -188,36 +195,33 @@ impl Drift {
             }
             (left, broken, largest)
         };
-        // Per piece: the first grain out of the gap, the first with a non-finite position, the
-        // largest squared displacement. Each part's thread its own grains (the per-grain
-        // arithmetic does not depend on the pieces).
-        let all = (
-            (
+        // Per chunk: the first grain out of the gap, the first with a non-finite position, the
+        // largest squared displacement.
+        let flags: Vec<(Option<usize>, Option<usize>, f64)> = if on_the_caller(n) {
+            vec![chunk((
+                0,
                 (
-                    (&mut position[..], &mut velocity[..]),
-                    &mut angular_velocity[..],
+                    (
+                        (
+                            (&mut position[..], &mut velocity[..]),
+                            &mut angular_velocity[..],
+                        ),
+                        &mut packed[..],
+                    ),
+                    &mut displacements[..],
                 ),
-                &mut packed[..],
-            ),
-            &mut displacements[..],
-        );
-        let flags: Vec<(Option<usize>, Option<usize>, f64)> =
-            if on_the_caller(n) || !(1..n).contains(&tracking.owned) {
-                vec![chunk((0, all))]
-            } else {
-                let at = tracking.owned;
-                let ((((p, v), w), g), d) = all;
-                let (p, p2) = p.split_at_mut(at);
-                let (v, v2) = v.split_at_mut(at);
-                let (w, w2) = w.split_at_mut(at);
-                let (g, g2) = g.split_at_mut(at);
-                let (d, d2) = d.split_at_mut(at);
-                let (first, second) = rayon::join(
-                    || chunk((0, ((((p, v), w), g), d))),
-                    || chunk((at, ((((p2, v2), w2), g2), d2))),
-                );
-                vec![first, second]
-            };
+            ))]
+        } else {
+            position
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(packed.par_chunks_mut(GRAIN_CHUNK))
+                .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
+                .enumerate()
+                .map(chunk)
+                .collect()
+        };
         if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
             return Err(SimError::Invalid(format!(
                 "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
@@ -235,7 +239,7 @@ impl Drift {
     }
 }
 
-/// One piece of [`Drift::pass`]: its first grain, and its grains' positions, velocities, spins,
+/// One chunk of [`Drift::pass`]: its number, and its grains' positions, velocities, spins,
 /// packed grains and displacements.
 type DriftChunk<'a> = (
     usize,
@@ -248,282 +252,146 @@ type DriftChunk<'a> = (
     ),
 );
 
-/// The constants of the second half kick ([`Simulation::second_kick`]).
-#[derive(Debug, Clone, Copy)]
-pub(super) struct SecondKick {
+/// The constants of [`Simulation::gather_and_kick`]'s pass.
+struct SecondKick {
     /// Half the step.
     h: f64,
     /// Whether the contacts can exert torques, so that the spins are kicked.
     spins: bool,
-    /// Whether the kick sums the kinetic energy and the boundary power's kinetic part.
-    pub(super) summing: bool,
+    /// Whether the pass sums the kinetic energy and the boundary power's kinetic part.
+    summing: bool,
     cell: ShearCell,
     /// Steps taken (for the errors).
     steps: u64,
 }
 
-/// What the second kick reads of every grain.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct KickConstants<'a> {
-    pub(super) position: &'a [Vector],
-    pub(super) mass: &'a [f64],
-    pub(super) radius: &'a [f64],
-}
-
-/// What the second kick writes of the grains `from..from + velocity.len()`.
-#[derive(Debug)]
-pub(super) struct KickGrains<'a> {
-    pub(super) from: usize,
-    pub(super) velocity: &'a mut [Vector],
-    pub(super) spin: &'a mut [Vector],
-    pub(super) force: &'a mut [Vector],
-    pub(super) torque: &'a mut [Vector],
-    pub(super) count: &'a mut [u32],
-    /// Each grain's terms of the kinetic sums, where the kick sums (else empty).
-    pub(super) terms: &'a mut [GrainSums],
-}
-
-impl<'a> KickGrains<'a> {
-    /// The grains before `at` (a grain index) and those from it.
-    pub(super) fn split_at(self, at: usize) -> (Self, Self) {
-        let k = at - self.from;
-        let (velocity, velocity_rest) = self.velocity.split_at_mut(k);
-        let (spin, spin_rest) = self.spin.split_at_mut(k);
-        let (force, force_rest) = self.force.split_at_mut(k);
-        let (torque, torque_rest) = self.torque.split_at_mut(k);
-        let (count, count_rest) = self.count.split_at_mut(k);
-        let (terms, terms_rest) = if self.terms.is_empty() {
-            (self.terms, Default::default())
+impl SecondKick {
+    /// The pass: the loads gathered from `parts` into `(force, torque, count)` (the parts left
+    /// zero), the grains kicked.
+    fn run(
+        &self,
+        parts: &mut [ScatterPart; SCATTER_PARTS],
+        grains: &mut Grains,
+        loads: (&mut [Vector], &mut [Vector], &mut [u32]),
+    ) -> Result<Option<GrainSums>, SimError> {
+        if self.spins {
+            self.pass::<true>(parts, grains, loads)
         } else {
-            self.terms.split_at_mut(k)
+            self.pass::<false>(parts, grains, loads)
+        }
+    }
+
+    /// [`SecondKick::run`] with the spins kicked or left as they are (`SPINS`).
+    fn pass<const SPINS: bool>(
+        &self,
+        parts: &mut [ScatterPart; SCATTER_PARTS],
+        grains: &mut Grains,
+        (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
+    ) -> Result<Option<GrainSums>, SimError> {
+        let (h, summing, cell) = (self.h, self.summing, self.cell);
+        let Grains {
+            position,
+            velocity,
+            angular_velocity,
+            radius,
+            mass,
+            ..
+        } = grains;
+        let (position, radius, mass) = (&*position, &*radius, &*mass);
+        let grain_count = force.len();
+        let [first, second] = parts;
+        let chunk =
+            |(c, (((((force, torque), count), velocity), spin), (first, second))): KickChunk| {
+                let mut broken = None;
+                let mut sums = GrainSums::default();
+                // The chunk's grains of every array, zipped: no bounds check a grain.
+                let from = c * GRAIN_CHUNK;
+                let to = from + force.len();
+                let loads = force.iter_mut().zip(torque).zip(count);
+                let grains = velocity.iter_mut().zip(spin);
+                let constants = position[from..to]
+                    .iter()
+                    .zip(&mass[from..to])
+                    .zip(&radius[from..to]);
+                let gathered = first.iter_mut().zip(second);
+                for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
+                    loads.zip(grains).zip(constants).zip(gathered).enumerate()
+                {
+                    // The parts added in order, and left zero for the next pair loop.
+                    (*f, *t, *n) = take_loads(a, b);
+                    let rates = kick_rates::<SPINS>(mass, radius, h);
+                    (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
+                    if broken.is_none() && !all_finite(&[v, w]) {
+                        broken = Some(from + k);
+                    }
+                    if summing {
+                        let peculiar = *v - cell.streaming_velocity(x.y);
+                        sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
+                        sums.translation += 0.5 * mass * peculiar.norm_squared();
+                        let inertia = 0.4 * mass * radius * radius;
+                        sums.rotation += 0.5 * inertia * w.norm_squared();
+                    }
+                }
+                (broken, sums)
+            };
+        let chunks: Vec<(Option<usize>, GrainSums)> = if on_the_caller(grain_count) {
+            let loads = ((&mut force[..], &mut torque[..]), &mut counts[..]);
+            let grains = ((loads, &mut velocity[..]), &mut angular_velocity[..]);
+            vec![chunk((
+                0,
+                (grains, (&mut first.load[..], &mut second.load[..])),
+            ))]
+        } else {
+            let parts = first
+                .load
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(second.load.par_chunks_mut(GRAIN_CHUNK));
+            force
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(torque.par_chunks_mut(GRAIN_CHUNK))
+                .zip(counts.par_chunks_mut(GRAIN_CHUNK))
+                .zip(velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
+                .zip(parts)
+                .enumerate()
+                .map(chunk)
+                .collect()
         };
-        (
-            Self {
-                from: self.from,
-                velocity,
-                spin,
-                force,
-                torque,
-                count,
-                terms,
-            },
-            Self {
-                from: at,
-                velocity: velocity_rest,
-                spin: spin_rest,
-                force: force_rest,
-                torque: torque_rest,
-                count: count_rest,
-                terms: terms_rest,
-            },
-        )
-    }
-}
-
-/// The second half kick of the grains one part of the pair loop owns, given by the part's
-/// thread once its pairs are done (not generic over the law: compiled once).
-#[derive(Debug)]
-pub(super) struct KickPart<'a> {
-    kick: SecondKick,
-    constants: KickConstants<'a>,
-    grains: KickGrains<'a>,
-    /// The grains of this part that the other part reaches too ([`Ownership::shared`]),
-    /// increasing: kicked after both parts, by [`KickPart::shared`].
-    skip: &'a [u32],
-    /// The first grain whose velocity or spin is not finite after its kick.
-    broken: Option<usize>,
-}
-
-impl<'a> KickPart<'a> {
-    /// The kick of `grains`, but for `skip`.
-    pub(super) fn new(
-        kick: SecondKick,
-        constants: KickConstants<'a>,
-        grains: KickGrains<'a>,
-        skip: &'a [u32],
-    ) -> Self {
-        Self {
-            kick,
-            constants,
-            grains,
-            skip,
-            broken: None,
-        }
-    }
-
-    /// Kick this part's grains but the skipped ones, each with its load in `loads`, this
-    /// part's buffer (left zero), once the part's pairs are done: no other part reaches these
-    /// grains, whose loads in the other part's buffer are zero.
-    #[inline(never)]
-    pub(super) fn own(&mut self, loads: &mut [GrainLoad]) {
-        if self.kick.spins {
-            self.run::<true>(loads);
-        } else {
-            self.run::<false>(loads);
-        }
-    }
-
-    /// [`KickPart::own`] with the spins kicked or left as they are (`SPINS`).
-    fn run<const SPINS: bool>(&mut self, loads: &mut [GrainLoad]) {
-        let (mut next, end) = (
-            self.grains.from,
-            self.grains.from + self.grains.velocity.len(),
-        );
-        let mut skip = self.skip.iter().map(|&g| g as usize).peekable();
-        while next < end {
-            // The grains up to the next skipped one, then that one passed over.
-            let stop = skip.next().map_or(end, |g| {
-                debug_assert!((next..end).contains(&g), "a skipped grain of another part");
-                g.clamp(next, end)
-            });
-            self.segment::<SPINS>(next, &mut loads[next..stop]);
-            next = stop + 1;
-        }
-    }
-
-    /// Kick the grains from `from` on with `loads` (theirs, this part's, left zero): no other
-    /// part reaches them, and their loads in the other part's buffer are zero, so the two
-    /// parts' sum (`take_loads`) is this part's plus zero. The arrays zipped: no bounds check
-    /// a grain.
-    #[inline(always)]
-    fn segment<const SPINS: bool>(&mut self, from: usize, loads: &mut [GrainLoad]) {
-        let to = from + loads.len();
-        let (k, l) = (from - self.grains.from, to - self.grains.from);
-        let (h, summing, cell) = (self.kick.h, self.kick.summing, self.kick.cell);
-        let g = &mut self.grains;
-        let states = g.velocity[k..l].iter_mut().zip(&mut g.spin[k..l]);
-        let outputs = g.force[k..l]
-            .iter_mut()
-            .zip(&mut g.torque[k..l])
-            .zip(&mut g.count[k..l]);
-        let constants = self.constants.mass[from..to]
-            .iter()
-            .zip(&self.constants.radius[from..to]);
-        let zero = GrainLoad::default();
-        let mut broken = None;
-        for (offset, (((load, (v, w)), ((f, t), n)), (&mass, &radius))) in loads
-            .iter_mut()
-            .zip(states)
-            .zip(outputs)
-            .zip(constants)
-            .enumerate()
-        {
-            (*f, *t, *n) = (
-                load.force + zero.force,
-                load.torque + zero.torque,
-                load.count,
-            );
-            *load = zero;
-            let rates = kick_rates::<SPINS>(mass, radius, h);
-            (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
-            if broken.is_none() && !all_finite(&[v, w]) {
-                broken = Some(from + offset);
-            }
-        }
-        if summing {
-            let grains = g.velocity[k..l].iter().zip(&g.spin[k..l]);
-            let constants = self.constants.position[from..to]
-                .iter()
-                .zip(&self.constants.mass[from..to])
-                .zip(&self.constants.radius[from..to]);
-            for (term, ((v, w), ((x, &mass), &radius))) in
-                g.terms[k..l].iter_mut().zip(grains.zip(constants))
-            {
-                *term = kinetic_terms(cell, (x, v, w), (mass, radius));
-            }
-        }
-        if let Some(b) = broken
-            && self.broken.is_none_or(|first| b < first)
-        {
-            self.broken = Some(b);
-        }
-    }
-
-    /// Kick the grains `shared` (this part's, which the other part reaches too), each with the
-    /// sum of the two parts' loads (`take_loads`, both left zero), after both parts are done.
-    pub(super) fn shared(
-        &mut self,
-        (first, second): (&mut [GrainLoad], &mut [GrainLoad]),
-        shared: &[u32],
-    ) {
-        for &g in shared {
-            let g = g as usize;
-            let total = take_loads(&mut first[g], &mut second[g]);
-            if self.kick.spins {
-                self.grain::<true>(g, total);
-            } else {
-                self.grain::<false>(g, total);
-            }
-        }
-    }
-
-    /// Grain `g`'s second half kick with its load `(force, torque, contacts)`.
-    #[inline(always)]
-    fn grain<const SPINS: bool>(&mut self, g: usize, (f, t, n): (Vector, Vector, u32)) {
-        let k = g - self.grains.from;
-        let (mass, radius) = (self.constants.mass[g], self.constants.radius[g]);
-        let grains = &mut self.grains;
-        (grains.force[k], grains.torque[k], grains.count[k]) = (f, t, n);
-        let rates = kick_rates::<SPINS>(mass, radius, self.kick.h);
-        let (v, w) = kick::<SPINS>((grains.velocity[k], grains.spin[k]), (f, t), rates);
-        (grains.velocity[k], grains.spin[k]) = (v, w);
-        if !all_finite(&[&v, &w]) && self.broken.is_none_or(|b| g < b) {
-            self.broken = Some(g);
-        }
-        if self.kick.summing {
-            let x = &self.constants.position[g];
-            grains.terms[k] = kinetic_terms(self.kick.cell, (x, &v, &w), (mass, radius));
-        }
-    }
-
-    /// The first grain of either part whose kick left it not finite, as an error.
-    pub(super) fn check(parts: [&Self; 2]) -> Result<(), SimError> {
-        let broken = parts.iter().filter_map(|p| p.broken).min();
-        match broken {
-            Some(i) => Err(SimError::NonFinite {
+        (first.zeroed, second.zeroed) = (true, true);
+        if let Some(i) = chunks.iter().find_map(|c| c.0) {
+            return Err(SimError::NonFinite {
                 what: "velocity",
                 grain: i,
-                step: parts[0].kick.steps as usize,
-            }),
-            None => Ok(()),
+                step: self.steps as usize,
+            });
         }
+        Ok(summing.then(|| {
+            let mut total = GrainSums::default();
+            for (_, chunk) in &chunks {
+                total.boundary_kinetic += chunk.boundary_kinetic;
+                total.translation += chunk.translation;
+                total.rotation += chunk.rotation;
+            }
+            total
+        }))
     }
 }
 
-/// One grain's terms of the kinetic sums at `(position, velocity, spin)`: `m v'_y v'_x`, the
-/// translational and the rotational kinetic energy (`v'` relative to the streaming velocity).
-#[inline(always)]
-fn kinetic_terms(
-    cell: ShearCell,
-    (x, v, w): (&Vector, &Vector, &Vector),
-    (mass, radius): (f64, f64),
-) -> GrainSums {
-    let peculiar = v - cell.streaming_velocity(x.y);
-    let inertia = 0.4 * mass * radius * radius;
-    GrainSums {
-        boundary_kinetic: mass * peculiar.y * peculiar.x,
-        translation: 0.5 * mass * peculiar.norm_squared(),
-        rotation: 0.5 * inertia * w.norm_squared(),
-    }
-}
-
-/// The kinetic sums of the grains' `terms`, by the fixed chunks of [`GRAIN_CHUNK`] grains in
-/// grain order and then over the chunks in order (the sums of [`Simulation::kinetic_energy`]).
-pub(super) fn kinetic_sums(terms: &[GrainSums]) -> GrainSums {
-    let mut total = GrainSums::default();
-    for chunk in terms.chunks(GRAIN_CHUNK) {
-        let mut sums = GrainSums::default();
-        for term in chunk {
-            sums.boundary_kinetic += term.boundary_kinetic;
-            sums.translation += term.translation;
-            sums.rotation += term.rotation;
-        }
-        total.boundary_kinetic += sums.boundary_kinetic;
-        total.translation += sums.translation;
-        total.rotation += sums.rotation;
-    }
-    total
-}
+/// One chunk of [`SecondKick::pass`]: its number, and its grains' forces, torques, contact
+/// counts, velocities, spins and the two scatter parts' loads.
+type KickChunk<'a> = (
+    usize,
+    (
+        (
+            (
+                ((&'a mut [Vector], &'a mut [Vector]), &'a mut [u32]),
+                &'a mut [Vector],
+            ),
+            &'a mut [Vector],
+        ),
+        (&'a mut [GrainLoad], &'a mut [GrainLoad]),
+    ),
+);
 
 /// Where the step packs the grains for the pair loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -622,9 +490,6 @@ pub(super) struct Tracking {
     h: f64,
     /// Whether the contacts can exert torques, so that the spins are kicked.
     spins: bool,
-    /// The grains below this index are the pair loop's first part's ([`Ownership::boundary`]):
-    /// the passes give the thread of each part its own grains.
-    owned: usize,
     /// Grains below this index are free, the rest wall grains.
     free: usize,
     cell: ShearCell,
@@ -658,9 +523,10 @@ impl Tracking {
         displacements: &mut [Vector],
     ) -> f64 {
         packed.resize(g.len(), PairGrain::default());
-        let chunk = |(from, (packed, displacement)): (usize, (&mut [PairGrain], &mut [Vector]))| {
+        let chunk = |(c, (packed, displacement)): (usize, (&mut [PairGrain], &mut [Vector]))| {
             let mut largest: f64 = 0.0;
-            // The piece's grains of every array, zipped: no bounds check a grain.
+            // The chunk's grains of every array, zipped: no bounds check a grain.
+            let from = c * GRAIN_CHUNK;
             let to = from + packed.len();
             let states = g.position[from..to]
                 .iter()
@@ -684,16 +550,15 @@ impl Tracking {
             }
             largest
         };
-        // Each part's thread its own grains, as in the drift.
-        let n = g.len();
-        if on_the_caller(n) || !(1..n).contains(&self.owned) {
+        if on_the_caller(g.len()) {
             chunk((0, (&mut packed[..], displacements)))
         } else {
-            let (p, p2) = packed.split_at_mut(self.owned);
-            let (d, d2) = displacements.split_at_mut(self.owned);
-            let (first, second) =
-                rayon::join(|| chunk((0, (p, d))), || chunk((self.owned, (p2, d2))));
-            first.max(second)
+            packed
+                .par_chunks_mut(GRAIN_CHUNK)
+                .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
+                .enumerate()
+                .map(chunk)
+                .reduce(|| 0.0, f64::max)
         }
     }
 

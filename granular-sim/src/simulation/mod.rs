@@ -27,7 +27,6 @@ mod integrate;
 mod observables;
 mod order;
 mod pair_loop;
-mod parts;
 mod validate;
 
 pub use controls::{Confinement, PressureControl, Velocities};
@@ -37,7 +36,6 @@ use order::Sorting;
 pub use order::{SORT_FROM_GRAINS, SORT_INTERVAL};
 use pair_loop::*;
 pub use pair_loop::{ContactRecord, ContactSums};
-use parts::*;
 pub use validate::MIN_SOLID_FRACTION;
 
 /// A sheared assembly with contact law `ContactLaw<N, D, T>`. It serializes whole (every
@@ -82,12 +80,6 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// Per-part buffers of the parallel force scatter.
     #[serde(skip)]
     scatter: [ScatterPart; SCATTER_PARTS],
-    /// Which grains each part of the pair loop owns, for the current neighbour list.
-    #[serde(skip)]
-    ownership: Ownership,
-    /// Reused buffer of the second kick, each grain's terms of the kinetic sums.
-    #[serde(skip)]
-    kinetic_terms: Vec<GrainSums>,
     /// Whether force evaluations keep the per-contact records of
     /// [`Simulation::contact_records`] (on unless switched off: a timed run needs none).
     #[serde(skip, default = "on")]
@@ -265,8 +257,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             pressure_control: None,
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
-            ownership: Ownership::default(),
-            kinetic_terms: Vec::new(),
             scatter: Default::default(),
             record_contacts: true,
             ledger_on: true,
@@ -417,15 +407,15 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 self.rebuild_neighbors();
             }
         }
-        // The pair loop, and in its sweep the second half kick with the new forces (and, without
-        // walls or damping, the sums of the kinetic energy and of the boundary power).
-        let sums = self.evaluate_pairs(Springs::Advance, Some(self.second_kick()))?;
-        self.sum_top_force();
+        self.evaluate_pairs(Springs::Advance)?;
         if let (Some((c, strain)), Some(start), true) = (control, virial_start, booking) {
             let work = control_work(strain, start, self.elastic_virial(c.confinement));
             self.ledger.boundary_work += work;
             self.pressure_work += work;
         }
+        // Second half kick with the new forces (and, without walls or damping, the sums of the
+        // kinetic energy and of the boundary power in the same pass).
+        let sums = self.gather_and_kick()?;
         if let Boundary::Walls(walls) = &mut self.boundary {
             walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
             set_wall_velocities(

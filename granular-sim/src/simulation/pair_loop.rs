@@ -16,7 +16,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// the simulation is made or the walls are attached).
     pub(super) fn evaluate_forces_at_rest(&mut self) -> Result<(), SimError> {
         self.pack_current();
-        self.evaluate_pairs(Springs::Hold, None)?;
+        self.evaluate_pairs(Springs::Hold)?;
         gather_loads(
             &mut self.scatter,
             (&mut self.force, &mut self.torque, &mut self.contact_counts),
@@ -26,14 +26,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// The pair loop over the packed grains: forces scattered into the parts' per-grain
-    /// buffers, the springs advanced or held, the contact sums formed, records kept when
-    /// [`Simulation::record_contacts`] is set. With `kick`, the loop also gives every grain its
-    /// second half kick and returns the kick's kinetic sums (where it sums): each part, its
-    /// pairs done, kicks the grains it owns ([`Ownership`]), and the few grains both parts
-    /// reach are kicked after both, with the two parts' loads added (the sum [`take_loads`]
-    /// forms); without it the loads stay in the buffers for [`gather_loads`]. Either way the
-    /// buffers are left zero. A loop or kick that errors leaves some grains kicked and others
-    /// not.
+    /// buffers (gathered, and left zero, by the second kick or [`gather_loads`], each grain with
+    /// [`take_loads`]), the springs advanced or held, the contact sums formed, records kept when
+    /// [`Simulation::record_contacts`] is set.
     ///
     /// The pairs are split into [`SCATTER_PARTS`] fixed parts run in parallel, each scattering
     /// into its own buffers in pair order; the sums are formed by fixed chunks of
@@ -44,15 +39,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// lists without a branch on the outcome (as a branch, this test mispredicts more than any
     /// other of the step: `benches/RESULTS.md`); then those, each list in pair order: the same
     /// arithmetic in the same order as one pass.
-    pub(super) fn evaluate_pairs(
-        &mut self,
-        springs: Springs,
-        kick: Option<SecondKick>,
-    ) -> Result<Option<GrainSums>, SimError> {
-        // The kick writes the velocities and spins, which the loop reads from the packed grains
-        // only: held apart for the loop (and given back before any return).
-        let mut velocity = std::mem::take(&mut self.grains.velocity);
-        let mut spin = std::mem::take(&mut self.grains.angular_velocity);
+    pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
         let (images, dt) = (self.cell.images(), self.dt);
         let (one_law, table, grains) = (&self.law, &self.material_laws, &self.grains);
         let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
@@ -67,42 +54,13 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             records.resize(pairs.len(), PairForce::default());
         }
         let mut parts = std::mem::take(&mut self.scatter);
-        self.ownership.update(self.neighbors.builds, pairs, n);
-        let owners = &self.ownership;
-        let split = owners.split;
+        let per = pairs.len().div_ceil(SCATTER_PARTS).max(1);
         let packed = &self.pair_grains;
-        let summing = kick.is_some_and(|k| k.summing);
-        let mut terms = std::mem::take(&mut self.kinetic_terms);
-        terms.resize(if summing { n } else { 0 }, GrainSums::default());
-        let mut kicks = kick
-            .map(|kick| {
-                let constants = KickConstants {
-                    position: &self.grains.position,
-                    mass: &self.grains.mass,
-                    radius: &self.grains.radius,
-                };
-                let all = KickGrains {
-                    from: 0,
-                    velocity: &mut velocity,
-                    spin: &mut spin,
-                    force: &mut self.force,
-                    torque: &mut self.torque,
-                    count: &mut self.contact_counts,
-                    terms: &mut terms,
-                };
-                let (first, second) = all.split_at(owners.boundary);
-                [
-                    KickPart::new(kick, constants, first, &[]),
-                    KickPart::new(kick, constants, second, &owners.shared),
-                ]
-            })
-            .map(|[a, b]| [Some(a), Some(b)])
-            .unwrap_or([None, None]);
-        // Each part's pairs, histories, records and kicks.
+        // Each part's pairs, histories and records.
         let mut work = Vec::with_capacity(SCATTER_PARTS);
         let (mut histories, mut rest_records) = (&mut self.histories[..], &mut records[..]);
-        for (k, (part, kick)) in parts.iter_mut().zip(&mut kicks).enumerate() {
-            let range = if k == 0 { 0..split } else { split..pairs.len() };
+        for (k, part) in parts.iter_mut().enumerate() {
+            let range = (k * per).min(pairs.len())..((k + 1) * per).min(pairs.len());
             let (own, more) = histories.split_at_mut(range.len());
             histories = more;
             let own_records = if recording {
@@ -112,16 +70,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             } else {
                 None
             };
-            work.push((range, own, own_records, part, kick.as_mut()));
+            work.push((range, own, own_records, part));
         }
         let serial = pairs.len() <= SERIAL_PAIRS;
-        crate::parallel::for_each_mut(&mut work, serial, &|(
-            range,
-            histories,
-            records,
-            part,
-            kick,
-        )| {
+        crate::parallel::for_each_mut(&mut work, serial, &|(range, histories, records, part)| {
             part.clear(n);
             let start = range.start;
             // Pairs before `own_from` finish the chunk the previous part began.
@@ -268,11 +220,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                     part.add(start + offset, own_from, term);
                 }
             }
-            // Its pairs done, the part kicks the grains it owns (in its own thread, while their
-            // loads are in its caches).
-            if let Some(kick) = kick.as_deref_mut() {
-                kick.own(&mut part.load);
-            }
             // Chunks without a term still count (in order) so that the part's chunks are
             // the chunks its range begins.
             let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
@@ -280,25 +227,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 .resize(begun.max(part.chunks.len()), ChunkSums::default());
         });
         drop(work);
-        let failed = parts.iter_mut().find_map(|p| p.error.take());
-        let kicked = match (failed.is_none(), kicks) {
-            (true, [Some(first), Some(mut second)]) => {
-                let [a, b] = &mut parts;
-                second.shared((&mut a.load, &mut b.load), &owners.shared);
-                (a.zeroed, b.zeroed) = (true, true);
-                Some(KickPart::check([&first, &second]))
-            }
-            _ => None,
-        };
-        self.grains.velocity = velocity;
-        self.grains.angular_velocity = spin;
         self.pair_forces = records;
         self.evaluations += 1;
         if recording {
             self.recorded_at = Some(self.evaluations);
         }
-        if let Some(e) = failed {
-            self.kinetic_terms = terms;
+        if let Some(e) = parts.iter_mut().find_map(|p| p.error.take()) {
             self.scatter = parts;
             return Err(e.into());
         }
@@ -332,12 +266,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         }
         self.contacts = sums;
         self.scatter = parts;
-        let sums = summing.then(|| kinetic_sums(&terms));
-        self.kinetic_terms = terms;
-        match kicked {
-            Some(Err(e)) => Err(e),
-            _ => Ok(sums),
-        }
+        Ok(())
     }
 
     /// The contacts of the last force evaluation, in pair order. Errors when that evaluation

@@ -270,13 +270,7 @@ fn gas() -> Sim {
     use granular_sim::state::packing::{Random, bidisperse, random_loose};
     let (mut cell, mut grains) = random_loose(&bidisperse(2400, 1.0, 1.2), 1.0, 0.3, 5).unwrap();
     cell.shear_rate = 0.5;
-    let mut random = Random::new(8);
-    let mut v = || Vector::new(random.uniform(), random.uniform(), random.uniform()) * 2.0;
-    for i in 0..grains.len() {
-        grains.velocity[i] =
-            v() - Vector::repeat(1.0) + cell.streaming_velocity(grains.position[i].y);
-        grains.angular_velocity[i] = v() - Vector::repeat(1.0);
-    }
+    crate::sorting::stir(&cell, &mut grains, &mut Random::new(8));
     let law = Preset::named("ds1").unwrap().law().unwrap();
     let mut sim = Simulation::new(law, cell, grains, 2e-3, 0.2).unwrap();
     for _ in 0..20 {
@@ -309,9 +303,10 @@ fn gas_digests(threads: usize) -> [[u64; 2]; 3] {
         })
 }
 
-/// The gas's digests (trajectory, ledger) by scene, recorded at 334a76e, before the second half
-/// kick moved into the pair loop's sweep: the sweep kicks the same grains with the same loads in
-/// the same arithmetic, and sums the kinetic terms by the same chunks.
+/// The gas's digests (trajectory, ledger) by scene, recorded at 334a76e: the 150-grain scenes
+/// above run on the calling thread, this one the pair loop's two parts in parallel, the passes'
+/// chunks and the sums' order across them (met bit for bit by 2453e3c's kick by each part's
+/// thread, measured and reverted: `benches/RESULTS.md`).
 const GOLDEN_GAS: [[u64; 2]; 3] = [
     [0xecb0_40f0_5671_17cd, 0xcf7a_029b_e94f_db31],
     [0x3964_48ec_e8a0_7b38, 0x764d_f19f_d292_25ce],

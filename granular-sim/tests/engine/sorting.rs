@@ -7,6 +7,7 @@ use granular_core::Vector;
 use granular_sim::presets::Preset;
 use granular_sim::protocol::runner::PresetSimulation;
 use granular_sim::simulation::{SORT_FROM_GRAINS, SORT_INTERVAL, Simulation};
+use granular_sim::state::cell::ShearCell;
 use granular_sim::state::grains::Grains;
 use granular_sim::state::packing::{Random, bidisperse, random_loose, tile};
 use std::collections::BTreeMap;
@@ -19,18 +20,24 @@ fn mixed_gas() -> PresetSimulation {
     cell.shear_rate = 0.5;
     let mut random = Random::new(3);
     let mut grains = grains.permuted(&random.permutation(grains.len()));
-    let mut v = || Vector::new(random.uniform(), random.uniform(), random.uniform()) * 2.0;
-    for i in 0..grains.len() {
-        grains.velocity[i] =
-            v() - Vector::repeat(1.0) + cell.streaming_velocity(grains.position[i].y);
-        grains.angular_velocity[i] = v() - Vector::repeat(1.0);
-    }
+    stir(&cell, &mut grains, &mut random);
     let law = Preset::named("ds1").unwrap().law().unwrap();
     let mut sim = Simulation::new(law, cell, grains, 5e-4, 0.2).unwrap();
     for _ in 0..100 {
         sim.step().unwrap();
     }
     sim
+}
+
+/// Random velocities about the shear flow of `cell` and random spins, each component uniform
+/// in (-1, 1) (drawn in grain order, velocity then spin).
+pub(crate) fn stir(cell: &ShearCell, grains: &mut Grains, random: &mut Random) {
+    let mut v = || Vector::new(random.uniform(), random.uniform(), random.uniform()) * 2.0;
+    for i in 0..grains.len() {
+        grains.velocity[i] =
+            v() - Vector::repeat(1.0) + cell.streaming_velocity(grains.position[i].y);
+        grains.angular_velocity[i] = v() - Vector::repeat(1.0);
+    }
 }
 
 /// Each grain's state by identifier, and each contact's history by its identifiers' pair
