@@ -113,21 +113,26 @@ fn walls(mut sim: Sim) -> Sim {
     run(sim)
 }
 
-/// The digests on `threads` threads: the packing, then the three scenes.
-fn digests(threads: usize) -> [[u64; 2]; 4] {
+/// `work` run in a pool of `threads` threads.
+fn on_threads<R: Send>(threads: usize, work: impl FnOnce() -> R + Send) -> R {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap()
-        .install(|| {
-            let start = packing();
-            [
-                digest(&start),
-                digest(&lees_edwards(start.clone())),
-                digest(&pressure_controlled(start.clone())),
-                digest(&walls(start)),
-            ]
-        })
+        .install(work)
+}
+
+/// The digests on `threads` threads: the packing, then the three scenes.
+fn digests(threads: usize) -> [[u64; 2]; 4] {
+    on_threads(threads, || {
+        let start = packing();
+        [
+            digest(&start),
+            digest(&lees_edwards(start.clone())),
+            digest(&pressure_controlled(start.clone())),
+            digest(&walls(start)),
+        ]
+    })
 }
 
 /// The trajectories' digests, by scene. First recorded at 6543955 (before issue 15 moved
@@ -289,18 +294,14 @@ fn gas_digests(threads: usize) -> [[u64; 2]; 3] {
         }
         digest(&sim)
     };
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(|| {
-            let start = gas();
-            let mut sorted = start.clone();
-            sorted.sort_grains();
-            let mut unbooked = start.clone();
-            unbooked.set_ledger(false);
-            [steps(start), steps(sorted), steps(unbooked)]
-        })
+    on_threads(threads, || {
+        let start = gas();
+        let mut sorted = start.clone();
+        sorted.sort_grains();
+        let mut unbooked = start.clone();
+        unbooked.set_ledger(false);
+        [steps(start), steps(sorted), steps(unbooked)]
+    })
 }
 
 /// The gas's digests (trajectory, ledger) by scene, recorded at 334a76e: the 150-grain scenes
