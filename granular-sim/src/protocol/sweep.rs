@@ -225,7 +225,8 @@ fn running_point<N: Normal, D: Damping, T: Tangential>(
 /// `+ 1`, ..., everything else the same), in parallel on the threads (each one's force loop on
 /// the same pool), each [`resumable_points`] with its own checkpoint, `checkpoint(k)` for the
 /// k-th; then each point's summaries combined ([`crate::measure::replicas::replicated`]).
-/// `each(k, summary)` sees every replica's summaries as they come. The result does not depend on the number of threads.
+/// `each(k, summary)` sees every replica's summaries as they come. The result does not depend
+/// on the number of threads.
 pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
     law: ContactLaw<N, D, T>,
     preset: &Preset,

@@ -281,6 +281,14 @@ fn gas() -> Sim {
     for _ in 0..20 {
         sim.step().unwrap();
     }
+    // What the digests are for: more pairs than the loop runs on the calling thread
+    // (`SERIAL_PAIRS`, 1024), more grains than one chunk of the passes (512).
+    assert!(
+        sim.neighbor_pairs() > 1024,
+        "{} pairs",
+        sim.neighbor_pairs()
+    );
+    assert!(sim.grains().len() > 4 * 512);
     sim
 }
 
