@@ -30,7 +30,7 @@ fn mixed_gas() -> PresetSimulation {
 }
 
 /// Random velocities about the shear flow of `cell` and random spins, each component uniform
-/// in (-1, 1) (drawn in grain order, velocity then spin).
+/// in [-1, 1) (drawn in grain order, velocity then spin).
 pub(crate) fn stir(cell: &ShearCell, grains: &mut Grains, random: &mut Random) {
     let mut v = || Vector::new(random.uniform(), random.uniform(), random.uniform()) * 2.0;
     for i in 0..grains.len() {
