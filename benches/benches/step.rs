@@ -71,15 +71,14 @@ fn simulator(c: &mut Criterion) {
 }
 
 /// What each part of the model costs a step, on one state (N = 1e4, sheared at I = 0.1).
-fn by_model(
-    c: &mut Criterion,
-    preset: &Preset,
-    base: &granular_sim::protocol::runner::PresetSimulation,
-) {
-    use granular_core::{ContactLaw, Frictionless};
+fn by_model(c: &mut Criterion, preset: &Preset, base: &granular_sim::simulation::Simulation) {
+    use granular_core::{ContactLaw, Frictionless, Hertz, HistorySpring, Viscoelastic};
     use granular_sim::simulation::Simulation;
     let full = tiled_shear(preset, base, copies_for(10_000, 1000), 0.1).unwrap();
-    let law = full.law();
+    let law = full
+        .law()
+        .typed::<Hertz, Viscoelastic, HistorySpring>()
+        .expect("the presets' law");
     let frictionless = Simulation::new(
         ContactLaw::new(law.normal, law.damping, Frictionless).with_attraction(law.attraction),
         *full.cell(),

@@ -101,7 +101,7 @@ impl StateArgs {
     pub(crate) fn steady(
         &self,
         preset: &Preset,
-    ) -> Result<granular_sim::protocol::runner::PresetSimulation, SimError> {
+    ) -> Result<granular_sim::simulation::Simulation, SimError> {
         let prepare = || {
             granular_sim::protocol::bench::steady_state(
                 preset,
@@ -114,8 +114,8 @@ impl StateArgs {
             return prepare();
         };
         if path.exists() {
-            let sim = granular_sim::protocol::runner::PresetSimulation::load(path)?;
-            if sim.grains().len() != self.particles || *sim.law() != preset.law()? {
+            let sim = granular_sim::simulation::Simulation::load_as(path, &preset.contact_law()?)?;
+            if sim.grains().len() != self.particles || sim.law() != preset.law()? {
                 return Err(SimError::Invalid(format!(
                     "state {} holds {} grains of another run; --particles {} --preset {} asked \
                      (delete the file to prepare it afresh)",

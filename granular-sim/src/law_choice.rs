@@ -3,6 +3,7 @@
 //! [`ContactLaw`], handed to a [`LawVisitor`]. No `dyn` on the per-pair path.
 
 use crate::SimError;
+use crate::simulation::Law;
 use granular_core::{
     Attraction, ContactLaw, DampingModel, Frictionless, Hertz, HistoryFrame, HistorySpring, Hooke,
     LinearDashpot, Mindlin, NormalModel, RestitutionTarget, TangentialModel, Tsuji, Undamped,
@@ -152,6 +153,19 @@ impl LawVisitor for Erased {
     }
 }
 
+/// The law built and its type erased as a [`Law`] ([`LawSpec::law`]).
+struct ToLaw;
+
+impl LawVisitor for ToLaw {
+    type Output = Law;
+    fn visit<N: Normal, D: Damping, T: Tangential>(
+        self,
+        law: ContactLaw<N, D, T>,
+    ) -> Result<Self::Output, SimError> {
+        Ok(law.into())
+    }
+}
+
 /// Something to do with a concrete law.
 pub trait LawVisitor {
     /// What it gives back.
@@ -179,6 +193,11 @@ impl LawSpec {
                     names[0], names[1], names[2]
                 ))
             })
+    }
+
+    /// The law built, its type erased: what a [`crate::simulation::Simulation`] is made of.
+    pub fn law(&self) -> Result<Law, SimError> {
+        self.visit(ToLaw)
     }
 
     /// Build the law and hand it to `visitor`.

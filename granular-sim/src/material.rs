@@ -4,13 +4,9 @@
 
 use crate::SimError;
 use crate::law_choice::{
-    AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
-    TangentialChoice,
+    AttractionChoice, DampingChoice, FrameChoice, LawSpec, NormalChoice, TangentialChoice,
 };
-use crate::law_choice::{Damping, Normal, Tangential};
-use granular_core::{
-    ContactLaw, DampingModel, LammpsParameters, MaterialParameters, RestitutionTarget,
-};
+use granular_core::{LammpsParameters, MaterialParameters, RestitutionTarget};
 use serde::{Deserialize, Serialize};
 
 /// The law the presets run: LAMMPS `gran/hertz/history` with the normal force clamped at zero
@@ -234,7 +230,7 @@ impl Material {
             restitution,
         };
         if restitution.is_some() {
-            spec.damping_parameter = spec.visit(CalibratedParameter)?;
+            spec.damping_parameter = spec.law()?.damping_parameter();
             spec.restitution = None;
         }
         spec.gamma_t = match self.gamma_t {
@@ -245,7 +241,7 @@ impl Material {
             },
         };
         // Build it once: the models' own limits, with their names.
-        spec.visit(Built)?;
+        spec.law()?;
         Ok(spec)
     }
 
@@ -324,32 +320,6 @@ impl Material {
                 self.damping
             ))),
         }
-    }
-}
-
-/// The damping parameter of a law built with a restitution target.
-struct CalibratedParameter;
-
-impl LawVisitor for CalibratedParameter {
-    type Output = f64;
-    fn visit<N: Normal, D: Damping, T: Tangential>(
-        self,
-        law: ContactLaw<N, D, T>,
-    ) -> Result<f64, SimError> {
-        Ok(DampingModel::parameter(&law.damping))
-    }
-}
-
-/// Nothing: a law that builds.
-struct Built;
-
-impl LawVisitor for Built {
-    type Output = ();
-    fn visit<N: Normal, D: Damping, T: Tangential>(
-        self,
-        _: ContactLaw<N, D, T>,
-    ) -> Result<(), SimError> {
-        Ok(())
     }
 }
 

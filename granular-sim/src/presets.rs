@@ -13,8 +13,8 @@ use crate::law_choice::{
     AttractionChoice, DampingChoice, FrameChoice, LawSpec, LawVisitor, NormalChoice,
     TangentialChoice,
 };
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::material::{CellSpec, Material, Materials};
+use crate::simulation::Law;
 use crate::state::sizes::Sizes;
 use granular_core::{Attraction, ContactLaw, Hertz, HistorySpring, LammpsParameters, Viscoelastic};
 
@@ -176,12 +176,10 @@ impl Preset {
         }
     }
 
-    /// The laws between the materials compiled as `ContactLaw<N, D, T>` (the run's, whose first
-    /// is `law`), `a * count + b`; empty with one material.
-    pub fn material_laws_as<N: Normal, D: Damping, T: Tangential>(
-        &self,
-    ) -> Result<Vec<ContactLaw<N, D, T>>, SimError> {
-        self.material_laws.iter().map(LawSpec::compiled).collect()
+    /// The laws between the materials (of the run's models, the first [`Preset::contact_law`]),
+    /// `a * count + b`; empty with one material.
+    pub fn material_laws(&self) -> Result<Vec<Law>, SimError> {
+        self.material_laws.iter().map(LawSpec::law).collect()
     }
 
     /// The name reports and default folders use: the preset's, or `scene`.
@@ -258,6 +256,15 @@ impl Preset {
                 .hertz_history()?
                 .with_attraction(Attraction::Clamp),
         )
+    }
+
+    /// The scene's contact law, its type erased (the presets' is the law [`Preset::law`] gives).
+    pub fn contact_law(&self) -> Result<Law, SimError> {
+        if self.has_preset_law() {
+            Ok(self.law()?.into())
+        } else {
+            self.law.law()
+        }
     }
 
     /// Hand the scene's contact law, compiled, to `visitor` (the presets' law is the same law

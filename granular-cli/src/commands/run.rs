@@ -5,14 +5,13 @@ use crate::args::refuse_a_run_folder;
 use crate::commands::shear::{ShearArgs, run_shear, write_file};
 use crate::error::Error;
 use crate::with_threads;
-use granular_core::ContactLaw;
 use granular_sim::SimError;
 use granular_sim::io::protocol::Protocol;
 use granular_sim::io::scene::Scene;
-use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
 use granular_sim::presets::Preset;
 use granular_sim::protocol::runner::Monitor;
 use granular_sim::protocol::shear::ShearRun;
+use granular_sim::simulation::Law;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -96,14 +95,15 @@ pub(crate) fn run_scene(args: &SceneRunArgs) -> Result<(), Error> {
                 ..scene.run()
             };
             let table = with_threads(scene.threads, || {
-                preset.visit_law(Sweep {
+                (Sweep {
                     preset: &preset,
                     inertial,
                     template: &template,
                     replicas: *replicas,
                     scene: &scene.identity()?,
                     out: &out,
-                })?
+                })
+                .run(preset.contact_law()?)?
             })?;
             print!("{table}");
             Ok(())
@@ -155,12 +155,9 @@ pub(crate) struct Sweep<'a> {
     pub(crate) out: &'a std::path::Path,
 }
 
-impl LawVisitor for Sweep<'_> {
-    type Output = Result<String, Error>;
-    fn visit<N: Normal, D: Damping, T: Tangential>(
-        self,
-        law: ContactLaw<N, D, T>,
-    ) -> Result<Self::Output, SimError> {
+impl Sweep<'_> {
+    /// Run it with the scene's law.
+    pub(crate) fn run(self, law: Law) -> Result<Result<String, Error>, SimError> {
         Ok(crate::report::sweep::sweep(
             law,
             self.preset,

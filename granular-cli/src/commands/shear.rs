@@ -4,11 +4,9 @@
 use crate::args::*;
 use crate::error::{Error, invalid};
 use crate::with_threads;
-use granular_core::ContactLaw;
 use granular_sim::SimError;
 use granular_sim::io::dump::Dump;
 use granular_sim::io::scene::Scene;
-use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
 use granular_sim::measure::summary::{ProfileRow, ShearSummary, flat_json};
 use granular_sim::presets::{Preset, PresetName};
 use granular_sim::protocol::prepare::prepare_with;
@@ -18,6 +16,7 @@ use granular_sim::protocol::runner::{
 };
 use granular_sim::protocol::shear::{ShearRun, ShearState, shear_held};
 use granular_sim::protocol::walls_shear::{WallShearState, shear_walls_with};
+use granular_sim::simulation::Law;
 use granular_sim::state::boundary::BoundaryKind;
 use std::path::Path;
 
@@ -169,9 +168,9 @@ fn resolve_scene(args: &ShearArgs) -> Result<Scene, Error> {
 /// top wall's load), its grains' radii and masses (those the scene's size distribution and
 /// density give with `seed`) and, between walls, their layer's thickness and the top wall's mass
 /// ratio must be the scene's.
-fn check_material<N: Normal, D: Damping, T: Tangential>(
-    sim: &granular_sim::simulation::Simulation<N, D, T>,
-    law: &ContactLaw<N, D, T>,
+fn check_material(
+    sim: &granular_sim::simulation::Simulation,
+    law: &Law,
     preset: &Preset,
     seed: u64,
 ) -> Result<(), SimError> {
@@ -203,7 +202,7 @@ fn check_material<N: Normal, D: Damping, T: Tangential>(
         .pressure_control()
         .map(|c| c.target)
         .or(sim.walls().map(|w| w.pressure));
-    if sim.law() != law || theirs.is_some_and(|p| p != preset.pressure) {
+    if sim.law() != *law || theirs.is_some_and(|p| p != preset.pressure) {
         return Err(SimError::Invalid(format!(
             "the scene's [material] or [cell] ({law:?}, pressure {}) is not the checkpoint's \
              (law {:?}, pressure {theirs:?})",
@@ -231,8 +230,8 @@ fn check_material<N: Normal, D: Damping, T: Tangential>(
 
 /// A Lees-Edwards run driven with progress, checkpoints in `out` and the dump; `None` when it
 /// halted after the requested checkpoints.
-fn shear_lees_edwards<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+fn shear_lees_edwards(
+    law: Law,
     args: &ShearArgs,
     scene: &Scene,
     preset: &Preset,
@@ -253,7 +252,7 @@ fn shear_lees_edwards<N: Normal, D: Damping, T: Tangential>(
         let (mut sim, mut state) = match &args.resume {
             Some(dir) => {
                 let ShearCheckpoint { sim, state, .. } =
-                    load_checkpoint::<N, D, T>(&dir.join("checkpoint.json"))?;
+                    load_checkpoint(&dir.join("checkpoint.json"), &law)?;
                 let kind = if state.hold.is_pressure() {
                     BoundaryKind::LeesEdwards
                 } else {
@@ -306,8 +305,8 @@ fn monitor(args: &ShearArgs, scene: &Scene, out: Option<&Path>) -> Monitor {
 /// of the gap by default) with its wall drag (`cell.wall_drag`, 3 by default), driven
 /// with progress and checkpoints in `out`; `None` when it halted after the requested
 /// checkpoints.
-fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+fn shear_between_walls(
+    law: Law,
     args: &ShearArgs,
     scene: &Scene,
     preset: &Preset,
@@ -318,8 +317,8 @@ fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
     with_threads(scene.threads, || {
         let (mut sim, mut state) = match &args.resume {
             Some(dir) => {
-                let WallShearCheckpoint::<N, D, T> { sim, state, .. } =
-                    load_unit_checkpoint::<WallShearState, N, D, T>(&dir.join("checkpoint.json"))?;
+                let WallShearCheckpoint { sim, state, .. } =
+                    load_unit_checkpoint::<WallShearState>(&dir.join("checkpoint.json"), &law)?;
                 scene.check_resumes(&state.run, state.preset, BoundaryKind::Walls)?;
                 check_material(&sim, &law, preset, state.run.seed)?;
                 let drag = sim.walls().map(|w| w.drag * preset.time_scale());
@@ -349,8 +348,8 @@ fn shear_between_walls<N: Normal, D: Damping, T: Tangential>(
 
 /// `replicas` runs of the scene from consecutive seeds, in parallel on its threads (each
 /// replica's force loop on the same pool): their summaries, in seed order.
-fn shear_replicas<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+fn shear_replicas(
+    law: Law,
     scene: &Scene,
     preset: &Preset,
     replicas: u64,
@@ -371,12 +370,17 @@ fn shear_replicas<N: Normal, D: Damping, T: Tangential>(
             };
             match scene.boundary {
                 BoundaryKind::LeesEdwards | BoundaryKind::LeesEdwardsConstantVolume => {
-                    let mut sim =
-                        prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
+                    let mut sim = prepare_with(
+                        law.clone(),
+                        preset,
+                        run.particles,
+                        run.seed,
+                        run.dt_fraction,
+                    )?;
                     shear_held(&mut sim, &run, preset, scene.hold())
                 }
                 BoundaryKind::Walls => shear_walls_with(
-                    law,
+                    law.clone(),
                     preset,
                     &run,
                     preset.wall_layer_fraction,
@@ -397,11 +401,12 @@ pub(crate) fn run_shear(args: &ShearArgs) -> Result<(), Error> {
     if args.replicas == 0 {
         return Err(invalid("--replicas 0: at least one replica is needed"));
     }
-    preset.visit_law(Shear {
+    (Shear {
         args,
         scene: &scene,
         preset: &preset,
-    })?
+    })
+    .run(preset.contact_law()?)?
 }
 
 /// The shear run of `scene` with its law compiled.
@@ -411,12 +416,9 @@ struct Shear<'a> {
     preset: &'a Preset,
 }
 
-impl LawVisitor for Shear<'_> {
-    type Output = Result<(), Error>;
-    fn visit<N: Normal, D: Damping, T: Tangential>(
-        self,
-        law: ContactLaw<N, D, T>,
-    ) -> Result<Self::Output, SimError> {
+impl Shear<'_> {
+    /// Run it with the scene's law.
+    pub(crate) fn run(self, law: Law) -> Result<Result<(), Error>, SimError> {
         Ok(if self.args.replicas > 1 {
             run_replicas(law, self.args, self.scene, self.preset)
         } else {
@@ -426,12 +428,7 @@ impl LawVisitor for Shear<'_> {
 }
 
 /// One shear run of `scene` (`args.replicas` is 1).
-fn shear_once<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
-    args: &ShearArgs,
-    scene: &Scene,
-    preset: &Preset,
-) -> Result<(), Error> {
+fn shear_once(law: Law, args: &ShearArgs, scene: &Scene, preset: &Preset) -> Result<(), Error> {
     let (scene, preset) = (scene.clone(), preset);
     let out = args.resume.clone().or_else(|| args.out.clone());
     // The dump's and the checkpoints' frequencies were checked with the scene.
@@ -482,12 +479,7 @@ fn shear_once<N: Normal, D: Damping, T: Tangential>(
 
 /// `granular shear --replicas R`: the replicas' combined summary (and each replica's in
 /// `replicas.json` with `--out`). Replicas run to their end: no checkpoints, dumps or resume yet.
-fn run_replicas<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
-    args: &ShearArgs,
-    scene: &Scene,
-    preset: &Preset,
-) -> Result<(), Error> {
+fn run_replicas(law: Law, args: &ShearArgs, scene: &Scene, preset: &Preset) -> Result<(), Error> {
     if args.resume.is_some() || scene.output.dump_every.is_some() || args.halt_after.is_some() {
         return Err(invalid(
             "--replicas with --resume, --dump or --halt-after: replicas run to their end, \

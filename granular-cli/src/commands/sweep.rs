@@ -115,14 +115,15 @@ pub(crate) fn run_sweep(args: &SweepArgs) -> Result<(), Error> {
         .as_sweep(&template, &inertial, replicas);
     crate::commands::shear::write_file(&out, "scene.toml", &resolved.to_toml()?)?;
     let table = with_threads(threads, || {
-        preset.visit_law(crate::commands::run::Sweep {
+        (crate::commands::run::Sweep {
             preset: &preset,
             inertial: &inertial,
             template: &template,
             replicas,
             scene: &resolved.identity()?,
             out: &out,
-        })?
+        })
+        .run(preset.contact_law()?)?
     })?;
     print!("{table}");
     Ok(())

@@ -4,14 +4,13 @@
 use crate::args::*;
 use crate::error::{Error, invalid};
 use crate::with_threads;
-use granular_core::ContactLaw;
 use granular_sim::SimError;
-use granular_sim::law_choice::{Damping, LawVisitor, Normal, Tangential};
 use granular_sim::presets::{Preset, PresetName};
 use granular_sim::protocol::runner::{
     Monitor, TransientCheckpoint, drive_transient, load_unit_checkpoint,
 };
 use granular_sim::protocol::transient::{TransientRecord, TransientRun, TransientState};
+use granular_sim::simulation::Law;
 use std::path::Path;
 
 #[derive(clap::Args)]
@@ -193,12 +192,13 @@ pub(crate) fn transient(
     }
     monitor.checkpoint = Some(out.join("checkpoint.json"));
     let record = with_threads(threads, || {
-        preset.visit_law(Transient {
+        (Transient {
             preset,
             run,
             resume,
             monitor: &mut monitor,
-        })?
+        })
+        .run(preset.contact_law()?)?
     })?;
     let Some(record) = record else {
         return Ok(false);
@@ -219,16 +219,13 @@ struct Transient<'a> {
     monitor: &'a mut Monitor,
 }
 
-impl LawVisitor for Transient<'_> {
-    type Output = Result<Option<TransientRecord>, Error>;
-    fn visit<N: Normal, D: Damping, T: Tangential>(
-        self,
-        law: ContactLaw<N, D, T>,
-    ) -> Result<Self::Output, SimError> {
+impl Transient<'_> {
+    /// Run it with the scene's law.
+    pub(crate) fn run(self, law: Law) -> Result<Result<Option<TransientRecord>, Error>, SimError> {
         let begun = match (self.resume, &self.monitor.checkpoint) {
-            (true, Some(path)) => load_unit_checkpoint::<TransientState, N, D, T>(path).and_then(
-                |TransientCheckpoint::<N, D, T> { sim, state, .. }| {
-                    if *sim.law() != law {
+            (true, Some(path)) => load_unit_checkpoint::<TransientState>(path, &law).and_then(
+                |TransientCheckpoint { sim, state, .. }| {
+                    if sim.law() != law {
                         return Err(SimError::input(
                             path,
                             "the checkpoint's contact law is not the run's",

@@ -5,13 +5,12 @@
 use crate::error::Error;
 use crate::error::invalid;
 use crate::report::plot::{Axes, Mark, Marker, Series, plot};
-use granular_core::ContactLaw;
 use granular_sim::SimError;
-use granular_sim::law_choice::{Damping, Normal, Tangential};
 use granular_sim::measure::summary::{Estimate, ShearSummary, flat_json};
 use granular_sim::presets::Preset;
 use granular_sim::protocol::shear::ShearRun;
 use granular_sim::protocol::sweep::{points, replicated_points};
+use granular_sim::simulation::Law;
 use std::fmt::Write as _;
 use std::path::Path;
 use verification::findings::f3::z_phi_over_i;
@@ -154,8 +153,8 @@ type Record<'a> = dyn FnMut(&ShearSummary, Option<&ShearSummary>) -> Result<(), 
 
 /// Run the sweep and write `sweep.csv`, `sweep.json`, `run.json` and the plots into `out`.
 /// Returns the table to print.
-pub fn sweep<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn sweep(
+    law: Law,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -163,13 +162,12 @@ pub fn sweep<N: Normal, D: Damping, T: Tangential>(
     scene: &str,
     out: &Path,
 ) -> Result<String, Error> {
-    // Only the runs depend on the law: the report around them is compiled once.
     let run = |record: &mut Record| -> Result<(), SimError> {
         if replicas == 1 {
-            points(law, preset, inertial, template, |s| record(s, None))?;
+            points(law.clone(), preset, inertial, template, |s| record(s, None))?;
         } else {
             let combined = replicated_points(
-                law,
+                law.clone(),
                 preset,
                 inertial,
                 template,

@@ -8,7 +8,6 @@
 
 use crate::SimError;
 use crate::simulation::Simulation;
-use granular_core::TangentialModel;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -45,10 +44,7 @@ impl Dump {
     }
 
     /// Write a frame when the step count is a multiple of `every`.
-    pub fn maybe_write<N, D, T: TangentialModel>(
-        &mut self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn maybe_write(&mut self, sim: &Simulation) -> Result<(), SimError> {
         if sim.steps() % self.every == 0 {
             self.write(sim)?;
         }
@@ -56,10 +52,7 @@ impl Dump {
     }
 
     /// Write the current state as one frame.
-    pub fn write<N, D, T: TangentialModel>(
-        &mut self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn write(&mut self, sim: &Simulation) -> Result<(), SimError> {
         let g = &sim.grains();
         let l = sim.cell().length;
         let mut text = String::with_capacity(120 * g.len() + 300);

@@ -9,7 +9,7 @@
 
 use crate::SimError;
 use crate::simulation::Simulation;
-use granular_core::{DampingModel, NormalModel, TangentialModel, Tensor, Vector};
+use granular_core::{Tensor, Vector};
 use serde::Serialize;
 
 /// One sample of a layer.
@@ -151,11 +151,7 @@ impl LayerSample {
 }
 
 /// The flowing grains and contacts of `sim` in `[y0, y1)`.
-pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &Simulation<N, D, T>,
-    y0: f64,
-    y1: f64,
-) -> Result<LayerSample, SimError> {
+pub fn sample(sim: &Simulation, y0: f64, y1: f64) -> Result<LayerSample, SimError> {
     let g = &sim.grains();
     let free = sim.free();
     // With Lees-Edwards images a grain or a branch near y = 0 or Ly also lies in the image
@@ -235,10 +231,7 @@ pub fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
 }
 
 /// `layers` equal layers across the flowing region (between the walls, or the whole cell).
-pub fn profile<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &Simulation<N, D, T>,
-    layers: usize,
-) -> Result<Vec<LayerSample>, SimError> {
+pub fn profile(sim: &Simulation, layers: usize) -> Result<Vec<LayerSample>, SimError> {
     let (low, high) = match &sim.walls() {
         Some(w) => (w.bottom_surface, w.top_surface),
         None => (0.0, sim.cell().length.y),
@@ -253,10 +246,7 @@ pub fn profile<N: NormalModel, D: DampingModel, T: TangentialModel>(
 }
 
 /// The middle layer, `fraction` of the flowing region thick.
-pub fn middle<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &Simulation<N, D, T>,
-    fraction: f64,
-) -> Result<LayerSample, SimError> {
+pub fn middle(sim: &Simulation, fraction: f64) -> Result<LayerSample, SimError> {
     let (low, high) = match &sim.walls() {
         Some(w) => (w.bottom_surface, w.top_surface),
         None => (0.0, sim.cell().length.y),

@@ -15,8 +15,8 @@ use crate::SimError;
 use crate::presets::Preset;
 use crate::protocol::collide::{Collision, Partner, TimeStep, collide};
 use crate::protocol::prepare::{contact_time, prepare};
-use crate::protocol::runner::PresetSimulation;
 use crate::protocol::shear::{ShearRun, ShearState, Stage};
+use crate::simulation::Simulation;
 use serde::Serialize;
 
 /// The dt fractions of t_c the command runs.
@@ -122,7 +122,7 @@ pub fn collisions(preset: &Preset, fractions: &[f64]) -> Result<Vec<CollisionAcc
 
 /// The steady state every shear run continues: `particles` grains of `preset` through the
 /// transient of `granular shear` at I = 0.1 (dt = t_c/50, skin 0.1 d).
-pub fn steady(preset: &Preset, particles: usize) -> Result<PresetSimulation, SimError> {
+pub fn steady(preset: &Preset, particles: usize) -> Result<Simulation, SimError> {
     let mut sim = prepare(preset, particles, 1, DEFAULT_DT_FRACTION)?;
     let run = ShearRun {
         particles,
@@ -148,7 +148,7 @@ const BLOCKS: usize = 5;
 /// Continue `base` over `strain` at `fraction` of t_c and `skin` small diameters.
 fn shear_run(
     preset: &Preset,
-    base: &PresetSimulation,
+    base: &Simulation,
     strain: f64,
     fraction: f64,
     skin: f64,

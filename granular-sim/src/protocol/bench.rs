@@ -9,8 +9,8 @@
 use crate::SimError;
 use crate::presets::Preset;
 use crate::protocol::prepare::prepare;
-use crate::protocol::runner::PresetSimulation;
 use crate::protocol::shear::{ShearRun, ShearState, Stage};
+use crate::simulation::Simulation;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -24,7 +24,7 @@ pub fn steady_state(
     particles: usize,
     seed: u64,
     inertial: f64,
-) -> Result<PresetSimulation, SimError> {
+) -> Result<Simulation, SimError> {
     let mut sim = prepare(preset, particles, seed, 0.02)?;
     let run = ShearRun {
         particles,
@@ -95,7 +95,7 @@ pub fn check_timed_steps(steps: u64) -> Result<(), SimError> {
 
 /// Time `steps` steps of `sim`, booking the energy ledger or not (`ledger`).
 pub fn time_steps(
-    sim: &mut PresetSimulation,
+    sim: &mut Simulation,
     steps: u64,
     threads: usize,
     ledger: bool,
@@ -148,7 +148,7 @@ pub fn time_steps(
 /// system: `pair gran/hertz/history` with the preset's parameters, `fix nve/sphere`, `fix
 /// deform xy erate` with `remap v` (the Lees-Edwards offset as the tilt), the same dt and skin.
 pub fn export_lammps(
-    sim: &PresetSimulation,
+    sim: &Simulation,
     preset: &Preset,
     steps: u64,
     dir: &Path,
@@ -249,10 +249,10 @@ pub fn export_lammps(
 /// velocities given the mean flow: one packing for every size of the scaling benchmarks.
 pub fn tiled_shear(
     preset: &Preset,
-    base: &PresetSimulation,
+    base: &Simulation,
     copies: [usize; 3],
     inertial: f64,
-) -> Result<PresetSimulation, SimError> {
+) -> Result<Simulation, SimError> {
     let (mut cell, mut grains) = crate::state::packing::tile(base.cell(), base.grains(), copies)?;
     let d = crate::protocol::prepare::equivalent_diameter(base);
     cell.shear_rate = inertial / d * (preset.pressure / preset.density).sqrt();
@@ -307,10 +307,10 @@ pub enum ScalingOrder {
 crate::named!(ScalingOrder, "grain order", Tiled => "tiled", Mixed => "mixed", Sorted => "sorted");
 
 /// The grains of `sim` numbered at random (a seeded shuffle, the same on every machine).
-fn mixed(sim: &PresetSimulation) -> Result<PresetSimulation, SimError> {
+fn mixed(sim: &Simulation) -> Result<Simulation, SimError> {
     let order = crate::state::packing::Random::new(1).permutation(sim.grains().len());
     crate::simulation::Simulation::new(
-        *sim.law(),
+        sim.law(),
         *sim.cell(),
         sim.grains().permuted(&order),
         sim.dt(),

@@ -3,11 +3,10 @@
 //! the time step.
 
 use crate::SimError;
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::presets::Preset;
+use crate::simulation::Law;
 use crate::simulation::{Confinement, PressureControl, Simulation};
 use crate::state::packing::{random_loose, spatial_order};
-use granular_core::{ContactLaw, DampingModel, NormalModel, TangentialModel};
 
 /// Contact time of an undamped contact of the preset's small grains at the confining pressure,
 /// `pi / omega`: for Hertz linearised about the overlap `(P d^2 / (k_n sqrt(R)))^(2/3)`,
@@ -40,7 +39,7 @@ pub fn contact_time(preset: &Preset, pressure: f64) -> f64 {
 }
 
 /// Equivalent diameter `(6 V_s / (pi N))^(1/3)` (docs/physics.md §1).
-pub fn equivalent_diameter<N, D, T: TangentialModel>(sim: &Simulation<N, D, T>) -> f64 {
+pub fn equivalent_diameter(sim: &Simulation) -> f64 {
     (6.0 * sim.grains().solid_volume() / (core::f64::consts::PI * sim.grains().len() as f64)).cbrt()
 }
 
@@ -65,18 +64,19 @@ pub fn prepare(
     particles: usize,
     seed: u64,
     dt_fraction: f64,
-) -> Result<crate::protocol::runner::PresetSimulation, SimError> {
+) -> Result<Simulation, SimError> {
     prepare_with(preset.law()?, preset, particles, seed, dt_fraction)
 }
 
 /// [`prepare`] with the grains of `preset` made of `law`.
-pub fn prepare_with<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn prepare_with(
+    law: impl Into<Law>,
     preset: &Preset,
     particles: usize,
     seed: u64,
     dt_fraction: f64,
-) -> Result<Simulation<N, D, T>, SimError> {
+) -> Result<Simulation, SimError> {
+    let law: Law = law.into();
     if particles < 10 {
         return Err(SimError::Invalid(format!(
             "particles = {particles} (--particles): at least 10 grains are needed"
@@ -103,7 +103,7 @@ pub fn prepare_with<N: Normal, D: Damping, T: Tangential>(
     let dt = dt_fraction * contact_time(preset, pressure);
     let mut sim = Simulation::new(law, cell, grains, dt, 0.1 * preset.small_diameter)?;
     if !preset.material_laws.is_empty() {
-        sim.set_material_laws(preset.material_laws_as()?)?;
+        sim.set_material_laws(preset.material_laws()?)?;
     }
     // Relaxation over ~ 20 contact times per unit of relative pressure error.
     sim.set_pressure_control(Some(PressureControl {
@@ -174,8 +174,8 @@ pub fn prepare_with<N: Normal, D: Damping, T: Tangential>(
 /// sized to land on the target; then the damping is off again. Refused before any step when
 /// the strain needs more than `max_steps` steps. Returns the steps taken. The ledger is not
 /// reopened here: whatever measures next opens it.
-pub fn bring_to_solid_fraction<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
+pub fn bring_to_solid_fraction(
+    sim: &mut Simulation,
     preset: &Preset,
     target: f64,
     max_steps: u64,

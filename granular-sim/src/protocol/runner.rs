@@ -5,37 +5,33 @@
 use crate::SimError;
 use crate::io::dump::Dump;
 use crate::io::files::save_json;
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::summary::ShearSummary;
 use crate::protocol::shear::{ShearState, Stage};
 use crate::protocol::transient::{TransientRecord, TransientState};
 use crate::protocol::walls_shear::WallShearState;
-use crate::simulation::Simulation;
-use granular_core::{Hertz, HistorySpring, Viscoelastic};
+use crate::simulation::{Law, Simulation};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-/// The simulation the presets describe.
-pub type PresetSimulation = Simulation<Hertz, Viscoelastic, HistorySpring>;
-
-/// The checkpoint format this version writes: 2 added the format, the run's preset and its
-/// step budget to format 1 (granular 0.1.0, which wrote no number), and reads both.
-pub const CHECKPOINT_FORMAT: u32 = 2;
+/// The checkpoint format this version writes: 3 saves the law's model names with it (the
+/// simulation is not generic over its law: `law.models` names the kernel to rebuild); 2 added
+/// the format, the run's preset and its step budget to format 1 (granular 0.1.0, which wrote no
+/// number). All three are read: a checkpoint of formats 1 and 2 as a simulation of the law its
+/// run expects, as those versions read it.
+pub const CHECKPOINT_FORMAT: u32 = 3;
 
 fn first_format() -> u32 {
     1
 }
 
-/// A checkpoint of a shear run of the law `ContactLaw<N, D, T>` (the presets' by default).
+/// A checkpoint of a shear run of the law `ContactLaw` (the presets' by default).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-#[serde(bound(serialize = "N: Normal, D: Damping, T: Tangential"))]
-#[serde(bound(deserialize = "N: Normal, D: Damping, T: Tangential"))]
-pub struct ShearCheckpoint<N = Hertz, D = Viscoelastic, T: Tangential = HistorySpring> {
+pub struct ShearCheckpoint {
     /// The format ([`CHECKPOINT_FORMAT`]; 1 where a file has none).
     #[serde(default = "first_format")]
     pub format: u32,
     /// The simulation, whole.
-    pub sim: Simulation<N, D, T>,
+    pub sim: Simulation,
     /// Where the run stands.
     pub state: ShearState,
 }
@@ -44,62 +40,92 @@ pub struct ShearCheckpoint<N = Hertz, D = Viscoelastic, T: Tangential = HistoryS
 /// between them: the walls' shear and the transient.
 pub trait Unitwise: serde::Serialize + serde::de::DeserializeOwned {
     /// One unit of the run.
-    fn advance<N: Normal, D: Damping, T: Tangential>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError>;
+    fn advance(&mut self, sim: &mut Simulation) -> Result<(), SimError>;
     /// Whether the run is over.
     fn finished(&self) -> bool;
     /// Fraction of the run done, 0 to 1.
     fn progress(&self) -> f64;
     /// Check a state read from a checkpoint against its simulation.
-    fn validate<N: Normal, D: Damping, T: Tangential>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError>;
+    fn validate(&self, sim: &Simulation) -> Result<(), SimError>;
 }
 
-/// A checkpoint of a [`Unitwise`] run of the law `ContactLaw<N, D, T>` (the presets' by default).
+/// A checkpoint of a [`Unitwise`] run of the law `ContactLaw` (the presets' by default).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 #[serde(bound(
-    serialize = "S: serde::Serialize, N: Normal, D: Damping, T: Tangential",
-    deserialize = "S: serde::de::DeserializeOwned, N: Normal, D: Damping, T: Tangential"
+    serialize = "S: serde::Serialize",
+    deserialize = "S: serde::de::DeserializeOwned"
 ))]
-pub struct Checkpoint<S, N = Hertz, D = Viscoelastic, T: Tangential = HistorySpring> {
+pub struct Checkpoint<S> {
     /// The format ([`CHECKPOINT_FORMAT`]).
     #[serde(default = "first_format")]
     pub format: u32,
     /// The simulation, whole.
-    pub sim: Simulation<N, D, T>,
+    pub sim: Simulation,
     /// Where the run stands.
     pub state: S,
 }
 
 /// A checkpoint of a transient.
-pub type TransientCheckpoint<N = Hertz, D = Viscoelastic, T = HistorySpring> =
-    Checkpoint<TransientState, N, D, T>;
+pub type TransientCheckpoint = Checkpoint<TransientState>;
 
 /// A checkpoint of a shear run between walls.
-pub type WallShearCheckpoint<N = Hertz, D = Viscoelastic, T = HistorySpring> =
-    Checkpoint<WallShearState, N, D, T>;
+pub type WallShearCheckpoint = Checkpoint<WallShearState>;
 
-/// Read a checkpoint of a [`Unitwise`] run and check it whole, as [`load_checkpoint`] does.
-pub fn load_unit_checkpoint<S: Unitwise, N: Normal, D: Damping, T: Tangential>(
+/// Read a checkpoint of a [`Unitwise`] run of `law` and check it whole, as [`load_checkpoint`]
+/// does.
+pub fn load_unit_checkpoint<S: Unitwise>(
     path: &Path,
-) -> Result<Checkpoint<S, N, D, T>, SimError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
-    let checkpoint: Checkpoint<S, N, D, T> = serde_json::from_str(&text)
+    law: &Law,
+) -> Result<Checkpoint<S>, SimError> {
+    let value = read_checkpoint(path, law)?;
+    let checkpoint: Checkpoint<S> = serde_json::from_value(value)
         .map_err(|e| SimError::input(path, format!("not a checkpoint of this run: {e}")))?;
     let refuse = |e: SimError| SimError::input(path, e);
-    check_format(checkpoint.format).map_err(refuse)?;
     checkpoint.sim.validate().map_err(refuse)?;
     checkpoint.state.validate(&checkpoint.sim).map_err(refuse)?;
     Ok(checkpoint)
 }
 
-/// Read a checkpoint of a transient ([`load_unit_checkpoint`]).
-pub fn load_transient_checkpoint(path: &Path) -> Result<TransientCheckpoint, SimError> {
-    load_unit_checkpoint(path)
+/// Read a checkpoint of a transient of `law` ([`load_unit_checkpoint`]).
+pub fn load_transient_checkpoint(path: &Path, law: &Law) -> Result<TransientCheckpoint, SimError> {
+    load_unit_checkpoint(path, law)
+}
+
+/// A checkpoint's JSON, its format checked, a simulation of an older format brought to the
+/// current one as a simulation of `law` ([`Law::upgrade_saved`]).
+fn read_checkpoint(path: &Path, law: &Law) -> Result<serde_json::Value, SimError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
+    parse_value(&text, path, law)
+}
+
+/// [`read_checkpoint`] of a checkpoint's text.
+fn parse_value(text: &str, path: &Path, law: &Law) -> Result<serde_json::Value, SimError> {
+    let mut value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| SimError::input(path, format!("not a checkpoint: {e}")))?;
+    upgrade_checkpoint(&mut value, law).map_err(|e| SimError::input(path, e))?;
+    Ok(value)
+}
+
+/// Check a checkpoint's stated format (1 where it states none) and bring an older one's
+/// simulation to the current format as a simulation of `law`.
+fn upgrade_checkpoint(value: &mut serde_json::Value, law: &Law) -> Result<(), SimError> {
+    let format = match value.get("format") {
+        None => first_format(),
+        Some(f) => f
+            .as_u64()
+            .and_then(|f| u32::try_from(f).ok())
+            .ok_or_else(|| SimError::Invalid(format!("format = {f}: not a format number")))?,
+    };
+    check_format(format)?;
+    if format < CHECKPOINT_FORMAT {
+        if let Some(sim) = value.get_mut("sim") {
+            law.upgrade_saved(sim);
+        }
+        if let Some(fields) = value.as_object_mut() {
+            fields.insert("format".into(), CHECKPOINT_FORMAT.into());
+        }
+    }
+    Ok(())
 }
 
 fn check_format(format: u32) -> Result<(), SimError> {
@@ -114,8 +140,8 @@ fn check_format(format: u32) -> Result<(), SimError> {
 
 /// Drive a [`Unitwise`] run to its end (`true`) or to the requested halt (`false`), with
 /// progress and a checkpoint after a unit once `checkpoint_every` has passed.
-pub fn drive_units<S: Unitwise, N: Normal, D: Damping, T: Tangential>(
-    sim: &mut Simulation<N, D, T>,
+pub fn drive_units<S: Unitwise>(
+    sim: &mut Simulation,
     state: &mut S,
     monitor: &mut Monitor,
 ) -> Result<bool, SimError> {
@@ -147,8 +173,8 @@ pub fn drive_units<S: Unitwise, N: Normal, D: Damping, T: Tangential>(
 }
 
 /// Drive a transient ([`drive_units`]): its record, or `None` when halted.
-pub fn drive_transient<N: Normal, D: Damping, T: Tangential>(
-    sim: &mut Simulation<N, D, T>,
+pub fn drive_transient(
+    sim: &mut Simulation,
     state: &mut TransientState,
     monitor: &mut Monitor,
 ) -> Result<Option<TransientRecord>, SimError> {
@@ -173,10 +199,10 @@ pub fn resumable_transient(
         .clone()
         .ok_or_else(|| SimError::Invalid("a resumable transient needs a checkpoint file".into()))?;
     let (mut sim, mut state) = if file.exists() {
-        let TransientCheckpoint { sim, state, .. } = load_transient_checkpoint(&file)?;
+        let TransientCheckpoint { sim, state, .. } =
+            load_transient_checkpoint(&file, &preset.contact_law()?)?;
         let walls = sim.walls().map(|w| w.bottom_surface);
-        if state.run != *run || *sim.law() != preset.law()? || walls != Some(preset.wall_thickness)
-        {
+        if state.run != *run || sim.law() != preset.law()? || walls != Some(preset.wall_thickness) {
             return Err(SimError::input(
                 &file,
                 "the checkpoint was made for another transient (grains, law, walls, rates or \
@@ -205,40 +231,35 @@ pub fn resumable_transient(
 }
 
 #[derive(serde::Serialize)]
-#[serde(bound(serialize = "S: serde::Serialize, N: Normal, D: Damping, T: Tangential"))]
-struct UnitRef<'a, S, N, D, T: Tangential> {
+struct UnitRef<'a, S> {
     format: u32,
-    sim: &'a Simulation<N, D, T>,
+    sim: &'a Simulation,
     state: &'a S,
 }
 
 /// A checkpoint borrowed from the running state (serializes as [`ShearCheckpoint`]).
 #[derive(serde::Serialize)]
-#[serde(bound(serialize = "N: Normal, D: Damping, T: Tangential"))]
-struct CheckpointRef<'a, N, D, T: Tangential> {
+struct CheckpointRef<'a> {
     format: u32,
-    sim: &'a Simulation<N, D, T>,
+    sim: &'a Simulation,
     state: &'a ShearState,
 }
 
-/// Read a checkpoint of a shear run and check it whole ([`Simulation::validate`],
+/// Read a checkpoint of a shear run of `law` and check it whole ([`Simulation::validate`],
 /// [`ShearState::validate`], the format): a checkpoint that fails is refused with what failed.
-pub fn load_checkpoint<N: Normal, D: Damping, T: Tangential>(
-    path: &Path,
-) -> Result<ShearCheckpoint<N, D, T>, SimError> {
+/// One of an older format is read as a simulation of `law`'s models; the caller compares the
+/// law read with its own.
+pub fn load_checkpoint(path: &Path, law: &Law) -> Result<ShearCheckpoint, SimError> {
     let text = std::fs::read_to_string(path).map_err(|e| SimError::input(path, e))?;
-    parse_checkpoint(&text, path)
+    parse_checkpoint(&text, path, law)
 }
 
 /// [`load_checkpoint`] of a checkpoint's text (`path` names it in errors).
-pub fn parse_checkpoint<N: Normal, D: Damping, T: Tangential>(
-    text: &str,
-    path: &Path,
-) -> Result<ShearCheckpoint<N, D, T>, SimError> {
-    let mut checkpoint: ShearCheckpoint<N, D, T> = serde_json::from_str(text)
+pub fn parse_checkpoint(text: &str, path: &Path, law: &Law) -> Result<ShearCheckpoint, SimError> {
+    let value = parse_value(text, path, law)?;
+    let mut checkpoint: ShearCheckpoint = serde_json::from_value(value)
         .map_err(|e| SimError::input(path, format!("not a shear checkpoint: {e}")))?;
     let refuse = |e: SimError| SimError::input(path, e);
-    check_format(checkpoint.format).map_err(refuse)?;
     checkpoint.sim.validate().map_err(refuse)?;
     checkpoint.state.validate(&checkpoint.sim).map_err(refuse)?;
     // Whether the contacts book the ledger is the run's (the simulation does not store it): a
@@ -312,8 +333,8 @@ pub enum Outcome {
 
 /// Drive `state` on `sim` to the end (or to the requested halt), with dumps, progress and
 /// checkpoints.
-pub fn drive<N: Normal, D: Damping, T: Tangential>(
-    sim: &mut Simulation<N, D, T>,
+pub fn drive(
+    sim: &mut Simulation,
     state: &mut ShearState,
     monitor: &mut Monitor,
 ) -> Result<Outcome, SimError> {

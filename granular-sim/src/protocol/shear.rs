@@ -10,7 +10,6 @@ use crate::measure::summary::{
 use crate::presets::{Preset, PresetName};
 use crate::protocol::prepare::{bring_to_solid_fraction, equivalent_diameter};
 use crate::simulation::{Confinement, PressureControl, Simulation, Velocities};
-use granular_core::{DampingModel, NormalModel, TangentialModel};
 use serde::Serialize;
 
 /// A steady-shear run in reduced units (P = 1 target, grain density and small diameter from the
@@ -362,19 +361,15 @@ struct BlockStart {
 
 impl ShearState {
     /// Switch `sim` to shear at `run.inertial` under the constant normal stress of `preset`.
-    pub fn begin<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        sim: &mut Simulation<N, D, T>,
-        run: &ShearRun,
-        preset: &Preset,
-    ) -> Result<Self, SimError> {
+    pub fn begin(sim: &mut Simulation, run: &ShearRun, preset: &Preset) -> Result<Self, SimError> {
         Self::begin_held(sim, run, preset, Hold::Pressure)
     }
 
     /// Switch `sim` to shear at the rate of `run.inertial` at the preset's pressure, holding
     /// what `hold` says: the normal stress ([`ShearState::begin`]) or the volume, at a solid
     /// fraction reached first when `hold` gives one.
-    pub fn begin_held<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        sim: &mut Simulation<N, D, T>,
+    pub fn begin_held(
+        sim: &mut Simulation,
         run: &ShearRun,
         preset: &Preset,
         hold: Hold,
@@ -448,10 +443,7 @@ impl ShearState {
     /// Check a state read from a checkpoint against its simulation `sim`: the run's values
     /// against their limits, every counter positive where the stage divides by it or counts
     /// up to it, the sums' lengths against the run.
-    pub fn validate<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn validate(&self, sim: &Simulation) -> Result<(), SimError> {
         let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
         for (what, value) in [
             ("state.shear_rate", self.shear_rate),
@@ -554,10 +546,7 @@ impl ShearState {
     }
 
     /// One step of the run and its bookkeeping.
-    pub fn advance<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn advance(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
         if sim.steps() >= self.last_step && self.stage != Stage::Done {
             return Err(SimError::Invalid(format!(
                 "the run reached its budget of max_steps = {} (--max-steps) at step {} in \
@@ -629,10 +618,7 @@ impl ShearState {
         Ok(())
     }
 
-    fn open_block<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &mut self,
-        sim: &Simulation<N, D, T>,
-    ) {
+    fn open_block(&mut self, sim: &Simulation) {
         self.block_start = BlockStart {
             ledger: *sim.ledger(),
             time: sim.time(),
@@ -645,10 +631,7 @@ impl ShearState {
         self.done = 0;
     }
 
-    fn sample<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &mut self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    fn sample(&mut self, sim: &Simulation) -> Result<(), SimError> {
         let stress = sim.stress();
         let contact = sim.contact_sums();
         let volume = sim.cell().volume();
@@ -686,10 +669,7 @@ impl ShearState {
         self.profile.iter().map(ProfileRow::mean).collect()
     }
 
-    fn close_block<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &mut self,
-        sim: &Simulation<N, D, T>,
-    ) {
+    fn close_block(&mut self, sim: &Simulation) {
         let start = &self.block_start;
         let duration = sim.time() - start.time;
         let l = &sim.ledger();
@@ -749,10 +729,7 @@ impl ShearState {
     }
 
     /// The summary of a finished run.
-    pub fn summary<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<ShearSummary, SimError> {
+    pub fn summary(&self, sim: &Simulation) -> Result<ShearSummary, SimError> {
         if self.stage != Stage::Done {
             return Err(SimError::Invalid(format!(
                 "the run is not finished (stage {:?})",
@@ -785,8 +762,8 @@ impl ShearState {
 }
 
 /// Shear at `run.inertial` under the constant normal stress of `preset` and measure.
-pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
+pub fn shear(
+    sim: &mut Simulation,
     run: &ShearRun,
     preset: &Preset,
 ) -> Result<ShearSummary, SimError> {
@@ -795,8 +772,8 @@ pub fn shear<N: NormalModel, D: DampingModel, T: TangentialModel>(
 
 /// Shear at the rate of `run.inertial` at the preset's pressure, holding what `hold` says, and
 /// measure.
-pub fn shear_held<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
+pub fn shear_held(
+    sim: &mut Simulation,
     run: &ShearRun,
     preset: &Preset,
     hold: Hold,

@@ -3,43 +3,41 @@
 //! of the running point.
 
 use crate::SimError;
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::replicas::{Replicated, replicated_sweeps};
 use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
 use crate::protocol::prepare::prepare_with;
 use crate::protocol::runner::{Monitor, Outcome, ShearCheckpoint, drive, load_checkpoint};
 use crate::protocol::shear::{ShearRun, ShearState, shear};
+use crate::simulation::Law;
 use crate::simulation::Simulation;
-use granular_core::{ContactLaw, Hertz, HistorySpring, Viscoelastic};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// One preparation of `preset`'s grains made of `law`, then steady shear at each I of
 /// `inertial` in turn, each started from the previous state; `each` sees every summary as it
 /// comes.
-pub fn points<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn points(
+    law: impl Into<Law>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
     each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Vec<ShearSummary>, SimError> {
+    let law: Law = law.into();
     resumable_points(law, preset, inertial, template, None, each)
 }
 
 /// A sweep's state between points: the simulation after the last finished point and the
 /// summaries so far.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-#[serde(bound(serialize = "N: Normal, D: Damping, T: Tangential"))]
-#[serde(bound(deserialize = "N: Normal, D: Damping, T: Tangential"))]
-pub struct SweepCheckpoint<N = Hertz, D = Viscoelastic, T: Tangential = HistorySpring> {
+pub struct SweepCheckpoint {
     /// The runs it was made for.
     pub template: ShearRun,
     /// The inertial numbers it was made for.
     pub inertial: Vec<f64>,
     /// The simulation after the last finished point.
-    pub sim: Simulation<N, D, T>,
+    pub sim: Simulation,
     /// The finished points.
     pub summaries: Vec<ShearSummary>,
 }
@@ -79,14 +77,15 @@ pub fn point_checkpoint(checkpoint: &Path) -> PathBuf {
 /// that much of the point it was on. A sweep checkpoint made for other runs is an error naming
 /// the file; a point checkpoint of another point (left by an interruption between the two
 /// writes) is ignored and overwritten.
-pub fn resumable_points<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn resumable_points(
+    law: impl Into<Law>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
     checkpoint: Option<&Path>,
     each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Vec<ShearSummary>, SimError> {
+    let law: Law = law.into();
     halting_points(
         law,
         preset,
@@ -101,8 +100,8 @@ pub fn resumable_points<N: Normal, D: Damping, T: Tangential>(
 
 /// [`resumable_points`] with the running point's checkpoints as `points` says: the summaries,
 /// or `None` where it halted as asked.
-pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn halting_points(
+    law: impl Into<Law>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -110,13 +109,19 @@ pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
     point_checkpoints: PointCheckpoints,
     mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Option<Vec<ShearSummary>>, SimError> {
+    let law: Law = law.into();
     check_inertial(inertial)?;
-    let saved: Option<SweepCheckpoint<N, D, T>> = match checkpoint {
+    let saved: Option<SweepCheckpoint> = match checkpoint {
         Some(path) if path.exists() => {
-            let saved: SweepCheckpoint<N, D, T> =
+            let mut value: serde_json::Value =
                 crate::io::files::load_json(path, "a sweep checkpoint")?;
-            if saved.template != *template || saved.inertial != inertial || *saved.sim.law() != law
-            {
+            // A sweep checkpoint states no format: its simulation says which it is.
+            if let Some(sim) = value.get_mut("sim") {
+                law.upgrade_saved(sim);
+            }
+            let saved: SweepCheckpoint = serde_json::from_value(value)
+                .map_err(|e| SimError::input(path, format!("not a sweep checkpoint: {e}")))?;
+            if saved.template != *template || saved.inertial != inertial || saved.sim.law() != law {
                 return Err(SimError::input(
                     path,
                     "the checkpoint was made for other runs (grains, law, strain or I); \
@@ -131,7 +136,7 @@ pub fn halting_points<N: Normal, D: Damping, T: Tangential>(
         Some(saved) => (saved.sim, saved.summaries),
         None => (
             prepare_with(
-                law,
+                law.clone(),
                 preset,
                 template.particles,
                 template.seed,
@@ -207,17 +212,17 @@ pub(crate) fn check_inertial(inertial: &[f64]) -> Result<(), SimError> {
 /// The running point's checkpoint in `file`, if there is one of the point `run` with `law`
 /// written after `begun` (the step count the point starts from: a checkpoint from before it
 /// is of an earlier point, though its run may be the same).
-fn running_point<N: Normal, D: Damping, T: Tangential>(
+fn running_point(
     file: &Path,
     run: &ShearRun,
-    law: &ContactLaw<N, D, T>,
+    law: &Law,
     begun: u64,
-) -> Result<Option<ShearCheckpoint<N, D, T>>, SimError> {
+) -> Result<Option<ShearCheckpoint>, SimError> {
     if !file.exists() {
         return Ok(None);
     }
-    let saved = load_checkpoint::<N, D, T>(file)?;
-    let current = saved.state.run == *run && saved.sim.law() == law && saved.sim.steps() >= begun;
+    let saved = load_checkpoint(file, law)?;
+    let current = saved.state.run == *run && saved.sim.law() == *law && saved.sim.steps() >= begun;
     Ok(current.then_some(saved))
 }
 
@@ -227,8 +232,8 @@ fn running_point<N: Normal, D: Damping, T: Tangential>(
 /// k-th; then each point's summaries combined ([`crate::measure::replicas::replicated`]).
 /// `each(k, summary)` sees every replica's summaries as they come. The result does not depend
 /// on the number of threads.
-pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn replicated_points(
+    law: impl Into<Law>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -236,6 +241,7 @@ pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
     checkpoint: impl Fn(usize) -> Option<std::path::PathBuf> + Sync,
     each: impl Fn(usize, &ShearSummary) + Sync,
 ) -> Result<Vec<Replicated>, SimError> {
+    let law: Law = law.into();
     if replicas == 0 {
         return Err(SimError::Invalid(
             "replicas = 0: at least one replica is needed".into(),
@@ -255,10 +261,17 @@ pub fn replicated_points<N: Normal, D: Damping, T: Tangential>(
             seed: template.seed + k as u64,
             ..*template
         };
-        resumable_points(law, preset, inertial, &run, checkpoint(k).as_deref(), |s| {
-            each(k, s);
-            Ok(())
-        })
+        resumable_points(
+            law.clone(),
+            preset,
+            inertial,
+            &run,
+            checkpoint(k).as_deref(),
+            |s| {
+                each(k, s);
+                Ok(())
+            },
+        )
     })
     .into_iter()
     .collect::<Result<_, _>>()?;

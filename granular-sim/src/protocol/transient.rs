@@ -7,13 +7,11 @@
 //! and 11 that turn the record into Eq. 6 are the analysis's (`verification::transient`).
 
 use crate::SimError;
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::layers::{LayerSample, middle};
 use crate::presets::Preset;
 use crate::protocol::prepare::{equivalent_diameter, prepare_with};
-use crate::protocol::runner::PresetSimulation;
+use crate::simulation::Law;
 use crate::simulation::Simulation;
-use granular_core::{DampingModel, NormalModel, TangentialModel};
 use serde::{Deserialize, Serialize};
 
 /// A transient run.
@@ -234,9 +232,7 @@ pub(crate) fn average(samples: &[LayerSample]) -> LayerSample {
 }
 
 /// `-F_x / F_y` of the grains on the top wall.
-fn wall_friction<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &Simulation<N, D, T>,
-) -> f64 {
+fn wall_friction(sim: &Simulation) -> f64 {
     let Some(walls) = sim.walls() else {
         return f64::NAN;
     };
@@ -270,11 +266,7 @@ pub struct WallSettling {
 
 impl WallSettling {
     /// Settling of `sim` between `least` and `limit` strain.
-    pub fn new<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        sim: &Simulation<N, D, T>,
-        least: f64,
-        limit: f64,
-    ) -> Self {
+    pub fn new(sim: &Simulation, least: f64, limit: f64) -> Self {
         Self {
             least,
             limit,
@@ -310,10 +302,7 @@ impl WallSettling {
     }
 
     /// Shear one chunk.
-    pub fn chunk<N: NormalModel, D: DampingModel, T: TangentialModel>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn chunk(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
         let (mut m, mut h, mut samples) = (0.0, 0.0, 0.0);
         for s in 0..self.chunk {
             sim.step()?;
@@ -331,11 +320,7 @@ impl WallSettling {
 }
 
 /// [`WallSettling`] run to its end; returns the strain sheared.
-pub fn settle_walls<N: NormalModel, D: DampingModel, T: TangentialModel>(
-    sim: &mut Simulation<N, D, T>,
-    least: f64,
-    limit: f64,
-) -> Result<f64, SimError> {
+pub fn settle_walls(sim: &mut Simulation, least: f64, limit: f64) -> Result<f64, SimError> {
     let mut settling = WallSettling::new(sim, least, limit);
     loop {
         settling.chunk(sim)?;
@@ -384,19 +369,17 @@ struct Recording {
 impl TransientState {
     /// The prepared packing of the preset's grains between walls at the slow rate, and the run
     /// at its start.
-    pub fn begin(
-        preset: &Preset,
-        run: &TransientRun,
-    ) -> Result<(PresetSimulation, Self), SimError> {
+    pub fn begin(preset: &Preset, run: &TransientRun) -> Result<(Simulation, Self), SimError> {
         Self::begin_with(preset.law()?, preset, run)
     }
 
     /// [`TransientState::begin`] with the grains of `preset` made of `law`.
-    pub fn begin_with<N: Normal, D: Damping, T: Tangential>(
-        law: granular_core::ContactLaw<N, D, T>,
+    pub fn begin_with(
+        law: impl Into<Law>,
         preset: &Preset,
         run: &TransientRun,
-    ) -> Result<(Simulation<N, D, T>, Self), SimError> {
+    ) -> Result<(Simulation, Self), SimError> {
+        let law: Law = law.into();
         run.validate()?;
         let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
         let thickness = preset.wall_layer(sim.cell().length.y)?;
@@ -426,10 +409,7 @@ impl TransientState {
     }
 
     /// Check a state read from a checkpoint against its simulation `sim`.
-    pub fn validate<N: Normal, D: Damping, T: Tangential>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn validate(&self, sim: &Simulation) -> Result<(), SimError> {
         let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
         self.run.validate()?;
         for (what, value) in [
@@ -491,10 +471,7 @@ impl TransientState {
     }
 
     /// One unit of the run: a chunk of the pre-shear, or one window after the step.
-    pub fn advance<N: Normal, D: Damping, T: Tangential>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    pub fn advance(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
         let (d, rho) = (self.diameter, self.density);
         match &mut self.stage {
             TransientStage::Preshear(settling) => {
@@ -562,10 +539,7 @@ impl TransientState {
     }
 
     /// The record of a finished run.
-    pub fn record<N: Normal, D: Damping, T: Tangential>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<TransientRecord, SimError> {
+    pub fn record(&self, sim: &Simulation) -> Result<TransientRecord, SimError> {
         let TransientStage::Record(r) = &self.stage else {
             return Err(SimError::Invalid(
                 "the transient is still in its pre-shear".into(),
@@ -604,10 +578,7 @@ pub fn record(preset: &Preset, run: &TransientRun) -> Result<TransientRecord, Si
 }
 
 impl crate::protocol::runner::Unitwise for TransientState {
-    fn advance<N: Normal, D: Damping, T: Tangential>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    fn advance(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
         TransientState::advance(self, sim)
     }
     fn finished(&self) -> bool {
@@ -616,10 +587,7 @@ impl crate::protocol::runner::Unitwise for TransientState {
     fn progress(&self) -> f64 {
         TransientState::progress(self)
     }
-    fn validate<N: Normal, D: Damping, T: Tangential>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    fn validate(&self, sim: &Simulation) -> Result<(), SimError> {
         TransientState::validate(self, sim)
     }
 }

@@ -4,16 +4,15 @@
 //! in its blocks. `beta` is the rate of change of the gap.
 
 use crate::SimError;
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::layers::middle;
 use crate::measure::summary::{BlockRow, PROFILE_LAYERS, ProfileRow, ShearSummary};
 use crate::presets::{Preset, PresetName};
 use crate::protocol::prepare::{equivalent_diameter, prepare_with};
-use crate::protocol::runner::{PresetSimulation, Unitwise};
+use crate::protocol::runner::Unitwise;
 use crate::protocol::shear::ShearRun;
 use crate::protocol::transient::{WallSettling, average};
+use crate::simulation::Law;
 use crate::simulation::Simulation;
-use granular_core::ContactLaw;
 use serde::{Deserialize, Serialize};
 
 /// Where a shear run between walls stands; it serializes whole, so that a checkpoint of the
@@ -59,17 +58,18 @@ impl WallShearState {
         run: &ShearRun,
         layer_fraction: f64,
         wall_drag: f64,
-    ) -> Result<(PresetSimulation, Self), SimError> {
+    ) -> Result<(Simulation, Self), SimError> {
         Self::begin_with(preset.law()?, preset, run, layer_fraction, wall_drag)
     }
 
     /// [`WallShearState::begin_with`] measured in `preset`'s layer with its wall drag (a
     /// scene's `cell.layer_fraction` and `cell.wall_drag`).
-    pub fn begin_in_cell<N: Normal, D: Damping, T: Tangential>(
-        law: ContactLaw<N, D, T>,
+    pub fn begin_in_cell(
+        law: impl Into<Law>,
         preset: &Preset,
         run: &ShearRun,
-    ) -> Result<(Simulation<N, D, T>, Self), SimError> {
+    ) -> Result<(Simulation, Self), SimError> {
+        let law: Law = law.into();
         Self::begin_with(
             law,
             preset,
@@ -80,13 +80,14 @@ impl WallShearState {
     }
 
     /// [`WallShearState::begin`] with the grains of `preset` made of `law`.
-    pub fn begin_with<N: Normal, D: Damping, T: Tangential>(
-        law: ContactLaw<N, D, T>,
+    pub fn begin_with(
+        law: impl Into<Law>,
         preset: &Preset,
         run: &ShearRun,
         layer_fraction: f64,
         wall_drag: f64,
-    ) -> Result<(Simulation<N, D, T>, Self), SimError> {
+    ) -> Result<(Simulation, Self), SimError> {
+        let law: Law = law.into();
         run.check(run.steps_per_strain(preset))?;
         let mut sim = prepare_with(law, preset, run.particles, run.seed, run.dt_fraction)?;
         let thickness = preset.wall_layer(sim.cell().length.y)?;
@@ -123,10 +124,7 @@ impl WallShearState {
     }
 
     /// The summary of a finished run and the layer profiles averaged over it.
-    pub fn summary<N: Normal, D: Damping, T: Tangential>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(ShearSummary, Vec<ProfileRow>), SimError> {
+    pub fn summary(&self, sim: &Simulation) -> Result<(ShearSummary, Vec<ProfileRow>), SimError> {
         let WallStage::Measuring(b) = &self.stage else {
             return Err(SimError::Invalid("the run is still settling".into()));
         };
@@ -151,10 +149,7 @@ impl WallShearState {
         Ok((summary, b.profile.iter().map(ProfileRow::mean).collect()))
     }
 
-    fn block<N: Normal, D: Damping, T: Tangential>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    fn block(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
         let (d, rho, layer_fraction) = (self.diameter, self.density, self.layer_fraction);
         let WallStage::Measuring(b) = &mut self.stage else {
             return Ok(());
@@ -215,10 +210,7 @@ impl WallShearState {
 
 impl Unitwise for WallShearState {
     /// A chunk of the settling, or one block of the measurement.
-    fn advance<N: Normal, D: Damping, T: Tangential>(
-        &mut self,
-        sim: &mut Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    fn advance(&mut self, sim: &mut Simulation) -> Result<(), SimError> {
         match &mut self.stage {
             WallStage::Settling(settling) => {
                 settling.chunk(sim)?;
@@ -258,10 +250,7 @@ impl Unitwise for WallShearState {
         (done / total.max(1e-12)).clamp(0.0, 1.0)
     }
 
-    fn validate<N: Normal, D: Damping, T: Tangential>(
-        &self,
-        sim: &Simulation<N, D, T>,
-    ) -> Result<(), SimError> {
+    fn validate(&self, sim: &Simulation) -> Result<(), SimError> {
         let invalid = |message: String| Err(SimError::Invalid(format!("checkpoint: {message}")));
         if sim.walls().is_none() {
             return invalid("a shear run between walls has walls; this one has none".into());
@@ -319,13 +308,14 @@ pub fn shear_walls(
 }
 
 /// [`shear_walls`] with the grains of `preset` made of `law`.
-pub fn shear_walls_with<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn shear_walls_with(
+    law: impl Into<Law>,
     preset: &Preset,
     run: &ShearRun,
     layer_fraction: f64,
     wall_drag: f64,
 ) -> Result<(ShearSummary, Vec<ProfileRow>), SimError> {
+    let law: Law = law.into();
     let (mut sim, mut state) =
         WallShearState::begin_with(law, preset, run, layer_fraction, wall_drag)?;
     while !state.finished() {

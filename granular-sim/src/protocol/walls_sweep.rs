@@ -4,14 +4,13 @@
 //! one.
 
 use crate::SimError;
-use crate::law_choice::{Damping, Normal, Tangential};
 use crate::measure::summary::ShearSummary;
 use crate::presets::Preset;
 use crate::protocol::runner::{Monitor, WallShearCheckpoint, drive_units, load_unit_checkpoint};
 use crate::protocol::shear::ShearRun;
 use crate::protocol::sweep::{PointCheckpoints, point_checkpoint};
 use crate::protocol::walls_shear::WallShearState;
-use granular_core::ContactLaw;
+use crate::simulation::Law;
 use std::path::Path;
 
 /// The finished points of a sweep between walls (each point starts from its own preparation,
@@ -33,8 +32,8 @@ pub struct WallsSweepCheckpoint {
 /// ([`point_checkpoint`]) as `points` says; a file made for other runs is an error naming it,
 /// a point checkpoint of another point is ignored. The summaries, or `None` where it halted as
 /// asked.
-pub fn walls_points<N: Normal, D: Damping, T: Tangential>(
-    law: ContactLaw<N, D, T>,
+pub fn walls_points(
+    law: impl Into<Law>,
     preset: &Preset,
     inertial: &[f64],
     template: &ShearRun,
@@ -42,6 +41,7 @@ pub fn walls_points<N: Normal, D: Damping, T: Tangential>(
     points: PointCheckpoints,
     mut each: impl FnMut(&ShearSummary) -> Result<(), SimError>,
 ) -> Result<Option<Vec<ShearSummary>>, SimError> {
+    let law: Law = law.into();
     crate::protocol::sweep::check_inertial(inertial)?;
     let mut summaries = match checkpoint {
         Some(path) if path.exists() => {
@@ -69,15 +69,15 @@ pub fn walls_points<N: Normal, D: Damping, T: Tangential>(
         let file = checkpoint.map(point_checkpoint);
         let resumed = match &file {
             Some(f) if f.exists() => {
-                let saved: WallShearCheckpoint<N, D, T> = load_unit_checkpoint(f)?;
-                (saved.state.run == run && *saved.sim.law() == law)
+                let saved: WallShearCheckpoint = load_unit_checkpoint(f, &law)?;
+                (saved.state.run == run && saved.sim.law() == law)
                     .then_some((saved.sim, saved.state))
             }
             _ => None,
         };
         let (mut sim, mut state) = match resumed {
             Some(running) => running,
-            None => WallShearState::begin_in_cell(law, preset, &run)?,
+            None => WallShearState::begin_in_cell(law.clone(), preset, &run)?,
         };
         let mut monitor = Monitor {
             checkpoint: file.clone(),

@@ -2,44 +2,23 @@
 
 use super::*;
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// Carry the histories over a neighbour-list rebuild, keyed by the pair.
     pub(super) fn rebuild_neighbors(&mut self) {
-        let mut old: Vec<((u32, u32), T::History)> = std::mem::take(&mut self.neighbors.pairs)
-            .into_iter()
-            .zip(std::mem::take(&mut self.histories))
-            .filter(|(_, h)| *h != T::History::default())
-            .collect();
-        if !old.is_sorted_by_key(|(p, _)| *p) {
-            old.sort_unstable_by_key(|(p, _)| *p);
-        }
+        let old = std::mem::take(&mut self.neighbors.pairs);
         self.neighbors.rebuild(&self.cell, &self.grains);
         let free = self.free() as u32;
         // Wall grains do not act on each other (pairs are (i, j) with i < j, walls last).
         self.neighbors.pairs.retain(|&(i, _)| i < free);
-        // Both lists are in increasing pair order: carry the histories over by a merge.
-        let mut k = 0;
-        self.histories = self
-            .neighbors
-            .pairs
-            .iter()
-            .map(|pair| {
-                while k < old.len() && old[k].0 < *pair {
-                    k += 1;
-                }
-                match old.get(k) {
-                    Some((p, h)) if p == pair => *h,
-                    _ => T::History::default(),
-                }
-            })
-            .collect();
+        self.kernel.carry_over(&old, &self.neighbors.pairs);
     }
 
     /// The history of pair `(i, j)` (`i < j`, the current numbering: [`Grains::index_of`] finds
-    /// a grain by its identifier), seen from `i`, when the pair is in the neighbour list.
-    pub fn history(&self, i: u32, j: u32) -> Option<T::History> {
+    /// a grain by its identifier), seen from `i`, when the pair is in the neighbour list and
+    /// `H` is its law's history type (`TangentialModel::History`).
+    pub fn history<H: Copy + 'static>(&self, i: u32, j: u32) -> Option<H> {
         let k = self.neighbors.pairs.binary_search(&(i, j)).ok()?;
-        self.histories.get(k).copied()
+        self.kernel.history(k)?.downcast_ref::<H>().copied()
     }
 
     /// Rebuild the neighbour list now, carrying the histories over.
@@ -54,9 +33,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
 
     /// Forget every contact history (the tangential springs restart from zero).
     pub fn clear_histories(&mut self) {
-        self.histories
-            .iter_mut()
-            .for_each(|h| *h = T::History::default());
+        self.kernel.clear_histories();
     }
 
     /// The neighbour-list skin.

@@ -3,7 +3,7 @@
 
 use super::*;
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// The pressure control, if any.
     pub fn pressure_control(&self) -> Option<PressureControl> {
         self.pressure_control
@@ -143,9 +143,12 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     }
 
     /// Global damping over one step (velocities relative to the mean flow, and spins), booked
-    /// exactly as the kinetic energy it removes. Between walls the top wall's vertical motion is
-    /// damped alike (it is not in the grains' ledger).
+    /// exactly as the kinetic energy it removes; nothing without it (a rate of zero). Between
+    /// walls the top wall's vertical motion is damped alike (it is not in the grains' ledger).
     pub(super) fn damp_globally(&mut self) {
+        if self.global_damping <= 0.0 {
+            return;
+        }
         let factor = (-self.global_damping * self.dt).exp();
         let before = self.kinetic_energy();
         for i in 0..self.free() {
@@ -243,7 +246,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         };
         self.boundary = Boundary::Walls(walls);
         self.cell.length.y *= 2.0;
-        self.histories.clear();
+        self.kernel.drop_histories();
         self.neighbors.pairs.clear();
         self.rebuild_neighbors();
         set_wall_velocities(

@@ -4,7 +4,7 @@
 
 use super::*;
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// Half kick with the old forces (wall grains take their wall's velocity), drift, wrap into
     /// the (already advanced) cell, in one pass over the grains; errors when a grain left the
     /// gap between the walls or its position is no longer finite. With
@@ -35,7 +35,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         Tracking {
             dt: self.dt,
             h,
-            spins: T::EXERTS_TORQUE,
+            spins: self.kernel.exerts_torque(),
             free: self.free(),
             cell: self.cell,
             boundary: self.boundary,
@@ -68,7 +68,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     pub(super) fn gather_and_kick(&mut self) -> Result<Option<GrainSums>, SimError> {
         let kick = SecondKick {
             h: 0.5 * self.dt,
-            spins: T::EXERTS_TORQUE,
+            spins: self.kernel.exerts_torque(),
             summing: self.ledger_on
                 && self.boundary == Boundary::LeesEdwards
                 && self.global_damping <= 0.0,
@@ -126,12 +126,9 @@ impl Drift {
         (force, torque): (&[Vector], &[Vector]),
         displacements: &mut [Vector],
     ) -> Result<Option<f64>, SimError> {
-        let (dt, free, cell, walls, track) =
-            (self.dt, self.free, self.cell, self.walls, self.track);
-        let tracking = &self.tracking;
-        // The tracking's half step (`dt / 2`), so that the kick's factors are the packing's too.
-        let h = tracking.h;
-        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
+        let ceiling = self
+            .walls
+            .map(|w| w.top_surface + w.bottom_surface.max(1.0));
         let n = grains.len();
         packed.resize(n, PairGrain::default());
         let Grains {
@@ -159,39 +156,20 @@ impl Drift {
                 grains.zip(constants).zip(outputs).enumerate()
             {
                 let i = from + k;
-                // One pair of divisions for this kick and the packing's predicted one
-                // (the same h, mass and radius: the same factors).
-                let rates = kick_rates::<SPINS>(mass, radius, h);
-                (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
-                if let Some(walls) = &walls
-                    && i >= free
-                {
-                    *v = walls.velocity(i);
-                    *w = Vector::zeros();
-                }
-                *p += *v * dt;
-                if let Some(ceiling) = ceiling
-                    && i < free
-                    && left.is_none()
-                    && !(0.0..ceiling).contains(&p.y)
-                {
+                let (out_of_gap, moved) = self.grain::<SPINS>(
+                    i,
+                    (p, v, w),
+                    (mass, radius, force, torque),
+                    (out, d),
+                    ceiling,
+                );
+                if out_of_gap && left.is_none() {
                     left = Some(i);
                 }
-                cell.wrap(p, v);
                 if broken.is_none() && !all_finite(&[p]) {
                     broken = Some(i);
                 }
-                if track {
-                    let moved;
-                    (*out, moved) = tracking.pack::<SPINS>(
-                        i,
-                        (*p, *v, *w),
-                        (force, torque),
-                        (mass, radius, rates),
-                        d,
-                    );
-                    largest = largest.max(moved);
-                }
+                largest = largest.max(moved);
             }
             (left, broken, largest)
         };
@@ -222,7 +200,55 @@ impl Drift {
                 .map(chunk)
                 .collect()
         };
-        if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), walls) {
+        self.outcome(&flags, position)
+    }
+
+    /// One grain of the pass: kicked (a wall grain set to its wall's velocity), drifted,
+    /// wrapped and, when the pass tracks, packed. Returns whether a flowing grain left the gap
+    /// below `ceiling` and its squared displacement (0 without tracking).
+    #[inline(always)]
+    fn grain<const SPINS: bool>(
+        &self,
+        i: usize,
+        (p, v, w): (&mut Vector, &mut Vector, &mut Vector),
+        (mass, radius, force, torque): (f64, f64, Vector, Vector),
+        (out, d): (&mut PairGrain, &mut Vector),
+        ceiling: Option<f64>,
+    ) -> (bool, f64) {
+        // One pair of divisions for this kick and the packing's predicted one (the tracking's
+        // half step, the same mass and radius: the same factors).
+        let rates = kick_rates::<SPINS>(mass, radius, self.tracking.h);
+        (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
+        if let Some(walls) = &self.walls
+            && i >= self.free
+        {
+            *v = walls.velocity(i);
+            *w = Vector::zeros();
+        }
+        *p += *v * self.dt;
+        let left = ceiling.is_some_and(|c| i < self.free && !(0.0..c).contains(&p.y));
+        self.cell.wrap(p, v);
+        let mut moved = 0.0;
+        if self.track {
+            (*out, moved) = self.tracking.pack::<SPINS>(
+                i,
+                (*p, *v, *w),
+                (force, torque),
+                (mass, radius, rates),
+                d,
+            );
+        }
+        (left, moved)
+    }
+
+    /// The pass's outcome from its chunks' flags: the first grain out of the gap, the first
+    /// with a non-finite position, else the largest squared displacement when it tracked.
+    fn outcome(
+        &self,
+        flags: &[(Option<usize>, Option<usize>, f64)],
+        position: &[Vector],
+    ) -> Result<Option<f64>, SimError> {
+        if let (Some(i), Some(walls)) = (flags.iter().find_map(|f| f.0), self.walls) {
             return Err(SimError::Invalid(format!(
                 "grain {i} left the gap between the walls at step {} (y = {}, walls at {} and {})",
                 self.steps, position[i].y, walls.bottom_surface, walls.top_surface
@@ -235,7 +261,9 @@ impl Drift {
                 step: self.steps as usize,
             });
         }
-        Ok(track.then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
+        Ok(self
+            .track
+            .then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
     }
 }
 
@@ -358,6 +386,15 @@ impl SecondKick {
                 .collect()
         };
         (first.zeroed, second.zeroed) = (true, true);
+        self.outcome(&chunks)
+    }
+
+    /// The pass's outcome from its chunks: the first grain with a non-finite velocity or spin,
+    /// else the chunks' sums added in order when it summed.
+    fn outcome(
+        &self,
+        chunks: &[(Option<usize>, GrainSums)],
+    ) -> Result<Option<GrainSums>, SimError> {
         if let Some(i) = chunks.iter().find_map(|c| c.0) {
             return Err(SimError::NonFinite {
                 what: "velocity",
@@ -365,9 +402,9 @@ impl SecondKick {
                 step: self.steps as usize,
             });
         }
-        Ok(summing.then(|| {
+        Ok(self.summing.then(|| {
             let mut total = GrainSums::default();
-            for (_, chunk) in &chunks {
+            for (_, chunk) in chunks {
                 total.boundary_kinetic += chunk.boundary_kinetic;
                 total.translation += chunk.translation;
                 total.rotation += chunk.rotation;

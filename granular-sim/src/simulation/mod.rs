@@ -16,39 +16,42 @@ use crate::state::cell::ShearCell;
 use crate::state::grains::Grains;
 use crate::state::walls::Walls;
 use granular_core::{
-    Body, ContactKinematics, ContactLaw, ContactLedger, DampingModel, EnergyLedger, NormalModel,
-    TangentialModel, Tensor, Vector, stress_contribution,
+    Body, ContactKinematics, ContactLaw, ContactLedger, EnergyLedger, Tensor, Vector,
+    stress_contribution,
 };
 use rayon::prelude::*;
 
 mod contacts;
 mod controls;
 mod integrate;
+mod kernel;
 mod observables;
 mod order;
 mod pair_loop;
+mod step;
 mod validate;
 
 pub use controls::{Confinement, PressureControl, Velocities};
 use controls::{control_work, set_wall_velocities};
 use integrate::*;
+use kernel::Kernel;
+pub use kernel::Law;
 use order::Sorting;
 pub use order::{SORT_FROM_GRAINS, SORT_INTERVAL};
 use pair_loop::*;
 pub use pair_loop::{ContactRecord, ContactSums};
 pub use validate::MIN_SOLID_FRACTION;
 
-/// A sheared assembly with contact law `ContactLaw<N, D, T>`. It serializes whole (every
+/// A sheared assembly of grains under one contact law ([`Law`], any of the supported
+/// `ContactLaw<N, D, T>`, its type erased at the pair loop: [`kernel`]). It serializes whole (every
 /// field, histories and neighbour-list bookkeeping included), so a run resumed from a
 /// checkpoint continues bit for bit.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-#[serde(bound(
-    serialize = "N: serde::Serialize, D: serde::Serialize, T: serde::Serialize, T::History: serde::Serialize",
-    deserialize = "N: serde::de::DeserializeOwned, D: serde::de::DeserializeOwned, T: serde::de::DeserializeOwned, T::History: serde::de::DeserializeOwned"
-))]
-pub struct Simulation<N, D, T: TangentialModel> {
-    /// The contact law.
-    law: ContactLaw<N, D, T>,
+pub struct Simulation {
+    /// The contact law, its material table and the contact histories kept in the neighbour
+    /// list's pair order (`law` in checkpoints: [`kernel`]).
+    #[serde(rename = "law")]
+    kernel: Kernel,
     /// The cell.
     cell: ShearCell,
     /// The grains.
@@ -62,7 +65,6 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// The energy ledger since [`Simulation::open_ledger`].
     ledger: EnergyLedger,
     neighbors: NeighborList,
-    histories: Vec<T::History>,
     force: Vec<Vector>,
     torque: Vec<Vector>,
     contacts: ContactSums,
@@ -114,20 +116,16 @@ pub struct Simulation<N, D, T: TangentialModel> {
     /// checkpoints.
     #[serde(default, rename = "walls")]
     boundary: Boundary,
-    /// The law of each pair of materials, `m_i * materials + m_j` (symmetric), where the grains
-    /// are of several materials ([`Simulation::set_material_laws`]); empty for one (`law`).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    material_laws: Vec<ContactLaw<N, D, T>>,
     /// When the grains are renumbered in spatial order ([`Simulation::sort_grains`]).
     #[serde(default, skip_serializing_if = "Sorting::is_default")]
     sorting: Sorting,
 }
 
 /// What a simulation holds, read without its law's traits.
-impl<N, D, T: TangentialModel> Simulation<N, D, T> {
-    /// The contact law.
-    pub fn law(&self) -> &ContactLaw<N, D, T> {
-        &self.law
+impl Simulation {
+    /// The contact law (of the first material, where there are several).
+    pub fn law(&self) -> Law {
+        Law(self.kernel.law_only())
     }
 
     /// The cell: its lengths, shear rate and image offset.
@@ -226,10 +224,10 @@ impl<N, D, T: TangentialModel> Simulation<N, D, T> {
     }
 }
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// An assembly at rest (forces evaluated once). `skin` is the neighbour-list skin.
     pub fn new(
-        law: ContactLaw<N, D, T>,
+        law: impl Into<Law>,
         cell: ShearCell,
         grains: Grains,
         dt: f64,
@@ -239,15 +237,16 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         granular_core::positive("skin", skin)?;
         let neighbors = NeighborList::build(&cell, &grains, skin);
         let n = grains.len();
+        let mut kernel = law.into().kernel();
+        kernel.carry_over(&[], &neighbors.pairs);
         let mut simulation = Self {
-            law,
+            kernel,
             cell,
             grains,
             dt,
             time: 0.0,
             steps: 0,
             ledger: EnergyLedger::default(),
-            histories: vec![T::History::default(); neighbors.pairs.len()],
             neighbors,
             force: vec![Vector::zeros(); n],
             torque: vec![Vector::zeros(); n],
@@ -267,7 +266,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
             global_damping: 0.0,
             pressure_work: 0.0,
             boundary: Boundary::LeesEdwards,
-            material_laws: Vec::new(),
             sorting: Sorting::default(),
         };
         simulation.evaluate_forces_at_rest()?;
@@ -280,15 +278,14 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
     /// (`count * count` laws, symmetric, the first `law` itself), each grain's material in
     /// [`Grains::material`]. The forces are evaluated anew (the simulation must be at rest, as
     /// [`Simulation::new`] leaves it).
-    pub fn set_material_laws(&mut self, laws: Vec<ContactLaw<N, D, T>>) -> Result<(), SimError>
-    where
-        N: PartialEq,
-        D: PartialEq,
-        T: PartialEq,
-    {
+    pub fn set_material_laws<L: Into<Law>>(
+        &mut self,
+        laws: impl IntoIterator<Item = L>,
+    ) -> Result<(), SimError> {
+        let laws: Vec<Law> = laws.into_iter().map(Into::into).collect();
         let count = laws.len().isqrt();
         let invalid = |why: String| Err(SimError::Invalid(format!("material laws: {why}")));
-        if count * count != laws.len() || laws.first() != Some(&self.law) {
+        if count * count != laws.len() || laws.first() != Some(&self.law()) {
             return invalid(format!(
                 "{} laws: a square table whose first is the simulation's law is needed",
                 laws.len()
@@ -309,7 +306,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 "every one of the {n} grains needs a material below {count}"
             ));
         }
-        self.material_laws = if count > 1 { laws } else { Vec::new() };
+        self.kernel.set_table(if count > 1 { &laws } else { &[] })?;
         self.evaluate_forces_at_rest()?;
         self.boundary_power = self.boundary_power_now();
         self.open_ledger();
@@ -354,149 +351,42 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         self.ledger.initial = self.ledger.stored();
     }
 
-    /// One velocity-Verlet step.
-    pub fn step(&mut self) -> Result<(), SimError> {
-        let dt = self.dt;
-        // The step books the ledger when it is on and the last evaluation booked the contacts
-        // its first half needs; when it is on without them, the ledger opens at the step's end.
-        let booking = self.ledger_on && self.contacts_booked;
-        // First half kick with the old forces, and the first half of their work.
-        if booking {
-            let previous = self.contacts.ledger;
-            self.ledger.add_contact_power(&previous, 0.5 * dt);
-            self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
-            self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
-        }
-        let area = self.cell.length.x * self.cell.length.z;
-        if let Boundary::Walls(walls) = &mut self.boundary {
-            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
-            walls.top_surface += walls.top_velocity * dt;
-        }
-        // The pressure control's strain, from the pressure at the step's start: half of it
-        // now, half after the drift (controls.rs, `control_work`).
-        let control = match self.pressure_control {
-            Some(c) => Some((c, self.control_strain(&c)?)),
-            None => None,
-        };
-        let virial_start = control.map(|(c, _)| self.elastic_virial(c.confinement));
-        if let Some((c, strain)) = control {
-            self.strain_cell(0.5 * strain, c.confinement);
-        }
-        // The images shear over the step; grains drift and wrap (crossing y shifts x and v_x).
-        self.cell.advance(dt);
-        // Without pressure control nothing moves the grains between the drift and the
-        // packing: one pass does both.
-        let packing = match control {
-            None => Packing::InTheDrift,
-            Some(_) => Packing::AfterTheControl,
-        };
-        let fused = self.kick_drift_wrap(packing)?;
-        if let Some((c, strain)) = control {
-            self.strain_cell(0.5 * strain, c.confinement);
-        }
-        // Neighbour bookkeeping, the dashpots' predicted full-step velocities, the packing.
-        let largest = match fused {
-            Some(largest) => largest,
-            None => self.track_and_pack(),
-        };
-        self.neighbors.record_shear(self.shear_rate(), dt);
-        if self.neighbors.stale_given(largest) {
-            if self.sort_due() {
-                self.sort_grains();
-            } else {
-                self.rebuild_neighbors();
-            }
-        }
-        self.evaluate_pairs(Springs::Advance)?;
-        if let (Some((c, strain)), Some(start), true) = (control, virial_start, booking) {
-            let work = control_work(strain, start, self.elastic_virial(c.confinement));
-            self.ledger.boundary_work += work;
-            self.pressure_work += work;
-        }
-        // Second half kick with the new forces (and, without walls or damping, the sums of the
-        // kinetic energy and of the boundary power in the same pass).
-        let sums = self.gather_and_kick()?;
-        if let Boundary::Walls(walls) = &mut self.boundary {
-            walls.top_velocity += 0.5 * dt * walls.top_acceleration(walls.top_force, area);
-            set_wall_velocities(
-                walls,
-                &mut self.grains.velocity,
-                &mut self.grains.angular_velocity,
-            );
-        }
-        if self.global_damping > 0.0 {
-            self.damp_globally();
-        }
-        self.time += dt;
-        self.steps += 1;
-        if booking {
-            self.book_second_half(sums, dt);
-        } else if self.ledger_on {
-            self.boundary_power = self.boundary_power_now();
-            self.open_ledger();
-        }
-        Ok(())
-    }
-
-    /// The ledger's second half of the step: the new forces' half of the work, the boundary
-    /// power and the kinetic energies (`sums`, when the second kick summed them).
-    fn book_second_half(&mut self, sums: Option<GrainSums>, dt: f64) {
-        let (translation, rotation) = match sums {
-            Some(GrainSums {
-                boundary_kinetic,
-                translation,
-                rotation,
-            }) => {
-                self.boundary_power =
-                    -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + boundary_kinetic);
-                (translation, rotation)
-            }
-            None => {
-                self.boundary_power = self.boundary_power_now();
-                self.kinetic_energy()
-            }
-        };
-        let current = self.contacts.ledger;
-        self.ledger.add_contact_power(&current, 0.5 * dt);
-        self.sliding_dissipation += 0.5 * dt * self.contacts.sliding_power;
-        self.ledger.boundary_work += 0.5 * dt * self.boundary_power;
-        self.ledger.normal_elastic = 0.0;
-        self.ledger.tangential_elastic = 0.0;
-        self.ledger.add_contact_step(&current);
-        self.ledger.kinetic_translation = translation;
-        self.ledger.kinetic_rotation = rotation;
-    }
-
-    /// The elastic normal virial of the last force evaluation over the axes `confinement`
-    /// strains (see [`ContactSums::elastic_virial`]).
-    fn elastic_virial(&self, confinement: Confinement) -> f64 {
-        confinement
-            .axes()
-            .iter()
-            .map(|&a| self.contacts.elastic_virial[a])
-            .sum()
-    }
-
     /// Write a checkpoint (JSON: f64 values round-trip exactly).
-    pub fn save(&self, path: &std::path::Path) -> Result<(), SimError>
-    where
-        N: serde::Serialize,
-        D: serde::Serialize,
-        T: serde::Serialize,
-        T::History: serde::Serialize,
-    {
+    pub fn save(&self, path: &std::path::Path) -> Result<(), SimError> {
         crate::io::files::save_json(path, self)
     }
 
-    /// Read a checkpoint written by [`Simulation::save`].
-    pub fn load(path: &std::path::Path) -> Result<Self, SimError>
-    where
-        N: serde::de::DeserializeOwned,
-        D: serde::de::DeserializeOwned,
-        T: serde::de::DeserializeOwned,
-        T::History: serde::de::DeserializeOwned,
-    {
-        let sim: Self = crate::io::files::load_json(path, "a checkpoint")?;
+    /// Read a checkpoint written by [`Simulation::save`] (checkpoint format 3, which saves the
+    /// law's models; an older one is refused naming its format: [`Simulation::load_as`] reads
+    /// it).
+    pub fn load(path: &std::path::Path) -> Result<Self, SimError> {
+        let value: serde_json::Value = crate::io::files::load_json(path, "a checkpoint")?;
+        Self::from_saved(value, path)
+    }
+
+    /// [`Simulation::load`] of a simulation of `law`: one saved before the law's models were
+    /// (formats 1 and 2) is read as `law`'s models ([`Law::upgrade_saved`]); one whose law is not
+    /// `law` is refused.
+    pub fn load_as(path: &std::path::Path, law: &Law) -> Result<Self, SimError> {
+        let mut value: serde_json::Value = crate::io::files::load_json(path, "a checkpoint")?;
+        law.upgrade_saved(&mut value);
+        let sim = Self::from_saved(value, path)?;
+        if sim.law() != *law {
+            return Err(SimError::input(
+                path,
+                format!(
+                    "the checkpoint's contact law ({:?}) is not the run's ({law:?})",
+                    sim.law()
+                ),
+            ));
+        }
+        Ok(sim)
+    }
+
+    /// A simulation from its saved JSON, checked whole ([`Simulation::validate`]).
+    pub fn from_saved(value: serde_json::Value, path: &std::path::Path) -> Result<Self, SimError> {
+        let sim: Self = serde_json::from_value(value)
+            .map_err(|e| SimError::input(path, format!("not a checkpoint: {e}")))?;
         sim.validate().map_err(|e| SimError::input(path, e))?;
         Ok(sim)
     }

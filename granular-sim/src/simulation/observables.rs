@@ -3,7 +3,7 @@
 
 use super::*;
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// The mean flow at height `y`: the Lees-Edwards streaming velocity, or the linear profile
     /// between the walls.
     pub fn mean_flow(&self, y: f64) -> Vector {

@@ -40,7 +40,7 @@ impl Sorting {
     }
 }
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// Steps between renumberings of the grains in spatial order (0: never): the one set by
     /// [`Simulation::set_sort_interval`], else [`SORT_INTERVAL`] from [`SORT_FROM_GRAINS`]
     /// grains and never below. A sort happens at the first neighbour-list rebuild at least this
@@ -99,15 +99,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
         for (new, &old) in order.iter().enumerate() {
             renumbered[old] = new as u32;
         }
-        for (pair, history) in self.neighbors.pairs.iter_mut().zip(&mut self.histories) {
-            let (i, j) = (renumbered[pair.0 as usize], renumbered[pair.1 as usize]);
-            *pair = if i < j {
-                (i, j)
-            } else {
-                *history = T::reversed(history);
-                (j, i)
-            };
-        }
+        self.kernel.renumber(&mut self.neighbors.pairs, &renumbered);
         self.rebuild_neighbors();
         self.recorded_at = None;
         self.sorting.last = self.steps;

@@ -6,7 +6,7 @@
 use super::Simulation;
 use crate::SimError;
 use crate::state::boundary::Boundary;
-use granular_core::{DampingModel, NormalModel, TangentialModel, Vector};
+use granular_core::Vector;
 
 /// The loosest packing a checkpoint may hold, as a solid fraction: the project prepares its
 /// packings from 0.3 and shears them near 0.55-0.65; a cell a hundred times the grains' volume
@@ -48,11 +48,11 @@ fn length(what: &str, len: usize, expected: usize, of: &str) -> Result<(), SimEr
     }
 }
 
-impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
+impl Simulation {
     /// Check every field against the others and its limit; the error names the field, the
     /// value and the limit.
     pub fn validate(&self) -> Result<(), SimError> {
-        self.validate_law()?;
+        self.kernel.validate_law()?;
         let g = &self.grains;
         let n = g.len();
         if n < 2 {
@@ -90,23 +90,24 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 }
             }
         }
-        if !self.material_laws.is_empty() {
-            let count = self.material_laws.len().isqrt();
-            if count * count != self.material_laws.len()
+        let table = self.kernel.table_len();
+        if table > 0 {
+            let count = table.isqrt();
+            if count * count != table
                 || g.material.len() != n
                 || g.material.iter().any(|&m| usize::from(m) >= count)
             {
                 return Err(invalid(format!(
                     "material_laws: {} laws (a square table) for {} grain materials of {n} grains, \
                      each below the table's size",
-                    self.material_laws.len(),
+                    table,
                     g.material.len()
                 )));
             }
         }
         length(
             "histories",
-            self.histories.len(),
+            self.kernel.history_count(),
             self.neighbors.pairs.len(),
             "pairs",
         )?;
@@ -182,16 +183,6 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> Simulation<N, D, T> {
                 walls.free, walls.top_start
             )));
         }
-        Ok(())
-    }
-
-    fn validate_law(&self) -> Result<(), SimError> {
-        let law = &self.law;
-        granular_core::positive("law.normal.stiffness", law.normal.stiffness())?;
-        law.damping.with_parameter(law.damping.parameter())?;
-        granular_core::non_negative("law.tangential.friction", law.tangential.friction())?;
-        let stiffness = law.tangential.tangent_stiffness(1.0, 1e-3, 1.0);
-        granular_core::non_negative("law.tangential.stiffness", stiffness)?;
         Ok(())
     }
 }

@@ -4,7 +4,6 @@
 //! grains the machine's memory; a mutated checkpoint either is refused with what failed or
 //! continues without a panic, within its budget.
 
-use granular_core::{Hertz, HistorySpring, Viscoelastic};
 use granular_sim::io::scene::Scene;
 use granular_sim::limits;
 use granular_sim::presets::Preset;
@@ -390,10 +389,7 @@ fn mutated_checkpoints_are_refused_or_continue_without_a_panic() {
                 apply(&mut value, &all[*index], m);
             }
             let text = value.to_string();
-            match parse_checkpoint::<Hertz, Viscoelastic, HistorySpring>(
-                &text,
-                Path::new("mutated.json"),
-            ) {
+            match parse_checkpoint(&text, Path::new("mutated.json"), &crate::ds1_law()) {
                 Err(e) => {
                     prop_assert!(e.to_string().starts_with("mutated.json: "), "{e}");
                     *tally.borrow_mut().0 += 1;
@@ -456,11 +452,8 @@ fn hand_edited_checkpoints_are_refused_with_what_failed() {
         } else {
             *value.pointer_mut(pointer).unwrap() = replacement;
         }
-        let error = parse_checkpoint::<Hertz, Viscoelastic, HistorySpring>(
-            &value.to_string(),
-            Path::new("c.json"),
-        )
-        .unwrap_err();
+        let error = parse_checkpoint(&value.to_string(), Path::new("c.json"), &crate::ds1_law())
+            .unwrap_err();
         assert!(error.to_string().contains(expected), "{pointer}: {error}");
     }
     // A per-grain array cut short.
@@ -469,11 +462,8 @@ fn hand_edited_checkpoints_are_refused_with_what_failed() {
         .as_array_mut()
         .unwrap()
         .pop();
-    let error = parse_checkpoint::<Hertz, Viscoelastic, HistorySpring>(
-        &value.to_string(),
-        Path::new("c.json"),
-    )
-    .unwrap_err();
+    let error =
+        parse_checkpoint(&value.to_string(), Path::new("c.json"), &crate::ds1_law()).unwrap_err();
     assert!(
         error
             .to_string()
@@ -513,7 +503,7 @@ fn mutated_transient_checkpoints_are_refused_or_step_without_a_panic() {
                 apply(&mut value, &all[*index], m);
             }
             std::fs::write(&path, value.to_string()).unwrap();
-            match load_transient_checkpoint(&path) {
+            match load_transient_checkpoint(&path, &crate::ds1_law()) {
                 Err(e) => prop_assert!(e.to_string().contains("checkpoint.json"), "{e}"),
                 Ok(mut checkpoint) => {
                     for _ in 0..5 {

@@ -11,12 +11,12 @@
 //! - Lees-Edwards under pressure control of sigma_yy (the cell height strained);
 //! - rough walls moving at V = 2, with global damping 0.5 and wall drag 1.
 
-use granular_core::{EnergyLedger, Hertz, HistorySpring, Vector, Viscoelastic};
+use granular_core::{EnergyLedger, Vector};
 use granular_sim::presets::Preset;
 use granular_sim::protocol::prepare::prepare;
 use granular_sim::simulation::{Confinement, PressureControl, Simulation, Velocities};
 
-type Sim = Simulation<Hertz, Viscoelastic, HistorySpring>;
+type Sim = Simulation;
 
 const STEPS: usize = 400;
 
@@ -177,7 +177,8 @@ fn step_arithmetic_is_unchanged_on_one_and_two_threads() {
 
 /// Checkpoints written before the move (by `write_checkpoint_fixtures`, at the commit that
 /// recorded [`GOLDEN`]): a bare simulation halfway through the Lees-Edwards scene, and a shear
-/// run's checkpoint (simulation and run state) in its transient stage.
+/// run's checkpoint (simulation and run state) in its transient stage (`*-0.1.0.json`, formats
+/// 1 and 2), and the same converted to format 3 (`*-format-3.json`), which the writer now writes.
 fn fixture(name: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/data")
@@ -208,7 +209,7 @@ fn write_checkpoint_fixtures() {
         sim.step().unwrap();
     }
     std::fs::create_dir_all(fixture("")).unwrap();
-    sim.save(&fixture("simulation-0.1.0.json")).unwrap();
+    sim.save(&fixture("simulation-format-3.json")).unwrap();
     let preset = Preset::named("ds1").unwrap();
     let mut sim = start;
     let mut state =
@@ -222,22 +223,51 @@ fn write_checkpoint_fixtures() {
         state,
     };
     std::fs::write(
-        fixture("shear-checkpoint-0.1.0.json"),
+        fixture("shear-checkpoint-format-3.json"),
         serde_json::to_string(&checkpoint).unwrap(),
     )
     .unwrap();
 }
 
-/// The bare simulation's checkpoint loads and continues to the Lees-Edwards scene's digest.
+/// The bare simulation's checkpoint continues to the Lees-Edwards scene's digest: as written by
+/// 0.1.0 (its law saved without its models, format 1), read as the run's law
+/// (`Simulation::load_as`), and in format 3 (converted from it by moving its law, histories and
+/// material table under `law` with the models named, nothing else touched), read by itself.
 #[test]
 fn a_simulation_saved_before_the_move_loads_and_continues_bit_for_bit() {
-    let mut sim = Sim::load(&fixture("simulation-0.1.0.json")).unwrap();
-    for _ in 0..STEPS / 2 {
-        sim.step().unwrap();
+    let old = Sim::load_as(&fixture("simulation-0.1.0.json"), &crate::ds1_law()).unwrap();
+    let new = Sim::load(&fixture("simulation-format-3.json")).unwrap();
+    for mut sim in [old, new] {
+        for _ in 0..STEPS / 2 {
+            sim.step().unwrap();
+        }
+        let got = digest(&sim);
+        println!("{got:#018x?}");
+        assert_eq!(got, [FIXTURE_TRAJECTORY, FIXTURE_LEDGER]);
     }
-    let got = digest(&sim);
-    println!("{got:#018x?}");
-    assert_eq!(got, [FIXTURE_TRAJECTORY, FIXTURE_LEDGER]);
+}
+
+/// A simulation saved without its law's models is refused, naming its format, where no law is
+/// expected; read as another law's (Hooke's spring of twice the stiffness in Hertz's place), it
+/// is refused. (With the same numbers it would be read as that law: the models were not saved,
+/// and the versions that wrote it read it as the run's law's type, as this one does.)
+#[test]
+fn a_simulation_without_its_law_models_is_refused_where_no_law_is_expected() {
+    let bare = Sim::load(&fixture("simulation-0.1.0.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(bare.contains("format 1 or 2"), "{bare}");
+    let ds1 = Preset::named("ds1").unwrap().law().unwrap();
+    let hooke = granular_core::ContactLaw::new(
+        granular_core::Hooke::new(2e5).unwrap(),
+        ds1.damping,
+        ds1.tangential,
+    )
+    .with_attraction(ds1.attraction);
+    let other = Sim::load_as(&fixture("simulation-0.1.0.json"), &hooke.into())
+        .unwrap_err()
+        .to_string();
+    assert!(other.contains("is not the run's"), "{other}");
 }
 
 /// The bare simulation's trajectory 200 steps after its fixture (constant volume: no step of
@@ -253,18 +283,24 @@ const FIXTURE_LEDGER: u64 = 0x0020_1268_b711_3baa;
 /// split about the drift and its work booked by the virials (issue 19).
 const SHEAR_RESUMED: [u64; 2] = [0xcb9a_4d93_3d1a_a0b8, 0xd228_f468_9173_e155];
 
-/// The shear run's checkpoint loads, and its run continues to the recorded digest.
+/// The shear run's checkpoint, as written by 0.1.0 (format 1) and converted to format 3 as the
+/// bare simulation's, loads as the run's law's, and its run continues to the recorded digest.
 #[test]
 fn a_shear_checkpoint_written_before_the_move_loads_and_continues() {
-    let mut checkpoint =
-        granular_sim::protocol::runner::load_checkpoint(&fixture("shear-checkpoint-0.1.0.json"))
-            .unwrap();
-    for _ in 0..STEPS / 2 {
-        checkpoint.state.advance(&mut checkpoint.sim).unwrap();
+    for name in [
+        "shear-checkpoint-0.1.0.json",
+        "shear-checkpoint-format-3.json",
+    ] {
+        let mut checkpoint =
+            granular_sim::protocol::runner::load_checkpoint(&fixture(name), &crate::ds1_law())
+                .unwrap();
+        for _ in 0..STEPS / 2 {
+            checkpoint.state.advance(&mut checkpoint.sim).unwrap();
+        }
+        let got = digest(&checkpoint.sim);
+        println!("{name}: {got:#018x?}");
+        assert_eq!(got, SHEAR_RESUMED);
     }
-    let got = digest(&checkpoint.sim);
-    println!("{got:#018x?}");
-    assert_eq!(got, SHEAR_RESUMED);
 }
 
 /// 2400 DS1 grains at solid fraction 0.3, random velocities of order 1 about a shear flow at

@@ -16,3 +16,11 @@ mod simulation;
 mod sorting;
 mod sweep;
 mod walls;
+
+/// DS1's contact law, as its runs' checkpoints are read.
+fn ds1_law() -> granular_sim::simulation::Law {
+    granular_sim::presets::Preset::named("ds1")
+        .unwrap()
+        .contact_law()
+        .unwrap()
+}

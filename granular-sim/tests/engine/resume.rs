@@ -55,7 +55,7 @@ fn a_transient_resumed_in_its_preshear_or_its_record_is_bit_identical() {
     for path in saved {
         let TransientCheckpoint {
             mut sim, mut state, ..
-        } = load_transient_checkpoint(&path).unwrap();
+        } = load_transient_checkpoint(&path, &crate::ds1_law()).unwrap();
         let resumed = drive_transient(&mut sim, &mut state, &mut Monitor::quiet())
             .unwrap()
             .unwrap();
@@ -103,13 +103,7 @@ fn a_shear_between_walls_resumed_in_its_settling_or_its_blocks_is_bit_identical(
     for path in saved {
         let Checkpoint {
             mut sim, mut state, ..
-        } = load_unit_checkpoint::<
-            WallShearState,
-            granular_core::Hertz,
-            granular_core::Viscoelastic,
-            granular_core::HistorySpring,
-        >(&path)
-        .unwrap();
+        } = load_unit_checkpoint::<WallShearState>(&path, &crate::ds1_law()).unwrap();
         assert!(drive_units(&mut sim, &mut state, &mut Monitor::quiet()).unwrap());
         let (mut resumed, resumed_profile) = state.summary(&sim).unwrap();
         // The throughput is wall-clock time; everything else to the bit.

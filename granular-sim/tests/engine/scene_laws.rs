@@ -246,10 +246,10 @@ fn a_frictionless_run_resumes_bit_for_bit() {
             })
             .unwrap();
             let whole = drive(&mut sim, &mut state, &mut Monitor::quiet())?;
-            let ShearCheckpoint::<N, D, T> {
+            let ShearCheckpoint {
                 mut sim, mut state, ..
-            } = parse_checkpoint(&text, Path::new("checkpoint.json"))?;
-            assert_eq!(sim.law(), &law);
+            } = parse_checkpoint(&text, Path::new("checkpoint.json"), &law.into())?;
+            assert!(sim.law() == law);
             let resumed = drive(&mut sim, &mut state, &mut Monitor::quiet())?;
             let (Outcome::Finished(a), Outcome::Finished(b)) = (whole, resumed) else {
                 panic!("halted");

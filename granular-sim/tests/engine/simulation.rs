@@ -127,15 +127,24 @@ fn history_survives_rebuilds_across_the_lees_edwards_image() {
     for _ in 0..20 {
         sim.step().unwrap();
     }
-    let before = sim.history(0, 1).unwrap();
+    let before = sim.history::<granular_core::SpringHistory>(0, 1).unwrap();
     assert!(
         before.displacement.norm() > 0.0,
         "the contact has a spring: {before:?}"
     );
     sim.force_rebuild();
-    assert_eq!(sim.history(0, 1), Some(before));
+    assert_eq!(
+        sim.history::<granular_core::SpringHistory>(0, 1),
+        Some(before)
+    );
     sim.step().unwrap();
-    assert!(sim.history(0, 1).unwrap().displacement.norm() > 0.0);
+    assert!(
+        sim.history::<granular_core::SpringHistory>(0, 1)
+            .unwrap()
+            .displacement
+            .norm()
+            > 0.0
+    );
 }
 
 /// The force loop runs on rayon with a reduction in pair order: 1 and 2 threads give
@@ -178,11 +187,7 @@ fn restart_from_a_checkpoint_is_bit_identical() {
     let path =
         std::env::temp_dir().join(format!("granular-checkpoint-{}.json", std::process::id()));
     resumed.save(&path).unwrap();
-    let mut resumed: Simulation<
-        granular_core::Hertz,
-        granular_core::Viscoelastic,
-        granular_core::HistorySpring,
-    > = Simulation::load(&path).unwrap();
+    let mut resumed: Simulation = Simulation::load(&path).unwrap();
     for _ in 0..300 {
         resumed.step().unwrap();
     }
@@ -200,12 +205,7 @@ fn restart_from_a_checkpoint_is_bit_identical() {
     let garbage =
         std::env::temp_dir().join(format!("granular-garbage-{}.json", std::process::id()));
     std::fs::write(&garbage, "{not json").unwrap();
-    let error = Simulation::<
-        granular_core::Hertz,
-        granular_core::Viscoelastic,
-        granular_core::HistorySpring,
-    >::load(&garbage)
-    .unwrap_err();
+    let error = Simulation::load(&garbage).unwrap_err();
     assert!(error.to_string().contains("not a checkpoint"), "{error}");
 }
 

@@ -5,7 +5,6 @@
 
 use granular_core::Vector;
 use granular_sim::presets::Preset;
-use granular_sim::protocol::runner::PresetSimulation;
 use granular_sim::simulation::{SORT_FROM_GRAINS, SORT_INTERVAL, Simulation};
 use granular_sim::state::cell::ShearCell;
 use granular_sim::state::grains::Grains;
@@ -15,7 +14,7 @@ use std::collections::BTreeMap;
 /// 2000 DS1 grains at solid fraction 0.3, random velocities of order 1 about a shear flow,
 /// numbered at random (the order a long run mixes a packing into), 100 steps of a fiftieth of a
 /// collision in: a dense gas with a hundred or more contacts and their springs.
-fn mixed_gas() -> PresetSimulation {
+fn mixed_gas() -> Simulation {
     let (mut cell, grains) = random_loose(&bidisperse(2000, 1.0, 1.2), 1.0, 0.3, 11).unwrap();
     cell.shear_rate = 0.5;
     let mut random = Random::new(3);
@@ -47,7 +46,7 @@ type ById = (
     BTreeMap<(usize, usize), granular_core::SpringHistory>,
 );
 
-fn by_id(sim: &PresetSimulation) -> ById {
+fn by_id(sim: &Simulation) -> ById {
     use granular_core::TangentialModel;
     let g = sim.grains();
     let grains = (0..g.len())
@@ -64,7 +63,7 @@ fn by_id(sim: &PresetSimulation) -> ById {
     let mut histories = BTreeMap::new();
     for i in 0..g.len() as u32 {
         for j in i + 1..g.len() as u32 {
-            if let Some(h) = sim.history(i, j)
+            if let Some(h) = sim.history::<granular_core::SpringHistory>(i, j)
                 && h != Default::default()
             {
                 let (a, b) = (g.id_of(i as usize), g.id_of(j as usize));
@@ -82,7 +81,7 @@ fn by_id(sim: &PresetSimulation) -> ById {
 }
 
 /// Mean index distance `j - i` of the neighbour pairs (within contact reach).
-fn spread(g: &Grains, sim: &PresetSimulation) -> f64 {
+fn spread(g: &Grains, sim: &Simulation) -> f64 {
     let list = granular_sim::neighbors::NeighborList::build(sim.cell(), g, 0.2);
     list.pairs
         .iter()
@@ -149,7 +148,7 @@ fn a_renumbering_keeps_every_grain_and_contact_and_brings_neighbours_close() {
 }
 
 /// The step, run on `threads` threads, `steps` steps, sorting every 25.
-fn run_sorting(threads: usize, sim: &mut PresetSimulation, steps: usize) {
+fn run_sorting(threads: usize, sim: &mut Simulation, steps: usize) {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -169,7 +168,7 @@ fn sorting_at_its_interval_is_the_same_on_one_and_two_threads_and_after_a_resume
     run_sorting(1, &mut one, 150);
     run_sorting(2, &mut two, 150);
     assert!(one.sorts() >= 2, "{} sorts", one.sorts());
-    let json = |sim: &PresetSimulation| serde_json::to_string(sim).unwrap();
+    let json = |sim: &Simulation| serde_json::to_string(sim).unwrap();
     assert_eq!(json(&one), json(&two));
     let dir = std::env::temp_dir().join(format!("granular-sorting-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -177,14 +176,14 @@ fn sorting_at_its_interval_is_the_same_on_one_and_two_threads_and_after_a_resume
     let mut first = start.clone();
     run_sorting(2, &mut first, 60);
     first.save(&path).unwrap();
-    let mut resumed = PresetSimulation::load(&path).unwrap();
+    let mut resumed = Simulation::load(&path).unwrap();
     run_sorting(1, &mut resumed, 90);
     assert_eq!(json(&resumed), json(&one));
     // A checkpoint whose identifiers are not each grain's once is refused, naming them.
     let mut text: serde_json::Value = serde_json::from_str(&json(&one)).unwrap();
     text["grains"]["id"][0] = text["grains"]["id"][1].clone();
     std::fs::write(&path, text.to_string()).unwrap();
-    let refused = PresetSimulation::load(&path).err().unwrap().to_string();
+    let refused = Simulation::load(&path).err().unwrap().to_string();
     assert!(refused.contains("grains.id[1]"), "{refused}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -208,7 +207,7 @@ fn dumps_and_exports_write_each_grains_identifier() {
     let mut sim = mixed_gas();
     let dir = std::env::temp_dir().join(format!("granular-sorting-dump-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let lines = |sim: &PresetSimulation, name: &str| {
+    let lines = |sim: &Simulation, name: &str| {
         let path = dir.join(name);
         let mut dump = granular_sim::io::dump::Dump::open(&path, 1, false).unwrap();
         dump.write(sim).unwrap();
@@ -224,7 +223,7 @@ fn dumps_and_exports_write_each_grains_identifier() {
         atoms
     };
     // LAMMPS's data file: its Atoms and Velocities lines, each with its identifier.
-    let data = |sim: &PresetSimulation, name: &str| {
+    let data = |sim: &Simulation, name: &str| {
         let preset = Preset::named("ds1").unwrap();
         let at = dir.join(name);
         granular_sim::protocol::bench::export_lammps(sim, &preset, 10, &at).unwrap();

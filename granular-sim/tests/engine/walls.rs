@@ -7,7 +7,7 @@ use granular_sim::protocol::prepare::prepare;
 
 /// A prepared 300-grain DS1 packing at P = 1 between walls moving at -+V/2 with V = 1
 /// (nominal I = 0.25 across a 4.3 d gap), the top wall free with a drag of 1, global damping 0.2.
-fn sheared_between_walls() -> granular_sim::protocol::runner::PresetSimulation {
+fn sheared_between_walls() -> granular_sim::simulation::Simulation {
     let preset = Preset::named("ds1").unwrap();
     let mut sim = prepare(&preset, 300, 3, 0.02).unwrap();
     sim.attach_walls(1.2, 1.0, 1.0).unwrap();
