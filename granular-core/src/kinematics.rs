@@ -153,8 +153,9 @@ impl ContactKinematics {
     /// [`ContactKinematics::between`] for a caller that has already checked `dt > 0` and the
     /// bodies' positions and velocities finite (granular-sim checks every grain once a step, not
     /// once a contact). Coincident centres and too deep an overlap are still errors; a non-finite
-    /// state it was not told about gives a non-finite overlap, also an error.
-    #[inline]
+    /// state it was not told about gives a non-finite overlap, also an error. Always inlined:
+    /// a pair loop compiled for many laws in one crate otherwise calls it out of line.
+    #[inline(always)]
     pub fn between_finite(i: &Body, j: &Body, dt: f64) -> Result<Self, ParameterError> {
         let branch = i.position - j.position;
         let distance = branch.norm();

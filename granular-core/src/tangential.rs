@@ -249,7 +249,9 @@ impl TangentialModel for HistorySpring {
         }
     }
 
-    #[inline]
+    // Always inlined: a pair loop compiled for many laws in one crate otherwise calls it out
+    // of line.
+    #[inline(always)]
     fn force<B: Bookkeeping>(
         &self,
         history: &mut SpringHistory,
@@ -432,7 +434,9 @@ impl TangentialModel for Mindlin {
         }
     }
 
-    #[inline]
+    // Always inlined: a pair loop compiled for many laws in one crate otherwise calls it out
+    // of line.
+    #[inline(always)]
     fn force<B: Bookkeeping>(
         &self,
         history: &mut MindlinHistory,

@@ -126,9 +126,12 @@ impl Drift {
         (force, torque): (&[Vector], &[Vector]),
         displacements: &mut [Vector],
     ) -> Result<Option<f64>, SimError> {
-        let ceiling = self
-            .walls
-            .map(|w| w.top_surface + w.bottom_surface.max(1.0));
+        let (dt, free, cell, walls, track) =
+            (self.dt, self.free, self.cell, self.walls, self.track);
+        let tracking = &self.tracking;
+        // The tracking's half step (`dt / 2`), so that the kick's factors are the packing's too.
+        let h = tracking.h;
+        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
         let n = grains.len();
         packed.resize(n, PairGrain::default());
         let Grains {
@@ -156,20 +159,39 @@ impl Drift {
                 grains.zip(constants).zip(outputs).enumerate()
             {
                 let i = from + k;
-                let (out_of_gap, moved) = self.grain::<SPINS>(
-                    i,
-                    (p, v, w),
-                    (mass, radius, force, torque),
-                    (out, d),
-                    ceiling,
-                );
-                if out_of_gap && left.is_none() {
+                // One pair of divisions for this kick and the packing's predicted one
+                // (the same h, mass and radius: the same factors).
+                let rates = kick_rates::<SPINS>(mass, radius, h);
+                (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
+                if let Some(walls) = &walls
+                    && i >= free
+                {
+                    *v = walls.velocity(i);
+                    *w = Vector::zeros();
+                }
+                *p += *v * dt;
+                if let Some(ceiling) = ceiling
+                    && i < free
+                    && left.is_none()
+                    && !(0.0..ceiling).contains(&p.y)
+                {
                     left = Some(i);
                 }
+                cell.wrap(p, v);
                 if broken.is_none() && !all_finite(&[p]) {
                     broken = Some(i);
                 }
-                largest = largest.max(moved);
+                if track {
+                    let moved;
+                    (*out, moved) = tracking.pack::<SPINS>(
+                        i,
+                        (*p, *v, *w),
+                        (force, torque),
+                        (mass, radius, rates),
+                        d,
+                    );
+                    largest = largest.max(moved);
+                }
             }
             (left, broken, largest)
         };
@@ -201,44 +223,6 @@ impl Drift {
                 .collect()
         };
         self.outcome(&flags, position)
-    }
-
-    /// One grain of the pass: kicked (a wall grain set to its wall's velocity), drifted,
-    /// wrapped and, when the pass tracks, packed. Returns whether a flowing grain left the gap
-    /// below `ceiling` and its squared displacement (0 without tracking).
-    #[inline(always)]
-    fn grain<const SPINS: bool>(
-        &self,
-        i: usize,
-        (p, v, w): (&mut Vector, &mut Vector, &mut Vector),
-        (mass, radius, force, torque): (f64, f64, Vector, Vector),
-        (out, d): (&mut PairGrain, &mut Vector),
-        ceiling: Option<f64>,
-    ) -> (bool, f64) {
-        // One pair of divisions for this kick and the packing's predicted one (the tracking's
-        // half step, the same mass and radius: the same factors).
-        let rates = kick_rates::<SPINS>(mass, radius, self.tracking.h);
-        (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
-        if let Some(walls) = &self.walls
-            && i >= self.free
-        {
-            *v = walls.velocity(i);
-            *w = Vector::zeros();
-        }
-        *p += *v * self.dt;
-        let left = ceiling.is_some_and(|c| i < self.free && !(0.0..c).contains(&p.y));
-        self.cell.wrap(p, v);
-        let mut moved = 0.0;
-        if self.track {
-            (*out, moved) = self.tracking.pack::<SPINS>(
-                i,
-                (*p, *v, *w),
-                (force, torque),
-                (mass, radius, rates),
-                d,
-            );
-        }
-        (left, moved)
     }
 
     /// The pass's outcome from its chunks' flags: the first grain out of the gap, the first

@@ -43,13 +43,13 @@ pub use pair_loop::{ContactRecord, ContactSums};
 pub use validate::MIN_SOLID_FRACTION;
 
 /// A sheared assembly of grains under one contact law ([`Law`], any of the supported
-/// `ContactLaw<N, D, T>`, its type erased at the pair loop: [`kernel`]). It serializes whole (every
-/// field, histories and neighbour-list bookkeeping included), so a run resumed from a
-/// checkpoint continues bit for bit.
+/// `ContactLaw<N, D, T>`, its type erased at the pair loop: `simulation/kernel.rs`). It
+/// serializes whole (every field, histories and neighbour-list bookkeeping included), so a run
+/// resumed from a checkpoint continues bit for bit.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
     /// The contact law, its material table and the contact histories kept in the neighbour
-    /// list's pair order (`law` in checkpoints: [`kernel`]).
+    /// list's pair order (`law` in checkpoints: `kernel.rs`).
     #[serde(rename = "law")]
     kernel: Kernel,
     /// The cell.
@@ -365,7 +365,7 @@ impl Simulation {
     }
 
     /// [`Simulation::load`] of a simulation of `law`: one saved before the law's models were
-    /// (formats 1 and 2) is read as `law`'s models ([`Law::upgrade_saved`]); one whose law is not
+    /// (formats 1 and 2) is read as `law`'s models (`Law::upgrade_saved`); one whose law is not
     /// `law` is refused.
     pub fn load_as(path: &std::path::Path, law: &Law) -> Result<Self, SimError> {
         let mut value: serde_json::Value = crate::io::files::load_json(path, "a checkpoint")?;

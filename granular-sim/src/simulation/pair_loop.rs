@@ -144,20 +144,27 @@ pub(super) struct PairPass<'a> {
 }
 
 /// The pair loop of one law ([`Simulation::evaluate_pairs`]): the one part of a force evaluation
-/// compiled for each law. The pairs split into [`SCATTER_PARTS`] fixed parts (with their
-/// histories and records), run in parallel.
+/// compiled for each law. One function, its closure over a part whole: split into a function
+/// a stage (the test, the contacts that opened, the contacts) it ran more instructions a step
+/// (benches/RESULTS.md, "The contact path rebuilt").
 pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
     kernel: &mut Typed<N, D, T>,
     pass: &PairPass<'_>,
     parts: &mut [ScatterPart; SCATTER_PARTS],
     mut records: Option<&mut [PairForce]>,
 ) {
-    let pairs = pass.pairs;
-    let laws = Laws {
-        one: &kernel.law,
-        table: &kernel.material_laws,
-        grains: pass.grains,
-    };
+    let PairPass {
+        images,
+        dt,
+        grains,
+        pairs,
+        packed,
+        booked,
+        springs,
+    } = *pass;
+    let (one_law, table) = (&kernel.law, &kernel.material_laws);
+    let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
+    let n = grains.len();
     let per = pairs.len().div_ceil(SCATTER_PARTS).max(1);
     // Each part's pairs, histories and records.
     let mut work = Vec::with_capacity(SCATTER_PARTS);
@@ -175,235 +182,156 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
     }
     let serial = pairs.len() <= SERIAL_PAIRS;
     crate::parallel::for_each_mut(&mut work, serial, &|(range, histories, records, part)| {
-        let mut part = PartPass {
-            pass,
-            laws,
-            start: range.start,
-            // Pairs before `own_from` finish the chunk the previous part began.
-            own_from: range.start.next_multiple_of(PAIR_CHUNK).min(range.end),
-            pairs: &pass.pairs[range.clone()],
-            histories,
-            records: records.as_deref_mut(),
-            part,
-        };
-        part.run(range.end);
-    });
-}
-
-/// The law of each pair: the one law, or the materials' pair's from the table.
-struct Laws<'a, N, D, T> {
-    one: &'a ContactLaw<N, D, T>,
-    table: &'a [ContactLaw<N, D, T>],
-    grains: &'a Grains,
-}
-
-impl<N, D, T> Clone for Laws<'_, N, D, T> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-
-impl<N, D, T> Copy for Laws<'_, N, D, T> {}
-
-impl<'a, N, D, T> Laws<'a, N, D, T> {
-    #[inline(always)]
-    fn of(&self, i: u32, j: u32) -> &'a ContactLaw<N, D, T> {
-        material_law(self.one, self.table, self.grains, i as usize, j as usize)
-    }
-}
-
-/// One part of the pair loop: its pairs (from `start` in the whole list), their histories and
-/// records, and the buffers it scatters into.
-struct PartPass<'p, 'a, N, D, T: Tangential> {
-    pass: &'p PairPass<'a>,
-    laws: Laws<'p, N, D, T>,
-    start: usize,
-    own_from: usize,
-    pairs: &'p [(u32, u32)],
-    histories: &'p mut [T::History],
-    records: Option<&'p mut [PairForce]>,
-    part: &'p mut ScatterPart,
-}
-
-impl<N: Normal, D: Damping, T: Tangential> PartPass<'_, '_, N, D, T> {
-    /// Two passes per block of pairs. The first tests every pair's separation and compacts,
-    /// without a branch on the outcome, the offsets of the pairs in overlap and of the pairs
-    /// apart whose history is not at rest (contacts that opened). The second books those that
-    /// opened, then evaluates those in overlap, each in pair order: each term still enters its
-    /// chunk's sums in pair order (released energies and contact terms have separate sums).
-    /// `end` is the part's end in the whole list.
-    fn run(&mut self, end: usize) {
-        self.part.clear(self.pass.grains.len());
+        part.clear(n);
+        let start = range.start;
+        // Pairs before `own_from` finish the chunk the previous part began.
+        let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
+        let pairs = &pairs[range.clone()];
+        // Two passes per block of pairs. The first tests every pair's separation and
+        // compacts, without a branch on the outcome, the offsets of the pairs in overlap
+        // and of the pairs apart whose history is not at rest (contacts that opened). The
+        // second books those that opened, then evaluates those in overlap, each in pair
+        // order: each term still enters its chunk's sums in pair order (released energies
+        // and contact terms have separate sums).
         let mut touching = [0usize; PAIR_BLOCK];
         let mut opened = [0usize; PAIR_BLOCK];
-        for block in (0..self.pairs.len()).step_by(PAIR_BLOCK) {
-            let block = block..(block + PAIR_BLOCK).min(self.pairs.len());
-            let (in_overlap, opening) = self.test(block, &mut touching, &mut opened);
+        for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
+            let end = (block + PAIR_BLOCK).min(pairs.len());
+            let (mut in_overlap, mut opening) = (0, 0);
+            let tested = (block..end)
+                .zip(&pairs[block..end])
+                .zip(&histories[block..end]);
+            for ((offset, &(i, j)), history) in tested {
+                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                let (separation, _, _) = images.minimum_image(&gi.position, &gj.position);
+                let reach = gi.radius + gj.radius;
+                // A NaN separation counts as overlap: the kinematics then refuse it.
+                let apart = separation.norm_squared() >= reach * reach;
+                let overlap = !apart;
+                let open = apart & !T::at_rest(history);
+                // Both counts are below the block's length before its last pair: the
+                // remainder changes no index, and spares a bounds check a pair.
+                touching[in_overlap % PAIR_BLOCK] = offset;
+                in_overlap += usize::from(overlap);
+                opened[opening % PAIR_BLOCK] = offset;
+                opening += usize::from(open);
+            }
             for &offset in &opened[..opening] {
-                self.release(offset);
+                let (i, j) = pairs[offset];
+                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                let history = &mut histories[offset];
+                let law = law_of(i, j);
+                // The held force's half of the trapezoid over this step's increment is work
+                // done, not energy lost.
+                let released = if !booked {
+                    0.0
+                } else if springs == Springs::Advance {
+                    let (separation, shift, velocity_shift) =
+                        images.minimum_image(&gi.position, &gj.position);
+                    let si = gi.step_body(NO_SHIFT, NO_SHIFT);
+                    let sj = gj.step_body(shift, velocity_shift);
+                    let increment = opening_increment(&si, &sj, &separation, dt);
+                    law.release_over(history, &increment)
+                } else {
+                    law.release(history)
+                };
+                *history = T::History::default();
+                part.add(start + offset, own_from, PairSum::Released(released));
             }
             for &offset in &touching[..in_overlap] {
-                if let Err(e) = self.contact(offset) {
-                    self.part.error = Some(e);
-                    return;
+                let (i, j) = pairs[offset];
+                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                let (_, shift, velocity_shift) = images.minimum_image(&gi.position, &gj.position);
+                let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
+                let bj = gj.rate_body(shift, velocity_shift);
+                // Every grain's state is checked finite once a step (Simulation::step).
+                let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
+                    Ok(k) => k,
+                    Err(e) => {
+                        part.error = Some(e);
+                        return;
+                    }
+                };
+                // A model without tangential force never reads the increment.
+                let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
+                    let si = gi.step_body(NO_SHIFT, NO_SHIFT);
+                    let sj = gj.step_body(shift, velocity_shift);
+                    kinematics.with_step_velocities(&si, &sj)
+                } else {
+                    ContactKinematics {
+                        tangential_increment: Vector::zeros(),
+                        ..kinematics
+                    }
+                };
+                let law = law_of(i, j);
+                let out = if booked {
+                    law.evaluate(kinematics, &mut histories[offset])
+                } else {
+                    law.forces(kinematics, &mut histories[offset])
+                        .with_ledger(ContactLedger::default())
+                };
+                let c = &out.ledger;
+                // Sliding power is a ledger channel (Eq. 8): zero while the ledger is off.
+                let sliding = if booked {
+                    sliding_power(
+                        law.tangential.friction(),
+                        &out,
+                        &kinematics.tangential_velocity,
+                    )
+                } else {
+                    0.0
+                };
+                let (iu, ju) = (i as usize, j as usize);
+                // Without tangential force the torques are zero, and the loads' (zero at
+                // the start) stay zero without them.
+                let load_i = &mut part.load[iu];
+                load_i.force += out.force;
+                if T::EXERTS_TORQUE {
+                    load_i.torque += out.torque_i;
                 }
+                load_i.count += 1;
+                let load_j = &mut part.load[ju];
+                load_j.force -= out.force;
+                if T::EXERTS_TORQUE {
+                    load_j.torque += out.torque_j;
+                }
+                load_j.count += 1;
+                if let Some(records) = records.as_deref_mut() {
+                    records[offset] = PairForce {
+                        touching: true,
+                        i,
+                        j,
+                        force: out.force,
+                        branch: kinematics.branch,
+                        elastic: c.normal_elastic + c.tangential_elastic,
+                        dissipation: c.normal_viscous_power
+                            + c.tangential_viscous_power
+                            + (c.coulomb_sliding + c.history_projection - c.stiffness_change) / dt,
+                        stiffness: c.stiffness_change / dt,
+                        sliding,
+                    };
+                }
+                let stress = stress_contribution(&kinematics.branch, &out.force);
+                let term = if booked {
+                    PairSum::Contact {
+                        stress,
+                        elastic_virial: kinematics.branch.component_mul(&kinematics.normal)
+                            * out.elastic_normal_force,
+                        ledger: *c,
+                        sliding,
+                    }
+                } else {
+                    PairSum::Unbooked { stress }
+                };
+                part.add(start + offset, own_from, term);
             }
         }
-        // Chunks without a term still count (in order) so that the part's chunks are the
-        // chunks its range begins.
-        let own_from = self.own_from;
-        let begun = (end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
-        let chunks = &mut self.part.chunks;
-        chunks.resize(begun.max(chunks.len()), ChunkSums::default());
-    }
-
-    /// The separations of a block's pairs: the offsets of those in overlap into `touching` and
-    /// of the contacts that opened into `opened`, and their counts.
-    #[inline(always)]
-    fn test(
-        &self,
-        block: std::ops::Range<usize>,
-        touching: &mut [usize; PAIR_BLOCK],
-        opened: &mut [usize; PAIR_BLOCK],
-    ) -> (usize, usize) {
-        let (packed, images) = (self.pass.packed, &self.pass.images);
-        let (mut in_overlap, mut opening) = (0, 0);
-        let tested = block
-            .clone()
-            .zip(&self.pairs[block.clone()])
-            .zip(&self.histories[block]);
-        for ((offset, &(i, j)), history) in tested {
-            let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-            let (separation, _, _) = images.minimum_image(&gi.position, &gj.position);
-            let reach = gi.radius + gj.radius;
-            // A NaN separation counts as overlap: the kinematics then refuse it.
-            let apart = separation.norm_squared() >= reach * reach;
-            let overlap = !apart;
-            let open = apart & !T::at_rest(history);
-            // Both counts are below the block's length before its last pair: the remainder
-            // changes no index, and spares a bounds check a pair.
-            touching[in_overlap % PAIR_BLOCK] = offset;
-            in_overlap += usize::from(overlap);
-            opened[opening % PAIR_BLOCK] = offset;
-            opening += usize::from(open);
-        }
-        (in_overlap, opening)
-    }
-
-    /// A contact that opened: its spring's energy released (the held force's half of the
-    /// trapezoid over this step's increment is work done, not energy lost), its history reset.
-    #[inline(always)]
-    fn release(&mut self, offset: usize) {
-        let (packed, images) = (self.pass.packed, &self.pass.images);
-        let (i, j) = self.pairs[offset];
-        let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-        let history = &mut self.histories[offset];
-        let law = self.laws.of(i, j);
-        let released = if !self.pass.booked {
-            0.0
-        } else if self.pass.springs == Springs::Advance {
-            let (separation, shift, velocity_shift) =
-                images.minimum_image(&gi.position, &gj.position);
-            let si = gi.step_body(NO_SHIFT, NO_SHIFT);
-            let sj = gj.step_body(shift, velocity_shift);
-            let increment = opening_increment(&si, &sj, &separation, self.pass.dt);
-            law.release_over(history, &increment)
-        } else {
-            law.release(history)
-        };
-        *history = T::History::default();
-        self.part.add(
-            self.start + offset,
-            self.own_from,
-            PairSum::Released(released),
-        );
-    }
-
-    /// A pair in overlap: its kinematics and law, its loads scattered, its record and its
-    /// term of the chunk's sums; an error where the kinematics refuse it.
-    #[inline(always)]
-    fn contact(&mut self, offset: usize) -> Result<(), granular_core::ParameterError> {
-        let PairPass {
-            images,
-            dt,
-            packed,
-            booked,
-            springs,
-            ..
-        } = *self.pass;
-        let (i, j) = self.pairs[offset];
-        let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-        let (_, shift, velocity_shift) = images.minimum_image(&gi.position, &gj.position);
-        let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
-        let bj = gj.rate_body(shift, velocity_shift);
-        // Every grain's state is checked finite once a step (Simulation::step).
-        let kinematics = ContactKinematics::between_finite(&bi, &bj, dt)?;
-        // A model without tangential force never reads the increment.
-        let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
-            let si = gi.step_body(NO_SHIFT, NO_SHIFT);
-            let sj = gj.step_body(shift, velocity_shift);
-            kinematics.with_step_velocities(&si, &sj)
-        } else {
-            ContactKinematics {
-                tangential_increment: Vector::zeros(),
-                ..kinematics
-            }
-        };
-        let law = self.laws.of(i, j);
-        let out = if booked {
-            law.evaluate(kinematics, &mut self.histories[offset])
-        } else {
-            law.forces(kinematics, &mut self.histories[offset])
-                .with_ledger(ContactLedger::default())
-        };
-        // Sliding power is a ledger channel (Eq. 8): zero while the ledger is off.
-        let sliding = if booked {
-            sliding_power(
-                law.tangential.friction(),
-                &out,
-                &kinematics.tangential_velocity,
-            )
-        } else {
-            0.0
-        };
-        self.scatter(i, j, &out);
-        if let Some(records) = self.records.as_deref_mut() {
-            records[offset] = PairForce::of(i, j, kinematics, &out, sliding, dt);
-        }
-        let stress = stress_contribution(&kinematics.branch, &out.force);
-        let term = if booked {
-            PairSum::Contact {
-                stress,
-                elastic_virial: kinematics.branch.component_mul(&kinematics.normal)
-                    * out.elastic_normal_force,
-                ledger: out.ledger,
-                sliding,
-            }
-        } else {
-            PairSum::Unbooked { stress }
-        };
-        self.part.add(self.start + offset, self.own_from, term);
-        Ok(())
-    }
-
-    /// The contact's force and torques into the part's loads of its grains.
-    #[inline(always)]
-    fn scatter(&mut self, i: u32, j: u32, out: &granular_core::ContactOutcome) {
-        // Without tangential force the torques are zero, and the loads' (zero at the start)
-        // stay zero without them.
-        let load_i = &mut self.part.load[i as usize];
-        load_i.force += out.force;
-        if T::EXERTS_TORQUE {
-            load_i.torque += out.torque_i;
-        }
-        load_i.count += 1;
-        let load_j = &mut self.part.load[j as usize];
-        load_j.force -= out.force;
-        if T::EXERTS_TORQUE {
-            load_j.torque += out.torque_j;
-        }
-        load_j.count += 1;
-    }
+        // Chunks without a term still count (in order) so that the part's chunks are
+        // the chunks its range begins.
+        let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
+        part.chunks
+            .resize(begun.max(part.chunks.len()), ChunkSums::default());
+    });
 }
 
 /// The relative displacement over `dt` of the points of i and j that face each other across
@@ -432,34 +360,6 @@ pub(super) struct PairForce {
     stiffness: f64,
     /// Sliding power (Eq. 8).
     sliding: f64,
-}
-
-impl PairForce {
-    /// The record of the contact `(i, j)` with its kinematics, outcome and sliding power.
-    #[inline(always)]
-    fn of(
-        i: u32,
-        j: u32,
-        kinematics: &ContactKinematics,
-        out: &granular_core::ContactOutcome,
-        sliding: f64,
-        dt: f64,
-    ) -> Self {
-        let c = &out.ledger;
-        Self {
-            touching: true,
-            i,
-            j,
-            force: out.force,
-            branch: kinematics.branch,
-            elastic: c.normal_elastic + c.tangential_elastic,
-            dissipation: c.normal_viscous_power
-                + c.tangential_viscous_power
-                + (c.coulomb_sliding + c.history_projection - c.stiffness_change) / dt,
-            stiffness: c.stiffness_change / dt,
-            sliding,
-        }
-    }
 }
 
 /// Pairs per chunk of the pair loop's sums. Fixed, so that the sums (formed per chunk in pair
