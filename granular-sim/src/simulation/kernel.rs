@@ -503,20 +503,12 @@ mod tests {
     #[test]
     fn every_combination_reads_back_as_its_type() {
         use crate::law_choice::{DampingChoice, NormalChoice, TangentialChoice};
+        use crate::names::Named;
         let ds1 = Preset::named("ds1").unwrap().law;
         let mut seen = std::collections::BTreeSet::new();
-        for normal in [NormalChoice::Hooke, NormalChoice::Hertz] {
-            for damping in [
-                DampingChoice::Viscoelastic,
-                DampingChoice::Tsuji,
-                DampingChoice::Linear,
-                DampingChoice::None,
-            ] {
-                for tangential in [
-                    TangentialChoice::None,
-                    TangentialChoice::History,
-                    TangentialChoice::Mindlin,
-                ] {
+        for &normal in NormalChoice::ALL {
+            for &damping in DampingChoice::ALL {
+                for &tangential in TangentialChoice::ALL {
                     let spec = crate::law_choice::LawSpec {
                         normal,
                         damping,
