@@ -1,6 +1,7 @@
 //! Run-time choice of a contact law, mapped once at the edge onto compiled code: every
 //! supported combination of normal x damping x tangential model is a monomorphised
-//! [`ContactLaw`], handed to a [`LawVisitor`]. No `dyn` on the per-pair path.
+//! [`ContactLaw`], built as a [`Law`] ([`LawSpec::law`], what a simulation is made of) or handed
+//! to a [`LawVisitor`] (code that needs its type). No `dyn` on the per-pair path.
 
 use crate::SimError;
 use crate::simulation::Law;

@@ -398,7 +398,7 @@ pub(super) fn set_wall_velocities(walls: &Walls, velocity: &mut [Vector], spin: 
     }
 }
 
-/// [`Simulation::strain_cell`]'s pass over the grains (free of the law's types: compiled once):
+/// [`Simulation::strain_cell`]'s pass over the grains:
 /// positions strained along `axes`, velocities relative to the mean flow of the cell `before`
 /// kept in the cell `after`.
 fn strain_grains(

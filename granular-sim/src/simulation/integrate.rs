@@ -85,8 +85,8 @@ impl Simulation {
     }
 }
 
-// The passes over the grains do not depend on the contact law: as free functions they are
-// compiled once, not once for every law a binary offers (with their parallel iterators' code).
+// The passes over the grains, apart from the simulation: each takes the constants it reads,
+// and the arrays it writes, as arguments.
 
 /// The constants of [`Simulation::kick_drift_wrap`]'s pass.
 struct Drift {

@@ -34,8 +34,6 @@ pub(super) trait PairKernel: std::fmt::Debug + Send + Sync + Any {
     fn to_value(&self) -> serde_json::Result<serde_json::Value>;
     /// Whether the tangential model exerts torques (spins are integrated only then).
     fn exerts_torque(&self) -> bool;
-    /// The Coulomb friction coefficient of the (first) law.
-    fn friction(&self) -> f64;
     /// The damping parameter of the (first) law (`gamma_n`, or Tsuji's `alpha`; 0 undamped).
     fn damping_parameter(&self) -> f64;
     /// The pair loop over `pass.pairs` (see [`super::Simulation::evaluate_pairs`]).
@@ -109,10 +107,6 @@ impl<N: Normal, D: Damping, T: Tangential> PairKernel for Typed<N, D, T> {
 
     fn exerts_torque(&self) -> bool {
         T::EXERTS_TORQUE
-    }
-
-    fn friction(&self) -> f64 {
-        self.law.tangential.friction()
     }
 
     fn damping_parameter(&self) -> f64 {
@@ -247,20 +241,10 @@ impl Law {
             .map(|k| k.law)
     }
 
-    /// The Coulomb friction coefficient `mu_p` (0 for frictionless grains).
-    pub fn friction(&self) -> f64 {
-        self.0.friction()
-    }
-
     /// The damping parameter: `gamma_n` (viscoelastic, linear), Tsuji's `alpha`, 0 undamped; a
     /// law built with a restitution target holds the one calibrated to it.
     pub fn damping_parameter(&self) -> f64 {
         self.0.damping_parameter()
-    }
-
-    /// Whether the law exerts torques (a tangential force).
-    pub fn exerts_torque(&self) -> bool {
-        self.0.exerts_torque()
     }
 
     /// Bring a simulation saved before the law's models were (checkpoint formats 1 and 2: its

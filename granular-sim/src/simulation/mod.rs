@@ -384,7 +384,7 @@ impl Simulation {
     }
 
     /// A simulation from its saved JSON, checked whole ([`Simulation::validate`]).
-    pub fn from_saved(value: serde_json::Value, path: &std::path::Path) -> Result<Self, SimError> {
+    fn from_saved(value: serde_json::Value, path: &std::path::Path) -> Result<Self, SimError> {
         let sim: Self = serde_json::from_value(value)
             .map_err(|e| SimError::input(path, format!("not a checkpoint: {e}")))?;
         sim.validate().map_err(|e| SimError::input(path, e))?;

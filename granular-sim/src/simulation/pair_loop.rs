@@ -544,8 +544,7 @@ pub(super) struct GrainLoad {
     pub(super) count: u32,
 }
 
-/// The grains as the pair loop reads them at their current state (free of the law's types:
-/// compiled once).
+/// The grains as the pair loop reads them at their current state.
 fn pack_current(grains: &Grains, free: usize, packed: &mut Vec<PairGrain>) {
     packed.clear();
     packed.par_extend((0..grains.len()).into_par_iter().map(|i| PairGrain {
@@ -563,8 +562,7 @@ fn pack_current(grains: &Grains, free: usize, packed: &mut Vec<PairGrain>) {
     }));
 }
 
-/// Every grain's load gathered from the scatter parts, which are left zero (free of the law's
-/// types: compiled once).
+/// Every grain's load gathered from the scatter parts, which are left zero.
 fn gather_loads(
     parts: &mut [ScatterPart; SCATTER_PARTS],
     (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
