@@ -8,17 +8,41 @@
 //! with `d_i` the displacement of grain i relative to the mean flow since the last build
 //! (Lees-Edwards streaming velocity, or the linear profile between rough walls) and `r_max` the
 //! largest search distance.
+//!
+//! Each pair's image is fixed at the build (its [`image_code`]): between builds the pair loop
+//! tests the grains where they would be had they not been wrapped (their positions moved by the
+//! [`NeighborList::crossings`] of their wraps since the build), so that it takes no minimum
+//! image. That holds while no second image of a grain can come within contact of another, which
+//! a cell at least twice the search distance wide in each direction ensures; a smaller cell
+//! rebuilds the list every step.
 
-use crate::state::cell::ShearCell;
+use crate::state::cell::{Crossings, IMAGE_CODES, NO_CROSSING, ShearCell, image_code};
 use crate::state::grains::Grains;
 use granular_core::Vector;
 use rayon::prelude::*;
+
+/// The most cell lengths a grain's wraps since the build may add up to along an axis (a
+/// checkpoint that says more is refused): grains move less than the skin between builds.
+pub const MAX_CROSSINGS: i32 = 1 << 20;
 
 /// A Verlet list of pairs `(i, j)`, `i < j`, in increasing order (deterministic).
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighborList {
     /// The pairs.
     pub pairs: Vec<(u32, u32)>,
+    /// Each pair's image of its second grain at the build ([`image_code`]), in pair order
+    /// (absent from checkpoints written before they were kept: found again on reading).
+    #[serde(default)]
+    images: Vec<u8>,
+    /// Each grain's wraps since the build: the cell lengths the wraps took it back by, so that
+    /// its unwrapped position is its position moved by their translation (absent from
+    /// checkpoints written before they were kept: none).
+    #[serde(default)]
+    crossings: Vec<Crossings>,
+    /// Whether the next step must rebuild whatever the displacements (the Lees-Edwards offset
+    /// wrapped, which moves the images the pairs took).
+    #[serde(skip)]
+    due: bool,
     /// Skin distance.
     pub skin: f64,
     /// Displacement of each grain relative to the mean flow since the build.
@@ -69,10 +93,122 @@ impl NeighborList {
     }
 
     /// Whether a pair not in the list may have come within contact, given the largest squared
-    /// displacement of a grain since the build.
-    pub fn stale_given(&self, largest_squared_displacement: f64) -> bool {
-        2.0 * largest_squared_displacement.sqrt() + self.reach * (self.sheared + self.strain)
-            > self.skin
+    /// displacement of a grain since the build, or a pair's fixed image may no longer be the
+    /// one in contact (a rebuild is due, or `cell` is less than twice the search distance wide).
+    pub fn stale_given(&self, largest_squared_displacement: f64, cell: &ShearCell) -> bool {
+        self.due
+            || cell.length.min() < 2.0 * self.reach
+            || 2.0 * largest_squared_displacement.sqrt() + self.reach * (self.sheared + self.strain)
+                > self.skin
+    }
+
+    /// Rebuild at the next step whatever the displacements.
+    pub fn make_due(&mut self) {
+        self.due = true;
+    }
+
+    /// Each pair's image code ([`image_code`]), in pair order.
+    pub fn images(&self) -> &[u8] {
+        &self.images
+    }
+
+    /// Each grain's wraps since the build.
+    pub fn crossings(&self) -> &[Crossings] {
+        &self.crossings
+    }
+
+    /// The displacements and wraps since the build, for the drift to add to.
+    pub fn tracked_mut(&mut self) -> (&mut [Vector], &mut [Crossings]) {
+        (&mut self.displacement, &mut self.crossings)
+    }
+
+    /// The wraps of the grains renumbered: grain `k` is the old `order[k]`.
+    pub fn permute_crossings(&mut self, order: &[usize]) {
+        if self.crossings.len() == order.len() {
+            self.crossings = order.iter().map(|&i| self.crossings[i]).collect();
+        }
+    }
+
+    /// Keep the pairs (and their images) for which `keep` holds.
+    pub fn retain_pairs(&mut self, keep: impl Fn(&(u32, u32)) -> bool) {
+        let mut k = 0;
+        self.images.retain(|_| {
+            k += 1;
+            keep(&self.pairs[k - 1])
+        });
+        self.pairs.retain(keep);
+    }
+
+    /// Find the images again where a checkpoint did not keep them (older ones), as the build
+    /// would have (each pair's minimum image now; no grain wrapped since), and the wraps
+    /// likewise; nothing when they are there. Errors name what does not match the pairs or
+    /// grains ([`NeighborList::check`]).
+    pub fn restore_images(&mut self, cell: &ShearCell, grains: &Grains) -> Result<(), String> {
+        let n = grains.len();
+        if self.images.len() == self.pairs.len() && self.crossings.len() == n {
+            return Ok(());
+        }
+        if self.images.is_empty() && !self.pairs.is_empty() {
+            if let Some(&(i, j)) = self
+                .pairs
+                .iter()
+                .find(|&&(i, j)| i as usize >= n || j as usize >= n)
+            {
+                return Err(format!(
+                    "neighbors.pairs holds ({i}, {j}), beyond the {n} grains"
+                ));
+            }
+            let images = cell.images();
+            self.images = self
+                .pairs
+                .iter()
+                .map(|&(i, j)| {
+                    image_code(
+                        images.image_of(&grains.position[i as usize], &grains.position[j as usize]),
+                    )
+                })
+                .collect();
+        }
+        if self.crossings.is_empty() {
+            self.crossings = vec![NO_CROSSING; n];
+        }
+        self.check(n)
+    }
+
+    /// Whether the images and wraps match the pairs and the `n` grains (or are absent, as in
+    /// checkpoints written before they were kept): an error names the field and the counts.
+    pub fn check(&self, n: usize) -> Result<(), String> {
+        if !self.images.is_empty() && self.images.len() != self.pairs.len() {
+            return Err(format!(
+                "neighbors.images holds {} codes for {} pairs",
+                self.images.len(),
+                self.pairs.len()
+            ));
+        }
+        if let Some(k) = self.images.iter().position(|&c| c >= IMAGE_CODES) {
+            return Err(format!(
+                "neighbors.images[{k}] = {}: an image code is below {IMAGE_CODES}",
+                self.images[k]
+            ));
+        }
+        if !self.crossings.is_empty() && self.crossings.len() != n {
+            return Err(format!(
+                "neighbors.crossings holds {} grains' wraps for {n} grains",
+                self.crossings.len()
+            ));
+        }
+        // A wrap moves a grain by at most a few cell lengths a step.
+        if let Some(k) = self
+            .crossings
+            .iter()
+            .position(|c| c.iter().any(|count| count.abs() > MAX_CROSSINGS))
+        {
+            return Err(format!(
+                "neighbors.crossings[{k}] = {:?}: at most {MAX_CROSSINGS} cell lengths each way",
+                self.crossings[k]
+            ));
+        }
+        Ok(())
     }
 
     /// Rebuild from the current positions.
@@ -81,6 +217,8 @@ impl NeighborList {
         let largest = grains.radius.iter().copied().fold(0.0, f64::max);
         self.reach = 2.0 * largest + self.skin;
         self.displacement = vec![Vector::zeros(); n];
+        self.crossings = vec![NO_CROSSING; n];
+        self.due = false;
         self.sheared = 0.0;
         self.strain = 0.0;
         self.builds += 1;
@@ -97,6 +235,10 @@ impl NeighborList {
             let (d, _, _) = images.minimum_image(&grains.position[i], &grains.position[j]);
             d.norm() < grains.radius[i] + grains.radius[j] + self.skin
         };
+        let code = |&(i, j): &(u32, u32)| {
+            let (xi, xj) = (&grains.position[i as usize], &grains.position[j as usize]);
+            image_code(images.image_of(xi, xj))
+        };
         let mut pairs = Vec::new();
         if bins.iter().any(|&b| b < 3) {
             for i in 0..n {
@@ -106,6 +248,7 @@ impl NeighborList {
                     }
                 }
             }
+            self.images = pairs.iter().map(code).collect();
             self.pairs = pairs;
             return;
         }
@@ -190,6 +333,11 @@ impl NeighborList {
         for chunk in chunks {
             pairs.extend(chunk);
         }
+        self.images = if serial {
+            pairs.iter().map(code).collect()
+        } else {
+            pairs.par_iter().map(code).collect()
+        };
         self.pairs = pairs;
     }
 }

@@ -124,6 +124,7 @@ impl Simulation {
                 "isotropic strain {strain}: at most {MAX_STRAIN_PER_STEP} a step either way"
             )));
         }
+        self.form_contact_sums();
         self.strain_cell(strain, Confinement::Isotropic);
         Ok(())
     }

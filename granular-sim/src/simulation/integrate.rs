@@ -24,7 +24,7 @@ impl Simulation {
             &mut self.grains,
             &mut self.pair_grains,
             (&self.force, &self.torque),
-            self.neighbors.displacements_mut(),
+            self.neighbors.tracked_mut(),
         )
     }
 
@@ -56,8 +56,37 @@ impl Simulation {
             &self.grains,
             &mut self.pair_grains,
             (&self.force, &self.torque),
-            self.neighbors.displacements_mut(),
+            self.neighbors.tracked_mut(),
         )
+    }
+
+    /// Pack grain `i` again at its state, its wraps since the build as they now stand (after a
+    /// rebuild forgot them), without tracking its displacement: the bits its packing in the
+    /// drift would have had.
+    pub(super) fn repack(&mut self, i: usize) {
+        let tracking = self.tracking();
+        let g = &self.grains;
+        let state = (g.position[i], g.velocity[i], g.angular_velocity[i]);
+        let load = (self.force[i], self.torque[i]);
+        let (mass, radius) = (g.mass[i], g.radius[i]);
+        let crossed = self.neighbors.crossings()[i];
+        let mut untracked = Vector::zeros();
+        self.pair_grains[i] = if tracking.spins {
+            let rates = kick_rates::<true>(mass, radius, tracking.h);
+            let constants = (mass, radius, rates);
+            tracking
+                .pack::<true>(i, state, load, constants, &mut untracked)
+                .0
+        } else {
+            let rates = kick_rates::<false>(mass, radius, tracking.h);
+            let constants = (mass, radius, rates);
+            tracking
+                .pack::<false>(i, state, load, constants, &mut untracked)
+                .0
+        };
+        if crossed != NO_CROSSING {
+            unwrap(&mut self.pair_grains[i], &self.cell, crossed);
+        }
     }
 
     /// One pass over the grains after the pair loop: forces gathered from the scatter parts,
@@ -109,12 +138,12 @@ impl Drift {
         grains: &mut Grains,
         packed: &mut Vec<PairGrain>,
         loads: (&[Vector], &[Vector]),
-        displacements: &mut [Vector],
+        tracked: (&mut [Vector], &mut [Crossings]),
     ) -> Result<Option<f64>, SimError> {
         if self.tracking.spins {
-            self.pass::<true>(grains, packed, loads, displacements)
+            self.pass::<true>(grains, packed, loads, tracked)
         } else {
-            self.pass::<false>(grains, packed, loads, displacements)
+            self.pass::<false>(grains, packed, loads, tracked)
         }
     }
 
@@ -124,7 +153,7 @@ impl Drift {
         grains: &mut Grains,
         packed: &mut Vec<PairGrain>,
         (force, torque): (&[Vector], &[Vector]),
-        displacements: &mut [Vector],
+        (displacements, crossings): (&mut [Vector], &mut [Crossings]),
     ) -> Result<Option<f64>, SimError> {
         let (dt, free, cell, walls, track) =
             (self.dt, self.free, self.cell, self.walls, self.track);
@@ -143,74 +172,81 @@ impl Drift {
             ..
         } = grains;
         let (radius, mass) = (&*radius, &*mass);
-        let chunk = |(c, ((((position, velocity), spin), packed), displacement)): DriftChunk| {
-            let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
-            // The chunk's grains of every array, zipped: no bounds check a grain.
-            let from = c * GRAIN_CHUNK;
-            let to = from + position.len();
-            let constants = mass[from..to]
-                .iter()
-                .zip(&radius[from..to])
-                .zip(&force[from..to])
-                .zip(&torque[from..to]);
-            let grains = position.iter_mut().zip(velocity).zip(spin);
-            let outputs = packed.iter_mut().zip(displacement.iter_mut());
-            for (k, ((((p, v), w), (((&mass, &radius), &force), &torque)), (out, d))) in
-                grains.zip(constants).zip(outputs).enumerate()
-            {
-                let i = from + k;
-                // One pair of divisions for this kick and the packing's predicted one
-                // (the same h, mass and radius: the same factors).
-                let rates = kick_rates::<SPINS>(mass, radius, h);
-                (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
-                if let Some(walls) = &walls
-                    && i >= free
+        let chunk =
+            |(c, (((((position, velocity), spin), packed), displacement), crossed)): DriftChunk| {
+                let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
+                // The chunk's grains of every array, zipped: no bounds check a grain.
+                let from = c * GRAIN_CHUNK;
+                let to = from + position.len();
+                let constants = mass[from..to]
+                    .iter()
+                    .zip(&radius[from..to])
+                    .zip(&force[from..to])
+                    .zip(&torque[from..to]);
+                let grains = position.iter_mut().zip(velocity).zip(spin);
+                let outputs = packed
+                    .iter_mut()
+                    .zip(displacement.iter_mut())
+                    .zip(crossed.iter_mut());
+                for (
+                    k,
+                    ((((p, v), w), (((&mass, &radius), &force), &torque)), ((out, d), crossed)),
+                ) in grains.zip(constants).zip(outputs).enumerate()
                 {
-                    *v = walls.velocity(i);
-                    *w = Vector::zeros();
+                    let i = from + k;
+                    // One pair of divisions for this kick and the packing's predicted one
+                    // (the same h, mass and radius: the same factors).
+                    let rates = kick_rates::<SPINS>(mass, radius, h);
+                    (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
+                    if let Some(walls) = &walls
+                        && i >= free
+                    {
+                        *v = walls.velocity(i);
+                        *w = Vector::zeros();
+                    }
+                    *p += *v * dt;
+                    if let Some(ceiling) = ceiling
+                        && i < free
+                        && left.is_none()
+                        && !(0.0..ceiling).contains(&p.y)
+                    {
+                        left = Some(i);
+                    }
+                    let wrapped = cell.wrap(p, v);
+                    if wrapped != NO_CROSSING {
+                        for (count, more) in crossed.iter_mut().zip(wrapped) {
+                            *count += more;
+                        }
+                    }
+                    if broken.is_none() && !all_finite(&[p]) {
+                        broken = Some(i);
+                    }
+                    if track {
+                        let moved;
+                        (*out, moved) = tracking.pack::<SPINS>(
+                            i,
+                            (*p, *v, *w),
+                            (force, torque),
+                            (mass, radius, rates),
+                            d,
+                        );
+                        if *crossed != NO_CROSSING {
+                            unwrap(out, &cell, *crossed);
+                        }
+                        largest = largest.max(moved);
+                    }
                 }
-                *p += *v * dt;
-                if let Some(ceiling) = ceiling
-                    && i < free
-                    && left.is_none()
-                    && !(0.0..ceiling).contains(&p.y)
-                {
-                    left = Some(i);
-                }
-                cell.wrap(p, v);
-                if broken.is_none() && !all_finite(&[p]) {
-                    broken = Some(i);
-                }
-                if track {
-                    let moved;
-                    (*out, moved) = tracking.pack::<SPINS>(
-                        i,
-                        (*p, *v, *w),
-                        (force, torque),
-                        (mass, radius, rates),
-                        d,
-                    );
-                    largest = largest.max(moved);
-                }
-            }
-            (left, broken, largest)
-        };
+                (left, broken, largest)
+            };
         // Per chunk: the first grain out of the gap, the first with a non-finite position, the
         // largest squared displacement.
         let flags: Vec<(Option<usize>, Option<usize>, f64)> = if on_the_caller(n) {
-            vec![chunk((
-                0,
-                (
-                    (
-                        (
-                            (&mut position[..], &mut velocity[..]),
-                            &mut angular_velocity[..],
-                        ),
-                        &mut packed[..],
-                    ),
-                    &mut displacements[..],
-                ),
-            ))]
+            let grains = (
+                (&mut position[..], &mut velocity[..]),
+                &mut angular_velocity[..],
+            );
+            let tracked = ((grains, &mut packed[..]), &mut displacements[..]);
+            vec![chunk((0, (tracked, &mut crossings[..])))]
         } else {
             position
                 .par_chunks_mut(GRAIN_CHUNK)
@@ -218,6 +254,7 @@ impl Drift {
                 .zip(angular_velocity.par_chunks_mut(GRAIN_CHUNK))
                 .zip(packed.par_chunks_mut(GRAIN_CHUNK))
                 .zip(displacements.par_chunks_mut(GRAIN_CHUNK))
+                .zip(crossings.par_chunks_mut(GRAIN_CHUNK))
                 .enumerate()
                 .map(chunk)
                 .collect()
@@ -252,15 +289,18 @@ impl Drift {
 }
 
 /// One chunk of [`Drift::pass`]: its number, and its grains' positions, velocities, spins,
-/// packed grains and displacements.
+/// packed grains, displacements and wraps since the build.
 type DriftChunk<'a> = (
     usize,
     (
         (
-            ((&'a mut [Vector], &'a mut [Vector]), &'a mut [Vector]),
-            &'a mut [PairGrain],
+            (
+                ((&'a mut [Vector], &'a mut [Vector]), &'a mut [Vector]),
+                &'a mut [PairGrain],
+            ),
+            &'a mut [Vector],
         ),
-        &'a mut [Vector],
+        &'a mut [Crossings],
     ),
 );
 
@@ -526,12 +566,12 @@ impl Tracking {
         g: &Grains,
         packed: &mut Vec<PairGrain>,
         loads: (&[Vector], &[Vector]),
-        displacements: &mut [Vector],
+        tracked: (&mut [Vector], &mut [Crossings]),
     ) -> f64 {
         if self.spins {
-            self.pass::<true>(g, packed, loads, displacements)
+            self.pass::<true>(g, packed, loads, tracked)
         } else {
-            self.pass::<false>(g, packed, loads, displacements)
+            self.pass::<false>(g, packed, loads, tracked)
         }
     }
 
@@ -541,9 +581,10 @@ impl Tracking {
         g: &Grains,
         packed: &mut Vec<PairGrain>,
         (force, torque): (&[Vector], &[Vector]),
-        displacements: &mut [Vector],
+        (displacements, crossings): (&mut [Vector], &mut [Crossings]),
     ) -> f64 {
         packed.resize(g.len(), PairGrain::default());
+        let crossings = &*crossings;
         let chunk = |(c, (packed, displacement)): (usize, (&mut [PairGrain], &mut [Vector]))| {
             let mut largest: f64 = 0.0;
             // The chunk's grains of every array, zipped: no bounds check a grain.
@@ -555,8 +596,11 @@ impl Tracking {
                 .zip(&g.angular_velocity[from..to]);
             let constants = g.mass[from..to].iter().zip(&g.radius[from..to]);
             let loads = force[from..to].iter().zip(&torque[from..to]);
-            let outputs = packed.iter_mut().zip(displacement);
-            for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), (out, d))) in
+            let outputs = packed
+                .iter_mut()
+                .zip(displacement)
+                .zip(&crossings[from..to]);
+            for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), ((out, d), &crossed))) in
                 states.zip(constants).zip(loads).zip(outputs).enumerate()
             {
                 let moved;
@@ -567,6 +611,9 @@ impl Tracking {
                     (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
                     d,
                 );
+                if crossed != NO_CROSSING {
+                    unwrap(out, &self.cell, crossed);
+                }
                 largest = largest.max(moved);
             }
             largest
@@ -585,9 +632,9 @@ impl Tracking {
 
     /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow
     /// advanced by one step, and its packed state (the dashpots' predicted full-step
-    /// velocities, a half kick with the old forces; wall grains at their wall's). `rates` are
-    /// the grain's [`kick_rates`] at this tracking's `h`. Returns the packed grain and the new
-    /// squared displacement.
+    /// velocities, a half kick with the old forces; wall grains at their wall's), to be moved by
+    /// its wraps since the build ([`unwrap`]). `rates` are the grain's [`kick_rates`] at this
+    /// tracking's `h`. Returns the packed grain and the new squared displacement.
     #[inline(always)]
     fn pack<const SPINS: bool>(
         &self,
@@ -617,6 +664,17 @@ impl Tracking {
         };
         (grain, displacement.norm_squared())
     }
+}
+
+/// A packed grain moved back by its wraps since the build (`crossed`): where, and as fast as, it
+/// would be had they not happened (a wrap across y also took the image velocity off its x
+/// velocity).
+#[inline(never)]
+pub(super) fn unwrap(grain: &mut PairGrain, cell: &ShearCell, crossed: Crossings) {
+    let (shift, velocity) = cell.translation(crossed);
+    grain.position += shift;
+    grain.rate_velocity.x += velocity;
+    grain.step_velocity.x += velocity;
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 use crate::SimError;
 use crate::neighbors::NeighborList;
 use crate::state::boundary::Boundary;
-use crate::state::cell::ShearCell;
+use crate::state::cell::{Crossings, ImageTable, NO_CROSSING, NO_IMAGE, ShearCell};
 use crate::state::grains::Grains;
 use crate::state::walls::Walls;
 use granular_core::{
@@ -67,7 +67,18 @@ pub struct Simulation {
     neighbors: NeighborList,
     force: Vec<Vector>,
     torque: Vec<Vector>,
+    /// The contact sums of the last force evaluation (its stress and contact count formed only
+    /// when asked, while `stress_pending`: [`Simulation::contact_sums`]).
     contacts: ContactSums,
+    /// Whether `contacts` lacks its stress and count: formed from the grains, their wraps since
+    /// the build, their forces and `image_stress` when read (checkpoints say so only when it
+    /// does).
+    #[serde(default, skip_serializing_if = "is_off")]
+    stress_pending: bool,
+    /// `sum T (x) f` over the pairs across a face at the last force evaluation (`T` the
+    /// translation of the second grain's image).
+    #[serde(default = "Tensor::zeros", skip_serializing_if = "is_zero")]
+    image_stress: Tensor,
     boundary_power: f64,
     /// Contacts of each grain at the last force evaluation.
     contact_counts: Vec<u32>,
@@ -235,6 +246,9 @@ impl Simulation {
     ) -> Result<Self, SimError> {
         granular_core::positive("dt", dt)?;
         granular_core::positive("skin", skin)?;
+        if grains.position.len() == grains.len() {
+            validate::check_inside(&cell, &grains).map_err(SimError::Invalid)?;
+        }
         let neighbors = NeighborList::build(&cell, &grains, skin);
         let n = grains.len();
         let mut kernel = law.into().kernel();
@@ -251,6 +265,8 @@ impl Simulation {
             force: vec![Vector::zeros(); n],
             torque: vec![Vector::zeros(); n],
             contacts: ContactSums::default(),
+            stress_pending: false,
+            image_stress: Tensor::zeros(),
             boundary_power: 0.0,
             contact_counts: vec![0; n],
             pressure_control: None,
@@ -400,4 +416,14 @@ fn on() -> bool {
 /// Whether a flag is on (serde leaves such a flag out of checkpoints: on is the default).
 fn is_on(flag: &bool) -> bool {
     *flag
+}
+
+/// Whether a flag is off (serde leaves such a flag out of checkpoints: off is the default).
+fn is_off(flag: &bool) -> bool {
+    !*flag
+}
+
+/// Whether a tensor is zero (serde leaves it out of checkpoints: zero is the default).
+fn is_zero(tensor: &Tensor) -> bool {
+    *tensor == Tensor::zeros()
 }

@@ -50,7 +50,7 @@ impl Simulation {
     /// Stress tensor `(sum l (x) f + sum m v' (x) v') / V` (compression positive), contact part
     /// from the last force evaluation.
     pub fn stress(&self) -> Tensor {
-        (self.contacts.stress + self.kinetic_stress()) / self.volume()
+        (self.contact_stress() + self.kinetic_stress()) / self.volume()
     }
 
     /// Coordination without rattlers: grains with fewer than 2 contacts are removed, with their
@@ -103,8 +103,59 @@ impl Simulation {
     }
 
     /// The contact sums of the last force evaluation.
-    pub fn contact_sums(&self) -> &ContactSums {
-        &self.contacts
+    pub fn contact_sums(&self) -> ContactSums {
+        if !self.stress_pending {
+            return self.contacts;
+        }
+        let counts: usize = self.contact_counts.iter().map(|&c| c as usize).sum();
+        ContactSums {
+            stress: self.contact_stress(),
+            contacts: counts / 2,
+            ..self.contacts
+        }
+    }
+
+    /// `sum l (x) f` over the contacts of the last force evaluation ([`ContactSums::stress`]):
+    /// `sum x_i (x) F_i` over the grains, each where the pair loop had it (its position moved by
+    /// its wraps since the build, the same bits as its packing), by fixed chunks in order, less
+    /// the pairs' image terms.
+    pub(super) fn contact_stress(&self) -> Tensor {
+        if !self.stress_pending {
+            return self.contacts.stress;
+        }
+        let (position, force) = (&self.grains.position, &self.force);
+        let crossings = self.neighbors.crossings();
+        let cell = &self.cell;
+        let n = position.len();
+        let chunk = |c: usize| {
+            let range = c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n);
+            let grains = position[range.clone()]
+                .iter()
+                .zip(&force[range.clone()])
+                .zip(&crossings[range]);
+            grains.fold(Tensor::zeros(), |sum, ((x, f), &crossed)| {
+                let x = if crossed == NO_CROSSING {
+                    *x
+                } else {
+                    x + cell.translation(crossed).0
+                };
+                sum + stress_contribution(&x, f)
+            })
+        };
+        let chunks = 0..n.div_ceil(GRAIN_CHUNK);
+        let partial: Vec<Tensor> = if on_the_caller(n) {
+            chunks.map(chunk).collect()
+        } else {
+            chunks.into_par_iter().map(chunk).collect()
+        };
+        partial.iter().fold(Tensor::zeros(), |sum, t| sum + t) - self.image_stress
+    }
+
+    /// The contact sums of the last force evaluation formed whole: before what changes the
+    /// grains' positions, order or wraps, or the cell, that they are formed from.
+    pub(super) fn form_contact_sums(&mut self) {
+        self.contacts = self.contact_sums();
+        self.stress_pending = false;
     }
 
     /// Power the boundaries put in now: with Lees-Edwards images
@@ -121,7 +172,7 @@ impl Simulation {
                     let v = g.velocity[i] - self.cell.streaming_velocity(g.position[i].y);
                     g.mass[i] * v.y * v.x
                 });
-                -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + kinetic)
+                -self.cell.shear_rate * (self.contact_stress()[(1, 0)] + kinetic)
             }
         }
     }

@@ -77,6 +77,7 @@ impl Simulation {
     /// ([`Grains::id_of`]). The last evaluation's contact records are dropped (they name the
     /// old numbering).
     pub fn sort_grains(&mut self) {
+        self.form_contact_sums();
         let (n, free) = (self.grains.len(), self.free());
         // Bins two large diameters wide, as the packings are ordered (`prepare`): bins of one
         // or four ran the step no faster (`benches/RESULTS.md`).
@@ -95,6 +96,7 @@ impl Simulation {
         if self.pair_grains.len() == n {
             self.pair_grains = order.iter().map(|&i| self.pair_grains[i]).collect();
         }
+        self.neighbors.permute_crossings(&order);
         let mut renumbered = vec![0u32; n];
         for (new, &old) in order.iter().enumerate() {
             renumbered[old] = new as u32;

@@ -12,11 +12,17 @@ impl Simulation {
     /// the histories see the same (current) velocities.
     pub(super) fn pack_current(&mut self) {
         pack_current(&self.grains, self.free(), &mut self.pair_grains);
+        for (grain, &crossed) in self.pair_grains.iter_mut().zip(self.neighbors.crossings()) {
+            if crossed != NO_CROSSING {
+                unwrap(grain, &self.cell, crossed);
+            }
+        }
     }
 
     /// Forces at the current state outside a step, the springs held (the setup pass after
     /// the simulation is made or the walls are attached).
     pub(super) fn evaluate_forces_at_rest(&mut self) -> Result<(), SimError> {
+        self.restore_images()?;
         self.pack_current();
         self.evaluate_pairs(Springs::Hold)?;
         gather_loads(
@@ -29,8 +35,14 @@ impl Simulation {
 
     /// The pair loop over the packed grains: forces scattered into the parts' per-grain
     /// buffers (gathered, and left zero, by the second kick or [`gather_loads`], each grain with
-    /// [`take_loads`]), the springs advanced or held, the contact sums formed, records kept when
-    /// [`Simulation::record_contacts`] is set.
+    /// [`take_loads`]), the springs advanced or held, the booked contact sums formed, records
+    /// kept when [`Simulation::record_contacts`] is set. The contact stress and count are not
+    /// formed here: [`Simulation::contact_sums`] forms them from the grains' forces when asked
+    /// (the forces by image of the pairs across a face kept for it, `image_stress`).
+    ///
+    /// Each pair is tested where its grains would be had they not been wrapped since the list
+    /// was built, against the image of its second grain fixed at the build (the neighbour
+    /// list's image codes): no minimum image.
     ///
     /// The pairs are split into [`SCATTER_PARTS`] fixed parts run in parallel, each scattering
     /// into its own buffers in pair order; the sums are formed by fixed chunks of
@@ -42,11 +54,13 @@ impl Simulation {
     /// other of the step: `benches/RESULTS.md`); then those, each list in pair order: the same
     /// arithmetic in the same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
+        let images = self.cell.image_table();
         let pass = PairPass {
-            images: self.cell.images(),
+            images: &images,
             dt: self.dt,
             grains: &self.grains,
             pairs: &self.neighbors.pairs,
+            codes: self.neighbors.images(),
             packed: &self.pair_grains,
             booked: self.ledger_on,
             springs,
@@ -70,14 +84,23 @@ impl Simulation {
             self.scatter = parts;
             return Err(e.into());
         }
+        // The pairs across a face: `sum T (x) f` over their images, the parts in order.
+        let mut image_stress = Tensor::zeros();
+        for part in &parts {
+            for (k, force) in part.image_force.iter().enumerate() {
+                if *force != Vector::zeros() {
+                    image_stress += stress_contribution(&images.shift[k], force);
+                }
+            }
+        }
+        self.image_stress = image_stress;
+        self.stress_pending = true;
         // Chunks in pair order: a part's carried terms finish the chunk open before it.
         let mut sums = ContactSums::default();
         let mut open: Option<ChunkSums> = None;
         let mut close = |chunk: ChunkSums, ledger: &mut EnergyLedger| {
             ledger.history_discarded += chunk.released;
-            sums.stress += chunk.contacts.stress;
             sums.elastic_virial += chunk.contacts.elastic_virial;
-            sums.contacts += chunk.contacts.contacts;
             sums.sliding_power += chunk.contacts.sliding_power;
             add_ledger(&mut sums.ledger, &chunk.contacts.ledger);
         };
@@ -131,13 +154,14 @@ impl Simulation {
     }
 }
 
-/// What the pair loop reads: the images, the step, the grains (their materials), the pairs, the
-/// packed grains and what the evaluation books.
+/// What the pair loop reads: the images' translations, the step, the grains (their materials),
+/// the pairs and their image codes, the packed grains and what the evaluation books.
 pub(super) struct PairPass<'a> {
-    pub(super) images: crate::state::cell::MinimumImage,
+    pub(super) images: &'a ImageTable,
     pub(super) dt: f64,
     pub(super) grains: &'a Grains,
     pub(super) pairs: &'a [(u32, u32)],
+    pub(super) codes: &'a [u8],
     pub(super) packed: &'a [PairGrain],
     pub(super) booked: bool,
     pub(super) springs: Springs,
@@ -158,10 +182,14 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         dt,
         grains,
         pairs,
+        codes,
         packed,
         booked,
         springs,
     } = *pass;
+    // A code's translation and velocity (the codes are below 64: no bounds check).
+    let shift_of = |code: u8| images.shift[usize::from(code & 63)];
+    let velocity_of = |code: u8| Vector::new(images.velocity[usize::from(code & 63)], -0.0, -0.0);
     let (one_law, table) = (&kernel.law, &kernel.material_laws);
     let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
     let n = grains.len();
@@ -187,6 +215,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         // Pairs before `own_from` finish the chunk the previous part began.
         let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
         let pairs = &pairs[range.clone()];
+        let codes = &codes[range.clone()];
         // Two passes per block of pairs. The first tests every pair's separation and
         // compacts, without a branch on the outcome, the offsets of the pairs in overlap
         // and of the pairs apart whose history is not at rest (contacts that opened). The
@@ -200,10 +229,11 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
             let (mut in_overlap, mut opening) = (0, 0);
             let tested = (block..end)
                 .zip(&pairs[block..end])
-                .zip(&histories[block..end]);
-            for ((offset, &(i, j)), history) in tested {
+                .zip(&histories[block..end])
+                .zip(&codes[block..end]);
+            for (((offset, &(i, j)), history), &code) in tested {
                 let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                let (separation, _, _) = images.minimum_image(&gi.position, &gj.position);
+                let separation = gi.position - (gj.position + shift_of(code));
                 let reach = gi.radius + gj.radius;
                 // A NaN separation counts as overlap: the kinematics then refuse it.
                 let apart = separation.norm_squared() >= reach * reach;
@@ -226,10 +256,10 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                 let released = if !booked {
                     0.0
                 } else if springs == Springs::Advance {
-                    let (separation, shift, velocity_shift) =
-                        images.minimum_image(&gi.position, &gj.position);
+                    let code = codes[offset];
                     let si = gi.step_body(NO_SHIFT, NO_SHIFT);
-                    let sj = gj.step_body(shift, velocity_shift);
+                    let sj = gj.step_body(shift_of(code), velocity_of(code));
+                    let separation = si.position - sj.position;
                     let increment = opening_increment(&si, &sj, &separation, dt);
                     law.release_over(history, &increment)
                 } else {
@@ -241,7 +271,8 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
             for &offset in &touching[..in_overlap] {
                 let (i, j) = pairs[offset];
                 let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                let (_, shift, velocity_shift) = images.minimum_image(&gi.position, &gj.position);
+                let code = codes[offset];
+                let (shift, velocity_shift) = (shift_of(code), velocity_of(code));
                 let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
                 let bj = gj.rate_body(shift, velocity_shift);
                 // Every grain's state is checked finite once a step (Simulation::step).
@@ -296,6 +327,9 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                     load_j.torque += out.torque_j;
                 }
                 load_j.count += 1;
+                if code != NO_IMAGE {
+                    part.image_force[usize::from(code & 63)] += out.force;
+                }
                 if let Some(records) = records.as_deref_mut() {
                     records[offset] = PairForce {
                         touching: true,
@@ -311,19 +345,15 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                         sliding,
                     };
                 }
-                let stress = stress_contribution(&kinematics.branch, &out.force);
-                let term = if booked {
-                    PairSum::Contact {
-                        stress,
+                if booked {
+                    let term = PairSum::Contact {
                         elastic_virial: kinematics.branch.component_mul(&kinematics.normal)
                             * out.elastic_normal_force,
                         ledger: *c,
                         sliding,
-                    }
-                } else {
-                    PairSum::Unbooked { stress }
-                };
-                part.add(start + offset, own_from, term);
+                    };
+                    part.add(start + offset, own_from, term);
+                }
             }
         }
         // Chunks without a term still count (in order) so that the part's chunks are
@@ -392,22 +422,14 @@ impl ChunkSums {
         match term {
             PairSum::Released(energy) => self.released += energy,
             PairSum::Contact {
-                stress,
                 elastic_virial,
                 ledger,
                 sliding,
             } => {
                 let totals = &mut self.contacts;
-                totals.stress += stress;
                 totals.elastic_virial += elastic_virial;
-                totals.contacts += 1;
                 totals.sliding_power += sliding;
                 add_ledger(&mut totals.ledger, ledger);
-            }
-            PairSum::Unbooked { stress } => {
-                let totals = &mut self.contacts;
-                totals.stress += stress;
-                totals.contacts += 1;
             }
         }
     }
@@ -426,14 +448,17 @@ pub(super) fn add_ledger(sum: &mut ContactLedger, c: &ContactLedger) {
 /// Sums over the contacts of one force evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ContactSums {
-    /// `sum l (x) f` over contacts (V times the contact stress of Eq. 7).
+    /// `sum l (x) f` over contacts (V times the contact stress of Eq. 7), formed as
+    /// `sum x_i (x) F_i` over the grains (each at its position in the pair loop, `F_i` its
+    /// contact force) less `sum T (x) f` over the pairs across a face (`T` the translation of
+    /// the second grain's image): the same sum, by grains in fixed chunks.
     pub stress: Tensor,
     /// The diagonal of `sum l (x) n f_el` over contacts: the virial of the elastic normal
     /// forces alone, whose trapezoid over the pressure control's strain is that strain's work
     /// (zero when the ledger is off; zero in checkpoints written before it was kept).
     #[serde(default)]
     pub elastic_virial: Vector,
-    /// Number of contacts in overlap.
+    /// Number of contacts in overlap (half the grains' contact counts summed).
     pub contacts: usize,
     /// The contacts' ledger channels summed.
     pub ledger: ContactLedger,
@@ -498,6 +523,9 @@ pub(super) struct ScatterPart {
     carried: Vec<PairSum>,
     /// The first contact the kinematics refused.
     error: Option<granular_core::ParameterError>,
+    /// The forces on the first grains of the pairs across a face, summed by image code (64,
+    /// the codes below it).
+    image_force: Vec<Vector>,
     /// Whether `load` is all zero: the gather after the pair loop zeroes what it reads, so that
     /// no pass over the buffers zeroes them before the next loop.
     pub(super) zeroed: bool,
@@ -531,6 +559,8 @@ impl ScatterPart {
         self.chunks.clear();
         self.carried.clear();
         self.error = None;
+        self.image_force.clear();
+        self.image_force.resize(64, Vector::zeros());
     }
 }
 
@@ -599,22 +629,19 @@ pub(super) enum Springs {
     Hold,
 }
 
-/// What one pair adds to its chunk's sums.
+/// What one pair adds to its chunk's sums. A contact in an evaluation without the ledger adds
+/// nothing: its ledger channels, elastic virial and sliding power are zero, and the sums they
+/// would enter (zero at the start) stay zero without them.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum PairSum {
     /// A contact that opened dropped this spring energy.
     Released(f64),
-    /// A contact in overlap.
+    /// A contact in overlap, booked.
     Contact {
-        stress: Tensor,
         elastic_virial: Vector,
         ledger: ContactLedger,
         sliding: f64,
     },
-    /// A contact in overlap in an evaluation without the ledger: its ledger channels, elastic
-    /// virial and sliding power are zero, and the sums they would enter (zero at the start) stay
-    /// zero without them.
-    Unbooked { stress: Tensor },
 }
 
 /// The shift of a grain's own body (not an image): negative zeros, because `x + (-0.0)` is `x`

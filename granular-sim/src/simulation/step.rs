@@ -29,13 +29,19 @@ struct ControlStep {
 impl Simulation {
     /// One velocity-Verlet step.
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.restore_images()?;
         let plan = self.plan_step();
         self.book_first_half(&plan);
         self.walls_first_half(&plan);
         let control = self.plan_control()?;
         self.strain_half(control);
-        // The images shear over the step; grains drift and wrap (crossing y shifts x and v_x).
-        self.cell.advance(self.dt);
+        // The images shear over the step (an offset that wraps moves the pairs' images: the list
+        // is rebuilt); grains drift and wrap (crossing y shifts x and v_x). The last
+        // evaluation's sums are no longer formed from what the drift packs anew.
+        if self.cell.advance(self.dt) {
+            self.neighbors.make_due();
+        }
+        self.stress_pending = false;
         let fused = self.kick_drift_wrap(match control {
             None => Packing::InTheDrift,
             Some(_) => Packing::AfterTheControl,
@@ -129,7 +135,7 @@ impl Simulation {
             None => self.track_and_pack(),
         };
         self.neighbors.record_shear(self.shear_rate(), self.dt);
-        if self.neighbors.stale_given(largest) {
+        if self.neighbors.stale_given(largest, &self.cell) {
             if self.sort_due() {
                 self.sort_grains();
             } else {
@@ -171,7 +177,7 @@ impl Simulation {
                 rotation,
             }) => {
                 self.boundary_power =
-                    -self.cell.shear_rate * (self.contacts.stress[(1, 0)] + boundary_kinetic);
+                    -self.cell.shear_rate * (self.contact_stress()[(1, 0)] + boundary_kinetic);
                 (translation, rotation)
             }
             None => {

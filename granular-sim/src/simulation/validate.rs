@@ -6,6 +6,8 @@
 use super::Simulation;
 use crate::SimError;
 use crate::state::boundary::Boundary;
+use crate::state::cell::ShearCell;
+use crate::state::grains::Grains;
 use granular_core::Vector;
 
 /// The loosest packing a checkpoint may hold, as a solid fraction: the project prepares its
@@ -117,6 +119,15 @@ impl Simulation {
         finite_vectors("force", &self.force)?;
         finite_vectors("torque", &self.torque)?;
         finite_vectors("contacts.elastic_virial", &[self.contacts.elastic_virial])?;
+        self.neighbors.check(n).map_err(invalid)?;
+        if self.stress_pending && self.neighbors.crossings().len() != n {
+            return Err(invalid(format!(
+                "stress_pending without the wraps of the {n} grains (neighbors.crossings)"
+            )));
+        }
+        if !self.image_stress.iter().all(|x| x.is_finite()) {
+            return Err(invalid("image_stress is not finite".into()));
+        }
         let free = self.free();
         for i in 0..n {
             positive(&format!("grains.radius[{i}]"), g.radius[i])?;
@@ -183,6 +194,33 @@ impl Simulation {
                 walls.free, walls.top_start
             )));
         }
-        Ok(())
+        if let Boundary::Walls(walls) = &self.boundary
+            && !(walls.speed.is_finite() && walls.speed >= 0.0)
+        {
+            return Err(invalid(format!(
+                "walls.speed = {} must be finite and >= 0",
+                walls.speed
+            )));
+        }
+        // Every step leaves the grains in the cell (a strain keeps them there: the cell's
+        // lengths and the positions scale alike).
+        check_inside(&self.cell, g).map_err(invalid)
     }
+}
+
+/// Whether every grain lies in the cell, `[0, L]` along each axis: the pairs' images are found
+/// for grains in it ([`crate::state::cell::IMAGE_CODES`]). An error names the first that does
+/// not.
+pub(super) fn check_inside(cell: &ShearCell, g: &Grains) -> Result<(), String> {
+    let l = cell.length;
+    if let Some(i) = (0..g.len()).find(|&i| {
+        let p = g.position[i];
+        !(0..3).all(|a| (0.0..=l[a]).contains(&p[a]))
+    }) {
+        return Err(format!(
+            "grains.position[{i}] = {:?} lies outside the cell [0, {}] x [0, {}] x [0, {}]",
+            g.position[i], l.x, l.y, l.z
+        ));
+    }
+    Ok(())
 }

@@ -43,10 +43,12 @@ impl ShearCell {
         Vector::new(self.shear_rate * (y - 0.5 * self.length.y), 0.0, 0.0)
     }
 
-    /// Advance the image offset by `dt` of shear.
-    pub fn advance(&mut self, dt: f64) {
-        self.shear_offset =
-            (self.shear_offset + self.image_velocity() * dt).rem_euclid(self.length.x);
+    /// Advance the image offset by `dt` of shear; returns whether it wrapped (left `[0, Lx)`
+    /// and was taken back by a cell length).
+    pub fn advance(&mut self, dt: f64) -> bool {
+        let advanced = self.shear_offset + self.image_velocity() * dt;
+        self.shear_offset = advanced.rem_euclid(self.length.x);
+        self.shear_offset != advanced
     }
 
     /// The separation `x_i - x_j` of the nearest images, and the image shift applied to j
@@ -71,9 +73,11 @@ impl ShearCell {
     }
 
     /// Put a grain back into the cell; crossing y shifts its x by the offset and its x velocity
-    /// by `gammadot Ly`. Returns the number of y crossings (positive upward).
+    /// by `gammadot Ly`. Returns the cell lengths it was taken back by along x, y and z (zero
+    /// for a grain inside): the position before is the position after moved by
+    /// [`ShearCell::translation`] of them, to rounding.
     #[inline(always)]
-    pub fn wrap(&self, position: &mut Vector, velocity: &mut Vector) -> i32 {
+    pub fn wrap(&self, position: &mut Vector, velocity: &mut Vector) -> Crossings {
         let l = self.length;
         // Most grains stay inside over a step: nothing to do, and no libm floor or fmod (the
         // test inlined into the passes over the grains, the rest a call).
@@ -81,14 +85,14 @@ impl ShearCell {
             && (0.0..l.y).contains(&position.y)
             && (0.0..l.z).contains(&position.z)
         {
-            return 0;
+            return NO_CROSSING;
         }
         self.wrap_outside(position, velocity)
     }
 
     /// [`ShearCell::wrap`] of a grain outside the cell.
     #[inline(never)]
-    fn wrap_outside(&self, position: &mut Vector, velocity: &mut Vector) -> i32 {
+    fn wrap_outside(&self, position: &mut Vector, velocity: &mut Vector) -> Crossings {
         let l = self.length;
         let ny = (position.y / l.y).floor();
         if ny != 0.0 {
@@ -96,6 +100,7 @@ impl ShearCell {
             position.x -= ny * self.shear_offset;
             velocity.x -= ny * self.image_velocity();
         }
+        let (x, z) = (position.x, position.z);
         position.x = position.x.rem_euclid(l.x);
         position.z = position.z.rem_euclid(l.z);
         // rem_euclid can round up to exactly L for tiny negative inputs.
@@ -104,8 +109,95 @@ impl ShearCell {
                 position[axis] -= l[axis];
             }
         }
-        ny as i32
+        // Whole lengths taken off x and z (the y count is `ny` itself).
+        let lengths = |before: f64, after: f64, length: f64| ((before - after) / length).round();
+        [
+            lengths(x, position.x, l.x) as i32,
+            ny as i32,
+            lengths(z, position.z, l.z) as i32,
+        ]
     }
+
+    /// The translation of the image `n = (nx, ny, nz)` of a point, `(nx Lx + ny offset, ny Ly,
+    /// nz Lz)`, and its velocity along x, `ny gammadot Ly`. A component that no count moves is
+    /// `-0.0`, so that adding it to a coordinate gives the coordinate's bits (`x + (-0.0)` is
+    /// `x` for every `x`, IEEE 754).
+    #[inline]
+    pub fn translation(&self, [nx, ny, nz]: Crossings) -> (Vector, f64) {
+        let l = self.length;
+        let along = |count: i32, length: f64| {
+            if count == 0 {
+                -0.0
+            } else {
+                f64::from(count) * length
+            }
+        };
+        let x = match (nx, ny) {
+            (0, 0) => -0.0,
+            (0, _) => f64::from(ny) * self.shear_offset,
+            (_, 0) => f64::from(nx) * l.x,
+            _ => f64::from(nx) * l.x + f64::from(ny) * self.shear_offset,
+        };
+        (
+            Vector::new(x, along(ny, l.y), along(nz, l.z)),
+            along(ny, self.image_velocity()),
+        )
+    }
+
+    /// The translations of the images a neighbour pair can take ([`image_code`]), for a pair
+    /// loop that looks each pair's up by its code.
+    pub fn image_table(&self) -> ImageTable {
+        let mut table = ImageTable {
+            shift: [Vector::repeat(-0.0); 64],
+            velocity: [-0.0; 64],
+        };
+        for code in 0..IMAGE_CODES {
+            let (shift, velocity) = self.translation(image_counts(code));
+            table.shift[usize::from(code)] = shift;
+            table.velocity[usize::from(code)] = velocity;
+        }
+        table
+    }
+}
+
+/// Cell lengths along x, y and z: what a wrap took a grain back by ([`ShearCell::wrap`]), or
+/// the image of a pair's second grain ([`MinimumImage::image_of`]).
+pub type Crossings = [i32; 3];
+
+/// No lengths at all.
+pub const NO_CROSSING: Crossings = [0, 0, 0];
+
+/// The images a neighbour pair of grains inside the cell can take: `nx` in -2..=2 (the
+/// offset moves the images above and below by up to a cell length), `ny` and `nz` in -1..=1.
+pub const IMAGE_CODES: u8 = 45;
+
+/// The code of the image `(nx, ny, nz)`: each count within the ranges of [`IMAGE_CODES`], as
+/// it is for grains in the cell (a count beyond them, of grains outside it, is taken to the
+/// nearest in range).
+#[inline]
+pub fn image_code([nx, ny, nz]: Crossings) -> u8 {
+    let (nx, ny, nz) = (nx.clamp(-2, 2), ny.clamp(-1, 1), nz.clamp(-1, 1));
+    (((nx + 2) * 3 + (ny + 1)) * 3 + (nz + 1)) as u8
+}
+
+/// The image of a code ([`image_code`]).
+#[inline]
+pub fn image_counts(code: u8) -> Crossings {
+    let code = i32::from(code);
+    [code / 9 - 2, (code / 3) % 3 - 1, code % 3 - 1]
+}
+
+/// The code of the pair that takes no image.
+pub const NO_IMAGE: u8 = 22;
+
+/// The translation and velocity of each image code ([`ShearCell::image_table`]), in tables of
+/// 64 so that a code masked to six bits indexes them without a bounds check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImageTable {
+    /// Translation of the image.
+    pub shift: [Vector; 64],
+    /// Its velocity along x.
+    pub velocity: [f64; 64],
 }
 
 /// [`ShearCell::minimum_image`] with the cell's inverse lengths at hand (a value, so that a pair
@@ -159,6 +251,20 @@ impl MinimumImage {
         d.z -= nz * l.z;
         shift.z += nz * l.z;
         (d, shift, velocity)
+    }
+
+    /// The image of j nearest to i, as cell lengths: the one [`MinimumImage::minimum_image`]
+    /// takes, `x_j + ShearCell::translation(n)`.
+    pub fn image_of(&self, x_i: &Vector, x_j: &Vector) -> Crossings {
+        let inverse = self.inverse_length;
+        let mut d = x_i - x_j;
+        let ny = nearest_integer(d.y * inverse.y);
+        if ny != 0.0 {
+            d.x -= ny * self.shear_offset;
+        }
+        let nx = nearest_integer(d.x * inverse.x);
+        let nz = nearest_integer(d.z * inverse.z);
+        [nx as i32, ny as i32, nz as i32]
     }
 }
 
@@ -255,6 +361,82 @@ mod tests {
                 assert!(((i - (j + shift)) - d).norm() < 1e-12);
             }
         }
+    }
+
+    /// A wrap's crossings undo it: the position after, moved by their translation, is the
+    /// position before, to the rounding of the subtractions (a few ulps of the largest
+    /// coordinate), and the velocity likewise; inside the cell nothing moves and nothing is
+    /// counted.
+    #[test]
+    fn a_wrap_is_undone_by_the_translation_of_its_crossings() {
+        let c = cell();
+        let mut far = 0;
+        for x in [-11.2, -0.3, 0.0, 2.0, 4.99, 5.0, 7.7, 14.9] {
+            for y in [-13.0, -0.1, 3.0, 6.0, 6.4, 19.5] {
+                for z in [-7.5, 1.0, 7.0, 22.0] {
+                    let before = Vector::new(x, y, z);
+                    let v_before = Vector::new(0.3, -0.2, 0.1);
+                    let (mut p, mut v) = (before, v_before);
+                    let crossings = c.wrap(&mut p, &mut v);
+                    let inside = |a: f64, l: f64| (0.0..l).contains(&a);
+                    assert!(
+                        inside(p.x, 5.0) && inside(p.y, 6.0) && inside(p.z, 7.0),
+                        "{p}"
+                    );
+                    let (shift, velocity) = c.translation(crossings);
+                    let back = p + shift;
+                    assert!(
+                        (back - before).amax() <= 1e-14 * 30.0,
+                        "{before} -> {p} {crossings:?}"
+                    );
+                    assert!(
+                        (v.x + velocity - v_before.x).abs() <= 1e-15,
+                        "{crossings:?}"
+                    );
+                    assert_eq!((v.y, v.z), (v_before.y, v_before.z));
+                    if crossings == NO_CROSSING {
+                        assert_eq!(p, before);
+                    } else {
+                        far += 1;
+                    }
+                }
+            }
+        }
+        assert!(far > 100, "{far} wrapped");
+    }
+
+    /// The image a pair takes by its code is the minimum image's: every code round-trips, and
+    /// the table's translation of the code of `image_of` is the minimum image's shift, to the
+    /// rounding of its sum (the minimum image adds the offset and the length in turn).
+    #[test]
+    fn image_codes_name_the_minimum_image() {
+        for code in 0..IMAGE_CODES {
+            assert_eq!(image_code(image_counts(code)), code);
+        }
+        assert_eq!(image_counts(NO_IMAGE), NO_CROSSING);
+        let c = cell();
+        let table = c.image_table();
+        let points = [0.0, 0.1, 1.4, 2.49, 2.51, 3.6, 4.99];
+        let mut shifted = 0;
+        for &a in &points {
+            for &b in &points {
+                let x_i = Vector::new(a, b * 1.2, a * 1.4);
+                let x_j = Vector::new(b, (5.0 - a) * 1.2, b * 1.4);
+                let (d, shift, velocity) = c.minimum_image(&x_i, &x_j);
+                let code = image_code(c.images().image_of(&x_i, &x_j));
+                assert!(code < IMAGE_CODES);
+                let k = usize::from(code);
+                assert!((table.shift[k] - shift).amax() <= 1e-15 * 10.0, "{a} {b}");
+                assert_eq!(table.velocity[k] + 0.0, velocity.x + 0.0);
+                assert!(((x_i - (x_j + table.shift[k])) - d).amax() <= 1e-14);
+                shifted += usize::from(code != NO_IMAGE);
+            }
+        }
+        assert!(shifted > 10, "{shifted} pairs across a face");
+        // The pair without an image leaves the coordinates' bits as they are.
+        let x = Vector::new(-0.0, 0.0, 1.0);
+        let same = x + table.shift[usize::from(NO_IMAGE)];
+        assert_eq!(same.map(f64::to_bits), x.map(f64::to_bits));
     }
 
     /// The image velocity jump equals the difference of streaming velocities a cell height apart.

@@ -139,22 +139,25 @@ fn digests(threads: usize) -> [[u64; 2]; 4] {
 /// anything) together with the ledger, and met bit for bit through the change of the spring's
 /// booking (issue 18); recorded anew when the pressure control's strain was split in halves
 /// about the drift (issue 19), which changes every scene: each starts from a packing prepared
-/// under the control.
+/// under the control; and once more when the pair loop took each pair's image fixed at the
+/// neighbour build and the contact stress was formed by grains (issue 42: the pairs across a
+/// face, and every pressure read by the control, round differently).
 const GOLDEN_TRAJECTORY: [u64; 4] = [
-    0x32f7_539f_6b5d_4fac,
-    0x0f5a_3d65_9a8d_6ca3,
-    0xf7f0_31c1_1ec3_4328,
-    0xb534_e25e_aa37_a364,
+    0xd983_7279_6b28_50f8,
+    0x1a43_bd8b_1d34_513e,
+    0xc61c_73ee_1d14_80f0,
+    0xb513_e830_5ee6_962c,
 ];
 
 /// The ledgers' digests, by scene: recorded anew when the spring's work was booked as the
 /// trapezoid Verlet applies (issue 18), and again when the pressure control's work was booked as
-/// the trapezoid of the elastic normal virials over its split strain (issue 19).
+/// the trapezoid of the elastic normal virials over its split strain (issue 19), and with the
+/// trajectories when the pairs' images were fixed at the build (issue 42).
 const GOLDEN_LEDGER: [u64; 4] = [
-    0xdb7f_5539_6c2e_08b6,
-    0x1511_137e_839b_1bc3,
-    0xf56c_a61a_c250_daba,
-    0x8e1e_f34e_aa64_f4a2,
+    0x4bee_e5c5_671e_3b6d,
+    0xa6bf_3c94_e7bb_22ab,
+    0x27d4_e89b_8636_9c92,
+    0xd3f0_204d_1ccc_7bd8,
 ];
 
 #[test]
@@ -271,12 +274,15 @@ fn a_simulation_without_its_law_models_is_refused_where_no_law_is_expected() {
 }
 
 /// The bare simulation's trajectory 200 steps after its fixture (constant volume: no step of
-/// it is under the control): the Lees-Edwards scene's digest as first recorded, at 6543955.
-const FIXTURE_TRAJECTORY: u64 = 0x38e9_db13_5191_9242;
+/// it is under the control): the Lees-Edwards scene's digest as first recorded, at 6543955,
+/// and anew when the pairs' images were fixed at the build (issue 42; the fixture's pairs take
+/// their images from its positions as read).
+const FIXTURE_TRAJECTORY: u64 = 0xfed1_5cff_5333_2a86;
 
 /// The bare simulation's ledger 200 steps after its fixture: the first half booked by the old
-/// spring booking, the second by the trapezoid (recorded at the change, issue 18).
-const FIXTURE_LEDGER: u64 = 0x0020_1268_b711_3baa;
+/// spring booking, the second by the trapezoid (recorded at the change, issue 18, and anew with
+/// the trajectory, issue 42).
+const FIXTURE_LEDGER: u64 = 0x25ea_2507_89e2_086e;
 
 /// The shear run's digests 200 steps after its checkpoint (a run under pressure control):
 /// recorded with the fixture, and anew, trajectory and ledger, when the control's strain was
@@ -348,14 +354,15 @@ fn gas_digests(threads: usize) -> [[u64; 2]; 3] {
     })
 }
 
-/// The gas's digests (trajectory, ledger) by scene, recorded at 334a76e: the 150-grain scenes
+/// The gas's digests (trajectory, ledger) by scene, recorded at 334a76e and anew with the
+/// pairs' images fixed at the build (issue 42): the 150-grain scenes
 /// above run on the calling thread, this one the pair loop's two parts in parallel, the passes'
 /// chunks and the sums' order across them (met bit for bit by 2453e3c's kick by each part's
 /// thread, measured and reverted: `benches/RESULTS.md`).
 const GOLDEN_GAS: [[u64; 2]; 3] = [
-    [0xecb0_40f0_5671_17cd, 0xcf7a_029b_e94f_db31],
-    [0x3964_48ec_e8a0_7b38, 0x764d_f19f_d292_25ce],
-    [0xecb0_40f0_5671_17cd, 0x6e73_ea2d_6a4a_697f],
+    [0x4556_c8ff_480d_2fde, 0x3164_723e_5f79_b1a4],
+    [0x4750_8a85_c03f_f5a5, 0xdbf7_a24e_23ee_9224],
+    [0x4556_c8ff_480d_2fde, 0x3af5_d94a_f474_fbad],
 ];
 
 #[test]

@@ -211,8 +211,9 @@ fn restart_from_a_checkpoint_is_bit_identical() {
 
 /// The pair loop in its fixed parts and chunks (a list of several chunks whose length is not a
 /// multiple of one, so that a chunk is cut by the part boundary): the contact sums equal those
-/// formed directly from the per-contact records, 1 and 2 threads agree bit for bit, and a run
-/// that keeps no records follows the same trajectory and refuses to report records it has not
+/// formed directly from the per-contact records (the stress, formed by grains, and each
+/// branch, found without a minimum image), 1 and 2 threads agree bit for bit, and a run that
+/// keeps no records follows the same trajectory and refuses to report records it has not
 /// kept.
 #[test]
 fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
@@ -266,6 +267,26 @@ fn pair_loop_parts_and_chunks_sum_what_the_contacts_give() {
         sums.stress,
         stress
     );
+    // Each contact's branch is the minimum image of the wrapped positions (the pair loop takes
+    // none: each pair's image is fixed at the build, and a grain wrapped since is tested where
+    // it would be unwrapped): equal to the rounding of a few sums of coordinates below twice
+    // the cell's largest length.
+    let cell = *one.cell();
+    let reach = 8.0 * f64::EPSILON * 2.0 * cell.length.amax();
+    let mut across = 0;
+    for c in &records {
+        let (d, shift, _) =
+            cell.minimum_image(&one.grains().position[c.i], &one.grains().position[c.j]);
+        assert!(
+            (c.branch - d).amax() <= reach,
+            "pair ({}, {}): branch {} against the minimum image {d}",
+            c.i,
+            c.j,
+            c.branch
+        );
+        across += usize::from(shift != Vector::zeros());
+    }
+    assert!(across > 10, "{across} contacts across a face");
     // The stored energy likewise: a few ulps of the largest term per term summed.
     let elastic: f64 = records.iter().map(|c| c.elastic).sum();
     let booked = sums.ledger.normal_elastic + sums.ledger.tangential_elastic;
