@@ -21,6 +21,13 @@ use crate::state::grains::Grains;
 use granular_core::Vector;
 use rayon::prelude::*;
 
+/// The bit of a pair's image code set wherever its history may not be at rest (on every pair
+/// whose history is not, `TangentialModel::at_rest`; the pair loop sets it on every contact):
+/// the pair test reads it instead of the history, so that a pair apart and unmarked costs no
+/// history read. Kept so wherever a history changes (the pair loop, the carry-over of a build,
+/// a clear), and found again from the histories after a checkpoint is read.
+pub const ENGAGED: u8 = 0x80;
+
 /// The most cell lengths a grain's wraps since the build may add up to along an axis (a
 /// checkpoint that says more is refused): grains move less than the skin between builds.
 pub const MAX_CROSSINGS: i32 = 1 << 20;
@@ -30,10 +37,15 @@ pub const MAX_CROSSINGS: i32 = 1 << 20;
 pub struct NeighborList {
     /// The pairs.
     pub pairs: Vec<(u32, u32)>,
-    /// Each pair's image of its second grain at the build ([`image_code`]), in pair order
-    /// (absent from checkpoints written before they were kept: found again on reading).
+    /// Each pair's image of its second grain at the build ([`image_code`]), in pair order,
+    /// with [`ENGAGED`] set where the pair's history may not be at rest (absent from checkpoints
+    /// written before they were kept: found again on reading).
     #[serde(default)]
     images: Vec<u8>,
+    /// Whether the codes' [`ENGAGED`] bits mark every history not at rest (found again after a
+    /// read: a checkpoint's bits are not trusted).
+    #[serde(skip)]
+    engagement_known: bool,
     /// Each grain's wraps since the build: the cell lengths the wraps took it back by, so that
     /// its unwrapped position is its position moved by their translation (absent from
     /// checkpoints written before they were kept: none).
@@ -107,9 +119,30 @@ impl NeighborList {
         self.due = true;
     }
 
-    /// Each pair's image code ([`image_code`]), in pair order.
+    /// Each pair's image code ([`image_code`], with [`ENGAGED`]), in pair order.
     pub fn images(&self) -> &[u8] {
         &self.images
+    }
+
+    /// The codes, for the histories' bookkeeping to set [`ENGAGED`] in.
+    pub fn images_mut(&mut self) -> &mut [u8] {
+        &mut self.images
+    }
+
+    /// The pairs, and their codes for the pair loop to set [`ENGAGED`] in.
+    pub fn pairs_and_images_mut(&mut self) -> (&[(u32, u32)], &mut [u8]) {
+        (&self.pairs, &mut self.images)
+    }
+
+    /// Whether the codes' [`ENGAGED`] bits mark every history not at rest
+    /// ([`NeighborList::know_engagement`]).
+    pub fn engagement_known(&self) -> bool {
+        self.engagement_known
+    }
+
+    /// The codes' [`ENGAGED`] bits mark every history not at rest (set after they were found).
+    pub fn know_engagement(&mut self) {
+        self.engagement_known = true;
     }
 
     /// Each grain's wraps since the build.
@@ -185,9 +218,14 @@ impl NeighborList {
                 self.pairs.len()
             ));
         }
-        if let Some(k) = self.images.iter().position(|&c| c >= IMAGE_CODES) {
+        if let Some(k) = self
+            .images
+            .iter()
+            .position(|&c| c & !ENGAGED >= IMAGE_CODES)
+        {
             return Err(format!(
-                "neighbors.images[{k}] = {}: an image code is below {IMAGE_CODES}",
+                "neighbors.images[{k}] = {}: an image code is below {IMAGE_CODES} (with {ENGAGED} \
+                 added where the pair's history is not at rest)",
                 self.images[k]
             ));
         }
@@ -219,6 +257,7 @@ impl NeighborList {
         self.displacement = vec![Vector::zeros(); n];
         self.crossings = vec![NO_CROSSING; n];
         self.due = false;
+        self.engagement_known = false;
         self.sheared = 0.0;
         self.strain = 0.0;
         self.builds += 1;

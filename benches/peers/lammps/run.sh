@@ -10,9 +10,13 @@
 # Prints one table.
 #
 # Usage: benches/peers/lammps/run.sh [N ...]   (default 1000 4000 10000; STEPS=2000, REPEATS=3)
+# LMP and MPIRUN name another LAMMPS and its launcher, e.g. the current release from PyPI
+# (`python3 -m venv V && V/bin/pip install lammps mpich`): LMP=V/bin/lmp MPIRUN=V/bin/mpirun.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
-if ! command -v lmp > /dev/null; then
+lmp=${LMP:-lmp}
+mpirun=${MPIRUN:-mpirun --allow-run-as-root}
+if ! command -v "$lmp" > /dev/null; then
     echo "installing LAMMPS from the distribution's packages" >&2
     apt-get install -y lammps > /dev/null
 fi
@@ -32,8 +36,8 @@ for n in "${sizes[@]}"; do
     threads=$(for _ in $(seq "$repeats"); do printf '1,2,'; done)
     "$bin" bench --particles "$n" --steps "$steps" --threads "${threads%,}" --json --state "$dir/state.json" > "$dir/granular.jsonl"
     for r in $(seq "$repeats"); do
-        (cd "$dir" && lmp -in in.lammps -log none > "one$r.txt")
-        (cd "$dir" && mpirun --allow-run-as-root -np 2 lmp -in in.lammps -log none > "two$r.txt")
+        (cd "$dir" && "$lmp" -in in.lammps -log none > "one$r.txt")
+        (cd "$dir" && $mpirun -np 2 "$lmp" -in in.lammps -log none > "two$r.txt")
     done
     python3 - "$n" "$steps" "$repeats" "$dir" <<'PY'
 import json, re, statistics, sys

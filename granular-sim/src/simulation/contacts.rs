@@ -8,7 +8,12 @@ impl Simulation {
     pub(super) fn restore_images(&mut self) -> Result<(), SimError> {
         self.neighbors
             .restore_images(&self.cell, &self.grains)
-            .map_err(SimError::Invalid)
+            .map_err(SimError::Invalid)?;
+        if !self.neighbors.engagement_known() {
+            self.kernel.mark_engaged(self.neighbors.images_mut());
+            self.neighbors.know_engagement();
+        }
+        Ok(())
     }
 
     /// Carry the histories over a neighbour-list rebuild, keyed by the pair.
@@ -25,6 +30,8 @@ impl Simulation {
         // Wall grains do not act on each other (pairs are (i, j) with i < j, walls last).
         self.neighbors.retain_pairs(|&(i, _)| i < free);
         self.kernel.carry_over(&old, &self.neighbors.pairs);
+        self.kernel.mark_engaged(self.neighbors.images_mut());
+        self.neighbors.know_engagement();
         if self.pair_grains.len() == self.grains.len() {
             for i in crossed {
                 self.repack(i);
@@ -54,6 +61,7 @@ impl Simulation {
     /// Forget every contact history (the tangential springs restart from zero).
     pub fn clear_histories(&mut self) {
         self.kernel.clear_histories();
+        self.kernel.mark_engaged(self.neighbors.images_mut());
     }
 
     /// The neighbour-list skin.
@@ -73,5 +81,75 @@ impl Simulation {
     /// Number of neighbour-list builds so far.
     pub fn neighbor_builds(&self) -> u64 {
         self.neighbors.builds
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::presets::Preset;
+    use crate::simulation::Simulation;
+    use crate::state::packing::{Random, bidisperse, random_loose};
+    use granular_core::Vector;
+
+    /// Whether every pair whose history is not at rest (as the histories say afresh) has its
+    /// `ENGAGED` bit, and the codes are the same but for those bits.
+    fn engagement_holds(sim: &Simulation) -> bool {
+        let mut fresh = sim.neighbors.images().to_vec();
+        sim.kernel.mark_engaged(&mut fresh);
+        fresh
+            .iter()
+            .zip(sim.neighbors.images())
+            .all(|(&exact, &kept)| {
+                exact & !super::ENGAGED == kept & !super::ENGAGED && (exact & !kept) == 0
+            })
+    }
+
+    /// The pairs' `ENGAGED` bits mark every history not at rest through contacts that close and
+    /// open, rebuilds, a renumbering, a clear and a checkpoint's round trip (there the bits are
+    /// found again), and some pairs are engaged and some not.
+    #[test]
+    fn engaged_bits_follow_the_histories() {
+        let law = Preset::named("ds1").unwrap().law().unwrap();
+        let (mut cell, mut grains) = random_loose(&bidisperse(400, 1.0, 1.2), 1.0, 0.3, 3).unwrap();
+        let mut random = Random::new(9);
+        cell.shear_rate = 0.5;
+        for i in 0..grains.len() {
+            let v = Vector::new(random.uniform() - 0.5, random.uniform() - 0.5, 0.1);
+            grains.velocity[i] = v * 4.0 + cell.streaming_velocity(grains.position[i].y);
+        }
+        let mut sim = Simulation::new(law, cell, grains, 2e-4, 0.1).unwrap();
+        let builds = sim.neighbor_builds();
+        for step in 0..600 {
+            sim.step().unwrap();
+            assert!(engagement_holds(&sim), "step {step}");
+            if step == 300 {
+                sim.sort_grains();
+                assert!(engagement_holds(&sim), "after the sort");
+            }
+        }
+        assert!(
+            sim.neighbor_builds() > builds + 2,
+            "{} builds",
+            sim.neighbor_builds()
+        );
+        let engaged = sim
+            .neighbors
+            .images()
+            .iter()
+            .filter(|&&c| c & super::ENGAGED != 0);
+        let count = engaged.count();
+        assert!(
+            count > 10 && count < sim.neighbor_pairs(),
+            "{count} engaged"
+        );
+        let text = serde_json::to_string(&sim).unwrap();
+        let mut read: Simulation = serde_json::from_str(&text).unwrap();
+        assert!(!read.neighbors.engagement_known());
+        read.step().unwrap();
+        sim.step().unwrap();
+        assert!(engagement_holds(&read));
+        assert!(read.grains() == sim.grains(), "the read run differs");
+        sim.clear_histories();
+        assert!(engagement_holds(&sim), "after the clear");
     }
 }

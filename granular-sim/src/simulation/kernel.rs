@@ -10,7 +10,7 @@
 //! versions did, which read a checkpoint as the run's law's type), and refused, naming its
 //! format, where no law is expected ([`super::Simulation::load`]).
 
-use super::pair_loop::{PairForce, PairPass, SCATTER_PARTS, ScatterPart, evaluate_typed};
+use super::pair_loop::{PairForce, PairPass, SCATTER_PARTS, ScatterPart, engaged, evaluate_typed};
 use crate::SimError;
 use crate::law_choice::{Damping, Normal, Tangential};
 use granular_core::{
@@ -40,6 +40,7 @@ pub(super) trait PairKernel: std::fmt::Debug + Send + Sync + Any {
     fn evaluate(
         &mut self,
         pass: &PairPass<'_>,
+        codes: &mut [u8],
         parts: &mut [ScatterPart; SCATTER_PARTS],
         records: Option<&mut [PairForce]>,
     );
@@ -48,6 +49,9 @@ pub(super) trait PairKernel: std::fmt::Debug + Send + Sync + Any {
     /// Renumber the pairs by `renumbered[old index]`, each history seen from the pair's new
     /// first grain (reversed where the order swaps).
     fn renumber(&mut self, pairs: &mut [(u32, u32)], renumbered: &[u32]);
+    /// Set each pair's [`crate::neighbors::ENGAGED`] bit in `codes` (pair order) where its
+    /// history is not at rest, and clear it where it is.
+    fn mark_engaged(&self, codes: &mut [u8]);
     /// Every history back to rest.
     fn clear_histories(&mut self);
     /// No pairs, no histories.
@@ -116,10 +120,17 @@ impl<N: Normal, D: Damping, T: Tangential> PairKernel for Typed<N, D, T> {
     fn evaluate(
         &mut self,
         pass: &PairPass<'_>,
+        codes: &mut [u8],
         parts: &mut [ScatterPart; SCATTER_PARTS],
         records: Option<&mut [PairForce]>,
     ) {
-        evaluate_typed(self, pass, parts, records);
+        evaluate_typed(self, pass, codes, parts, records);
+    }
+
+    fn mark_engaged(&self, codes: &mut [u8]) {
+        for (code, history) in codes.iter_mut().zip(&self.histories) {
+            *code = engaged::<T>(*code, history);
+        }
     }
 
     fn carry_over(&mut self, old: &[(u32, u32)], new: &[(u32, u32)]) {

@@ -10,7 +10,7 @@
 //! dashpot powers over the kicks (trapezoid).
 
 use crate::SimError;
-use crate::neighbors::NeighborList;
+use crate::neighbors::{ENGAGED, NeighborList};
 use crate::state::boundary::Boundary;
 use crate::state::cell::{Crossings, ImageTable, NO_CROSSING, NO_IMAGE, ShearCell};
 use crate::state::grains::Grains;

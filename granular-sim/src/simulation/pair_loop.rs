@@ -55,12 +55,12 @@ impl Simulation {
     /// arithmetic in the same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
         let images = self.cell.image_table();
+        let (pairs, codes) = self.neighbors.pairs_and_images_mut();
         let pass = PairPass {
             images: &images,
             dt: self.dt,
             grains: &self.grains,
-            pairs: &self.neighbors.pairs,
-            codes: self.neighbors.images(),
+            pairs,
             packed: &self.pair_grains,
             booked: self.ledger_on,
             springs,
@@ -73,8 +73,12 @@ impl Simulation {
             records.resize(pass.pairs.len(), PairForce::default());
         }
         let mut parts = std::mem::take(&mut self.scatter);
-        self.kernel
-            .evaluate(&pass, &mut parts, recording.then_some(&mut records[..]));
+        self.kernel.evaluate(
+            &pass,
+            codes,
+            &mut parts,
+            recording.then_some(&mut records[..]),
+        );
         self.pair_forces = records;
         self.evaluations += 1;
         if recording {
@@ -155,13 +159,12 @@ impl Simulation {
 }
 
 /// What the pair loop reads: the images' translations, the step, the grains (their materials),
-/// the pairs and their image codes, the packed grains and what the evaluation books.
+/// the pairs, the packed grains and what the evaluation books.
 pub(super) struct PairPass<'a> {
     pub(super) images: &'a ImageTable,
     pub(super) dt: f64,
     pub(super) grains: &'a Grains,
     pub(super) pairs: &'a [(u32, u32)],
-    pub(super) codes: &'a [u8],
     pub(super) packed: &'a [PairGrain],
     pub(super) booked: bool,
     pub(super) springs: Springs,
@@ -171,9 +174,14 @@ pub(super) struct PairPass<'a> {
 /// compiled for each law. One function, its closure over a part whole: split into a function
 /// a stage (the test, the contacts that opened, the contacts) it ran more instructions a step
 /// (benches/RESULTS.md, "The contact path rebuilt").
+///
+/// The pairs' image codes (`codes`, in pair order) mark every pair whose history is not at rest
+/// ([`ENGAGED`]; a pair in contact is marked whatever its history): the test reads them instead
+/// of the histories, and only a marked pair apart reads its history; the loop keeps them so.
 pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
     kernel: &mut Typed<N, D, T>,
     pass: &PairPass<'_>,
+    codes: &mut [u8],
     parts: &mut [ScatterPart; SCATTER_PARTS],
     mut records: Option<&mut [PairForce]>,
 ) {
@@ -182,7 +190,6 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         dt,
         grains,
         pairs,
-        codes,
         packed,
         booked,
         springs,
@@ -197,25 +204,32 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
     // Each part's pairs, histories and records.
     let mut work = Vec::with_capacity(SCATTER_PARTS);
     let mut histories = &mut kernel.histories[..];
+    let mut codes = codes;
     for (k, part) in parts.iter_mut().enumerate() {
         let range = (k * per).min(pairs.len())..((k + 1) * per).min(pairs.len());
         let (own, more) = histories.split_at_mut(range.len());
         histories = more;
+        let (own_codes, more) = codes.split_at_mut(range.len());
+        codes = more;
         let own_records = records.take().map(|rest| {
             let (own, more) = rest.split_at_mut(range.len());
             records = Some(more);
             own
         });
-        work.push((range, own, own_records, part));
+        work.push((range, (own, own_codes), own_records, part));
     }
     let serial = pairs.len() <= SERIAL_PAIRS;
-    crate::parallel::for_each_mut(&mut work, serial, &|(range, histories, records, part)| {
+    crate::parallel::for_each_mut(&mut work, serial, &|(
+        range,
+        (histories, codes),
+        records,
+        part,
+    )| {
         part.clear(n);
         let start = range.start;
         // Pairs before `own_from` finish the chunk the previous part began.
         let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
         let pairs = &pairs[range.clone()];
-        let codes = &codes[range.clone()];
         // Two passes per block of pairs. The first tests every pair's separation and
         // compacts, without a branch on the outcome, the offsets of the pairs in overlap
         // and of the pairs apart whose history is not at rest (contacts that opened). The
@@ -227,18 +241,15 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
             let end = (block + PAIR_BLOCK).min(pairs.len());
             let (mut in_overlap, mut opening) = (0, 0);
-            let tested = (block..end)
-                .zip(&pairs[block..end])
-                .zip(&histories[block..end])
-                .zip(&codes[block..end]);
-            for (((offset, &(i, j)), history), &code) in tested {
+            let tested = (block..end).zip(&pairs[block..end]).zip(&codes[block..end]);
+            for ((offset, &(i, j)), &code) in tested {
                 let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
                 let separation = gi.position - (gj.position + shift_of(code));
                 let reach = gi.radius + gj.radius;
                 // A NaN separation counts as overlap: the kinematics then refuse it.
                 let apart = separation.norm_squared() >= reach * reach;
                 let overlap = !apart;
-                let open = apart & !T::at_rest(history);
+                let open = apart & (code & ENGAGED != 0);
                 // Both counts are below the block's length before its last pair: the
                 // remainder changes no index, and spares a bounds check a pair.
                 touching[in_overlap % PAIR_BLOCK] = offset;
@@ -250,6 +261,12 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                 let (i, j) = pairs[offset];
                 let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
                 let history = &mut histories[offset];
+                codes[offset] &= !ENGAGED;
+                // Engaged, the history may still be at rest (a contact that touched with
+                // none): then nothing opened.
+                if T::at_rest(history) {
+                    continue;
+                }
                 let law = law_of(i, j);
                 // The held force's half of the trapezoid over this step's increment is work
                 // done, not energy lost.
@@ -301,6 +318,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                     law.forces(kinematics, &mut histories[offset])
                         .with_ledger(ContactLedger::default())
                 };
+                codes[offset] = code | ENGAGED;
                 let c = &out.ledger;
                 // Sliding power is a ledger channel (Eq. 8): zero while the ledger is off.
                 let sliding = if booked {
@@ -327,7 +345,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                     load_j.torque += out.torque_j;
                 }
                 load_j.count += 1;
-                if code != NO_IMAGE {
+                if code & 63 != NO_IMAGE {
                     part.image_force[usize::from(code & 63)] += out.force;
                 }
                 if let Some(records) = records.as_deref_mut() {
@@ -362,6 +380,16 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         part.chunks
             .resize(begun.max(part.chunks.len()), ChunkSums::default());
     });
+}
+
+/// `code` with [`ENGAGED`] set where `history` is not at rest, cleared where it is.
+#[inline(always)]
+pub(super) fn engaged<T: Tangential>(code: u8, history: &T::History) -> u8 {
+    if T::at_rest(history) {
+        code & !ENGAGED
+    } else {
+        code | ENGAGED
+    }
 }
 
 /// The relative displacement over `dt` of the points of i and j that face each other across
