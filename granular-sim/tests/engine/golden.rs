@@ -140,8 +140,8 @@ fn digests(threads: usize) -> [[u64; 2]; 4] {
 /// booking (issue 18); recorded anew when the pressure control's strain was split in halves
 /// about the drift (issue 19), which changes every scene: each starts from a packing prepared
 /// under the control; and once more when the pair loop took each pair's image fixed at the
-/// neighbour build and the contact stress was formed by grains (issue 42: the pairs across a
-/// face, and every pressure read by the control, round differently).
+/// neighbour build and the contact stress was formed by grains (issue 42: the contacts of the
+/// grains wrapped since a build, and every pressure the control reads, round differently).
 const GOLDEN_TRAJECTORY: [u64; 4] = [
     0xd983_7279_6b28_50f8,
     0x1a43_bd8b_1d34_513e,
