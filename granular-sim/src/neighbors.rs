@@ -164,11 +164,9 @@ impl NeighborList {
 
     /// Keep the pairs (and their images) for which `keep` holds.
     pub fn retain_pairs(&mut self, keep: impl Fn(&(u32, u32)) -> bool) {
-        let mut k = 0;
-        self.images.retain(|_| {
-            k += 1;
-            keep(&self.pairs[k - 1])
-        });
+        let kept: Vec<bool> = self.pairs.iter().map(&keep).collect();
+        let mut kept = kept.into_iter();
+        self.images.retain(|_| kept.next().unwrap_or(false));
         self.pairs.retain(keep);
     }
 

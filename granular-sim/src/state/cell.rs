@@ -385,12 +385,16 @@ mod tests {
                     );
                     let (shift, velocity) = c.translation(crossings);
                     let back = p + shift;
+                    // Every coordinate here is below 30 in magnitude: 8 ulps of 30.
+                    let bound = 8.0 * f64::EPSILON * 30.0;
                     assert!(
-                        (back - before).amax() <= 1e-14 * 30.0,
+                        (back - before).amax() <= bound,
                         "{before} -> {p} {crossings:?}"
                     );
+                    // The image velocity is 3 (gammadot Ly): 4 ulps of 3.
+                    let bound = 4.0 * f64::EPSILON * 3.0;
                     assert!(
-                        (v.x + velocity - v_before.x).abs() <= 1e-15,
+                        (v.x + velocity - v_before.x).abs() <= bound,
                         "{crossings:?}"
                     );
                     assert_eq!((v.y, v.z), (v_before.y, v_before.z));
@@ -426,9 +430,12 @@ mod tests {
                 let code = image_code(c.images().image_of(&x_i, &x_j));
                 assert!(code < IMAGE_CODES);
                 let k = usize::from(code);
-                assert!((table.shift[k] - shift).amax() <= 1e-15 * 10.0, "{a} {b}");
+                // The translations are below 10 in magnitude (two cell lengths): 4 ulps of 10
+                // for the sums in another order, 8 for a separation formed from them.
+                let ulp = f64::EPSILON * 10.0;
+                assert!((table.shift[k] - shift).amax() <= 4.0 * ulp, "{a} {b}");
                 assert_eq!(table.velocity[k] + 0.0, velocity.x + 0.0);
-                assert!(((x_i - (x_j + table.shift[k])) - d).amax() <= 1e-14);
+                assert!(((x_i - (x_j + table.shift[k])) - d).amax() <= 8.0 * ulp);
                 shifted += usize::from(code != NO_IMAGE);
             }
         }
