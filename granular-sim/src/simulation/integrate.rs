@@ -525,17 +525,24 @@ pub(super) struct GrainSums {
     pub(super) rotation: f64,
 }
 
-/// `sum over i < n of term(i)`, by fixed chunks in parallel, the chunks added in order.
-pub(super) fn chunked_sum(n: usize, term: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
-    sum_of_chunks(n, &|chunk| chunk.map(&term).sum::<f64>())
+/// `sum over i < n of term(i)`, by fixed chunks in parallel, the chunks added in order (a sum of
+/// numbers, or of tensors: the contact stress by grains).
+pub(super) fn chunked_sum<S>(n: usize, term: impl Fn(usize) -> S + Sync + Send) -> S
+where
+    S: Send + std::iter::Sum<S> + for<'a> std::iter::Sum<&'a S>,
+{
+    sum_of_chunks(n, &|chunk| chunk.map(&term).sum::<S>())
 }
 
-/// [`chunked_sum`]'s parallel part, one call of `chunk_sum` a chunk: not generic, so that
-/// it is compiled once.
-fn sum_of_chunks(n: usize, chunk_sum: &(dyn Fn(std::ops::Range<usize>) -> f64 + Sync)) -> f64 {
+/// [`chunked_sum`]'s parallel part, one call of `chunk_sum` a chunk: generic only over what it
+/// sums, so that it is compiled once for each.
+fn sum_of_chunks<S>(n: usize, chunk_sum: &(dyn Fn(std::ops::Range<usize>) -> S + Sync)) -> S
+where
+    S: Send + for<'a> std::iter::Sum<&'a S>,
+{
     let chunk = |c: usize| chunk_sum(c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n));
     let chunks = 0..n.div_ceil(GRAIN_CHUNK);
-    let partial: Vec<f64> = if on_the_caller(n) {
+    let partial: Vec<S> = if on_the_caller(n) {
         chunks.map(chunk).collect()
     } else {
         chunks.into_par_iter().map(chunk).collect()

@@ -124,31 +124,17 @@ impl Simulation {
             return self.contacts.stress;
         }
         let (position, force) = (&self.grains.position, &self.force);
-        let crossings = self.neighbors.crossings();
-        let cell = &self.cell;
-        let n = position.len();
-        let chunk = |c: usize| {
-            let range = c * GRAIN_CHUNK..((c + 1) * GRAIN_CHUNK).min(n);
-            let grains = position[range.clone()]
-                .iter()
-                .zip(&force[range.clone()])
-                .zip(&crossings[range]);
-            grains.fold(Tensor::zeros(), |sum, ((x, f), &crossed)| {
-                let x = if crossed == NO_CROSSING {
-                    *x
-                } else {
-                    x + cell.translation(crossed).0
-                };
-                sum + stress_contribution(&x, f)
-            })
-        };
-        let chunks = 0..n.div_ceil(GRAIN_CHUNK);
-        let partial: Vec<Tensor> = if on_the_caller(n) {
-            chunks.map(chunk).collect()
-        } else {
-            chunks.into_par_iter().map(chunk).collect()
-        };
-        partial.iter().fold(Tensor::zeros(), |sum, t| sum + t) - self.image_stress
+        let (crossings, cell) = (self.neighbors.crossings(), &self.cell);
+        let virial = chunked_sum(position.len(), |i| {
+            let crossed = crossings[i];
+            let x = if crossed == NO_CROSSING {
+                position[i]
+            } else {
+                position[i] + cell.translation(crossed).0
+            };
+            stress_contribution(&x, &force[i])
+        });
+        virial - self.image_stress
     }
 
     /// The contact sums of the last force evaluation formed whole: before what changes the

@@ -524,3 +524,53 @@ fn frictionless_grains_keep_their_spins_and_move_as_if_they_had_none() {
     assert_eq!(bits(&a.grains().position), bits(&b.grains().position));
     assert_eq!(bits(&a.grains().velocity), bits(&b.grains().velocity));
 }
+
+/// A cell under twice the search distance wide, where a pair's nearest image can change between
+/// builds: the list is built every step, and every contact's branch is the minimum image of the
+/// wrapped positions (to 8 ulps of twice the largest cell length, as in
+/// `pair_loop_parts_and_chunks_sum_what_the_contacts_give`) at every step of a sheared gas.
+#[test]
+fn a_cell_under_twice_the_search_distance_takes_the_nearest_image_every_step() {
+    let law = Preset::named("ds1").unwrap().law().unwrap();
+    let (mut cell, mut grains) = random_loose(&bidisperse(6, 1.0, 1.2), 1.0, 0.3, 4).unwrap();
+    let skin = 0.1;
+    assert!(
+        cell.length.min() < 2.0 * (1.2 + skin),
+        "cell {}",
+        cell.length
+    );
+    let mut random = Random::new(3);
+    cell.shear_rate = 1.0;
+    for i in 0..grains.len() {
+        let v = Vector::new(
+            random.uniform() - 0.5,
+            random.uniform() - 0.5,
+            random.uniform() - 0.5,
+        );
+        grains.velocity[i] = v * 4.0 + cell.streaming_velocity(grains.position[i].y);
+    }
+    let mut sim = Simulation::new(law, cell, grains, 0.02 * contact_time(), skin).unwrap();
+    let (mut contacts, mut across) = (0, 0);
+    for step in 0..400 {
+        let builds = sim.neighbor_builds();
+        sim.step().unwrap();
+        assert_eq!(sim.neighbor_builds(), builds + 1, "step {step}");
+        let cell = *sim.cell();
+        let bound = 8.0 * f64::EPSILON * 2.0 * cell.length.amax();
+        for c in sim.contact_records().unwrap() {
+            let g = sim.grains();
+            let (d, shift, _) = cell.minimum_image(&g.position[c.i], &g.position[c.j]);
+            assert!(
+                (c.branch - d).amax() <= bound,
+                "step {step}: {} against {d}",
+                c.branch
+            );
+            contacts += 1;
+            across += usize::from(shift != Vector::zeros());
+        }
+    }
+    assert!(
+        contacts > 100 && across > 10,
+        "{contacts} contacts, {across} across a face"
+    );
+}
