@@ -157,23 +157,35 @@ impl ContactKinematics {
     /// a pair loop compiled for many laws in one crate otherwise calls it out of line.
     #[inline(always)]
     pub fn between_finite(i: &Body, j: &Body, dt: f64) -> Result<Self, ParameterError> {
+        let (kinematics, admissible) = Self::between_known(i, j, dt, &PairConstants::of(i, j));
+        if !admissible {
+            Self::check(i, j, &kinematics)?;
+        }
+        Ok(kinematics)
+    }
+
+    /// [`ContactKinematics::between_finite`] with the pair's constants computed beforehand
+    /// (`constants`, [`PairConstants::of`] the same bodies' masses and radii: the same bits),
+    /// and without its checks: the flag says whether the contact is admissible (centres apart,
+    /// the overlap finite and within [`MAX_OVERLAP_FRACTION`] of the smaller radius), so that a
+    /// caller can check a block of contacts at once and name the one refused with
+    /// [`ContactKinematics::check`]. Where the flag is false the kinematics are meaningless.
+    #[inline(always)]
+    pub fn between_known(i: &Body, j: &Body, dt: f64, constants: &PairConstants) -> (Self, bool) {
         let branch = i.position - j.position;
         let distance = branch.norm();
-        if distance.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
-            return Err(ParameterError::CoincidentCentres { distance });
-        }
-        // One division for the normal, one for the effective mass and radius together: the
-        // divider, not the multipliers, bounds a contact's throughput.
+        // One division for the normal, none for the effective mass and radius.
         let normal = branch * (1.0 / distance);
         let overlap = i.radius + j.radius - distance;
-        check_depth(overlap, i.radius.min(j.radius))?;
-        let (effective_mass, effective_radius) = effective_pair(i, j);
+        // A NaN distance or overlap fails both comparisons.
+        let admissible =
+            (distance > 0.0) & (overlap <= MAX_OVERLAP_FRACTION * i.radius.min(j.radius));
         let mut kinematics = Self {
             normal,
             branch,
             overlap,
-            effective_radius,
-            effective_mass,
+            effective_radius: constants.effective_radius,
+            effective_mass: constants.effective_mass,
             lever_i: i.radius,
             lever_j: j.radius,
             normal_velocity: 0.0,
@@ -185,7 +197,18 @@ impl ContactKinematics {
         kinematics.normal_velocity = normal_velocity;
         kinematics.tangential_velocity = tangential;
         kinematics.tangential_increment = tangential * dt;
-        Ok(kinematics)
+        (kinematics, admissible)
+    }
+
+    /// The error [`ContactKinematics::between_finite`] gives for the contact of `i` and `j`
+    /// whose unchecked kinematics ([`ContactKinematics::between_known`]) are `kinematics`:
+    /// coincident centres, a non-finite overlap or one too deep; `Ok` for an admissible one.
+    pub fn check(i: &Body, j: &Body, kinematics: &Self) -> Result<(), ParameterError> {
+        let distance = kinematics.branch.norm();
+        if distance.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
+            return Err(ParameterError::CoincidentCentres { distance });
+        }
+        check_depth(kinematics.overlap, i.radius.min(j.radius))
     }
 
     /// Kinematics of sphere i against a flat wall.
@@ -289,20 +312,37 @@ impl ContactKinematics {
     }
 }
 
-/// `(m_i m_j / (m_i + m_j), R_i R_j / (R_i + R_j))` with one division,
-/// `1 / ((m_i + m_j)(R_i + R_j))`, when both masses are finite.
-#[inline]
-fn effective_pair(i: &Body, j: &Body) -> (f64, f64) {
-    let radius_sum = i.radius + j.radius;
-    if i.mass.is_finite() && j.mass.is_finite() {
-        let mass_sum = i.mass + j.mass;
-        let inverse = 1.0 / (mass_sum * radius_sum);
-        (
-            i.mass * j.mass * radius_sum * inverse,
-            i.radius * j.radius * mass_sum * inverse,
-        )
-    } else {
-        (effective(i.mass, j.mass), i.radius * j.radius / radius_sum)
+/// What a pair's kinematics take from its bodies' masses and radii alone, which do not change
+/// while the pair is in a neighbour list: computed once per pair at the list's build, so that a
+/// contact costs no division for them ([`ContactKinematics::between_known`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairConstants {
+    /// `m_eff = m_i m_j / (m_i + m_j)` (the finite mass against an infinite one).
+    pub effective_mass: f64,
+    /// `R_eff = R_i R_j / (R_i + R_j)`.
+    pub effective_radius: f64,
+}
+
+impl PairConstants {
+    /// The constants of `i` against `j`: `(m_i m_j (R_i + R_j), R_i R_j (m_i + m_j))` over
+    /// `(m_i + m_j)(R_i + R_j)`, one division, when both masses are finite.
+    #[inline]
+    pub fn of(i: &Body, j: &Body) -> Self {
+        let radius_sum = i.radius + j.radius;
+        let (effective_mass, effective_radius) = if i.mass.is_finite() && j.mass.is_finite() {
+            let mass_sum = i.mass + j.mass;
+            let inverse = 1.0 / (mass_sum * radius_sum);
+            (
+                i.mass * j.mass * radius_sum * inverse,
+                i.radius * j.radius * mass_sum * inverse,
+            )
+        } else {
+            (effective(i.mass, j.mass), i.radius * j.radius / radius_sum)
+        };
+        Self {
+            effective_mass,
+            effective_radius,
+        }
     }
 }
 

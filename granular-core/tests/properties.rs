@@ -3,7 +3,7 @@
 use approx::assert_relative_eq;
 use granular_core::{
     Attraction, Body, ContactKinematics, ContactLaw, Frictionless, Hertz, HistoryFrame,
-    HistorySpring, Hooke, LammpsParameters, Mindlin, NormalModel, ParameterError,
+    HistorySpring, Hooke, LammpsParameters, Mindlin, NormalModel, PairConstants, ParameterError,
     RestitutionTarget, TangentialModel, Undamped, Vector, Viscoelastic,
 };
 use nalgebra::{Rotation3, Unit};
@@ -487,5 +487,50 @@ proptest! {
             contact_radius: scale,
         };
         prop_assert_eq!(Mindlin::at_rest(&mindlin), expected);
+    }
+}
+
+/// A body for the pair-constants test: finite or infinite mass (a wall grain), any of the
+/// radii, at any position (coincident centres and deep overlaps included).
+fn any_body() -> impl Strategy<Value = Body> {
+    (
+        vector(1.5),
+        prop_oneof![Just(0.0), Just(1.0), 0.3..0.7f64],
+        0.3..0.7f64,
+        prop_oneof![3 => 0.1..2.0f64, 1 => Just(f64::INFINITY)],
+        vector(1.0),
+        vector(2.0),
+    )
+        .prop_map(|(position, scale, radius, mass, v, w)| Body {
+            position: position * scale,
+            velocity: v,
+            angular_velocity: w,
+            radius,
+            mass,
+        })
+}
+
+proptest! {
+    /// The pair's constants, computed once (`PairConstants::of`), give `between_finite`'s
+    /// kinematics to the bit (`between_known`), and its admissibility flag is false exactly
+    /// where `between_finite` refuses the contact (coincident centres, too deep an overlap).
+    #[test]
+    fn the_kinematics_from_the_pair_constants_are_between_finite_to_the_bit(i in any_body(), j in any_body()) {
+        prop_assume!(i.mass.is_finite() || j.mass.is_finite());
+        let dt = 1e-4;
+        let constants = PairConstants::of(&i, &j);
+        let (known, admissible) = ContactKinematics::between_known(&i, &j, dt, &constants);
+        match ContactKinematics::between_finite(&i, &j, dt) {
+            Ok(k) => {
+                prop_assert!(admissible);
+                prop_assert_eq!(format!("{k:?}"), format!("{known:?}"));
+                prop_assert_eq!(k.effective_mass.to_bits(), constants.effective_mass.to_bits());
+                prop_assert_eq!(k.effective_radius.to_bits(), constants.effective_radius.to_bits());
+            }
+            Err(e) => {
+                prop_assert!(!admissible, "{e} but admissible");
+                prop_assert_eq!(ContactKinematics::check(&i, &j, &known), Err(e));
+            }
+        }
     }
 }

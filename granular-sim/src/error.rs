@@ -8,6 +8,18 @@ pub enum SimError {
     /// A contact-law parameter or state was refused by the core.
     #[error(transparent)]
     Parameter(#[from] ParameterError),
+    /// A contact the core refused in a step (coincident centres, too deep an overlap).
+    #[error("the contact of grains {i} and {j} at step {step}: {source}")]
+    Contact {
+        /// The pair's first grain, by its identifier.
+        i: usize,
+        /// The second.
+        j: usize,
+        /// Steps taken before the one refused.
+        step: u64,
+        /// The core's reason.
+        source: ParameterError,
+    },
     /// A combination of options that cannot be run.
     #[error("{0}")]
     Invalid(String),

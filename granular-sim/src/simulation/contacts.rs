@@ -2,6 +2,37 @@
 
 use super::*;
 
+/// Each pair's constants ([`PairConstants::of`] its grains' masses and radii) in the neighbour
+/// list's pair order, for the build they were computed at: masses and radii do not change
+/// during a run, so a contact takes them from here instead of dividing for them.
+#[derive(Debug, Clone, Default)]
+pub(super) struct PairTable {
+    /// The build, pair count and free grains the constants are for.
+    of: Option<(u64, usize, usize)>,
+    pub(super) constants: Vec<PairConstants>,
+}
+
+impl PairTable {
+    /// The constants of `list`'s pairs of the `packed` grains (the first `free` of them free),
+    /// computed again unless they are of this build already.
+    pub(super) fn refresh(&mut self, list: &NeighborList, packed: &[PairGrain], free: usize) {
+        let key = (list.builds, list.pairs.len(), free);
+        if self.of == Some(key) {
+            return;
+        }
+        self.constants.clear();
+        self.constants
+            .par_extend(list.pairs.par_iter().map(|&(i, j)| {
+                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+                PairConstants::of(
+                    &gi.rate_body(NO_SHIFT, NO_SHIFT),
+                    &gj.rate_body(NO_SHIFT, NO_SHIFT),
+                )
+            }));
+        self.of = Some(key);
+    }
+}
+
 impl Simulation {
     /// The pairs' images and the grains' wraps found again where a checkpoint did not keep
     /// them (nothing to do when it did).

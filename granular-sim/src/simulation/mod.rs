@@ -16,8 +16,8 @@ use crate::state::cell::{Crossings, ImageTable, NO_CROSSING, NO_IMAGE, ShearCell
 use crate::state::grains::Grains;
 use crate::state::walls::Walls;
 use granular_core::{
-    Body, ContactKinematics, ContactLaw, ContactLedger, EnergyLedger, Tensor, Vector,
-    stress_contribution,
+    Body, ContactKinematics, ContactLaw, ContactLedger, EnergyLedger, PairConstants, Tensor,
+    Vector, stress_contribution,
 };
 use rayon::prelude::*;
 
@@ -31,6 +31,7 @@ mod pair_loop;
 mod step;
 mod validate;
 
+use contacts::PairTable;
 pub use controls::{Confinement, PressureControl, Velocities};
 use controls::{control_work, set_wall_velocities};
 use integrate::*;
@@ -90,6 +91,9 @@ pub struct Simulation {
     /// Reused buffer of the pair loop, one packed grain per grain.
     #[serde(skip)]
     pair_grains: Vec<PairGrain>,
+    /// Each pair's constants, for the neighbour list's build.
+    #[serde(skip)]
+    pair_constants: PairTable,
     /// Per-part buffers of the parallel force scatter.
     #[serde(skip)]
     scatter: [ScatterPart; SCATTER_PARTS],
@@ -272,6 +276,7 @@ impl Simulation {
             pressure_control: None,
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
+            pair_constants: PairTable::default(),
             scatter: Default::default(),
             record_contacts: true,
             ledger_on: true,

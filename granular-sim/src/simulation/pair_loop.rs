@@ -54,10 +54,13 @@ impl Simulation {
     /// other of the step: `benches/RESULTS.md`); then those, each list in pair order: the same
     /// arithmetic in the same order as one pass.
     pub(super) fn evaluate_pairs(&mut self, springs: Springs) -> Result<(), SimError> {
+        self.pair_constants
+            .refresh(&self.neighbors, &self.pair_grains, self.free());
         let images = self.cell.image_table();
         let (pairs, codes) = self.neighbors.pairs_and_images_mut();
         let pass = PairPass {
             images: &images,
+            constants: &self.pair_constants.constants,
             dt: self.dt,
             grains: &self.grains,
             pairs,
@@ -84,9 +87,14 @@ impl Simulation {
         if recording {
             self.recorded_at = Some(self.evaluations);
         }
-        if let Some(e) = parts.iter_mut().find_map(|p| p.error.take()) {
+        if let Some((source, i, j)) = parts.iter_mut().find_map(|p| p.error.take()) {
             self.scatter = parts;
-            return Err(e.into());
+            return Err(SimError::Contact {
+                i: self.grains.id_of(i as usize),
+                j: self.grains.id_of(j as usize),
+                step: self.steps,
+                source,
+            });
         }
         // The pairs across a face: `sum T (x) f` over their images, the parts in order.
         let mut image_stress = Tensor::zeros();
@@ -162,6 +170,8 @@ impl Simulation {
 /// the pairs, the packed grains and what the evaluation books.
 pub(super) struct PairPass<'a> {
     pub(super) images: &'a ImageTable,
+    /// Each pair's constants, in pair order.
+    pub(super) constants: &'a [PairConstants],
     pub(super) dt: f64,
     pub(super) grains: &'a Grains,
     pub(super) pairs: &'a [(u32, u32)],
@@ -187,6 +197,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
 ) {
     let PairPass {
         images,
+        constants,
         dt,
         grains,
         pairs,
@@ -230,6 +241,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         // Pairs before `own_from` finish the chunk the previous part began.
         let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
         let pairs = &pairs[range.clone()];
+        let constants = &constants[range.clone()];
         // Two passes per block of pairs. The first tests every pair's separation and
         // compacts, without a branch on the outcome, the offsets of the pairs in overlap
         // and of the pairs apart whose history is not at rest (contacts that opened). The
@@ -241,6 +253,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
             let end = (block + PAIR_BLOCK).min(pairs.len());
             let (mut in_overlap, mut opening) = (0, 0);
+            let mut refused = false;
             let tested = (block..end).zip(&pairs[block..end]).zip(&codes[block..end]);
             for ((offset, &(i, j)), &code) in tested {
                 let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
@@ -292,14 +305,11 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                 let (shift, velocity_shift) = (shift_of(code), velocity_of(code));
                 let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
                 let bj = gj.rate_body(shift, velocity_shift);
-                // Every grain's state is checked finite once a step (Simulation::step).
-                let kinematics = match ContactKinematics::between_finite(&bi, &bj, dt) {
-                    Ok(k) => k,
-                    Err(e) => {
-                        part.error = Some(e);
-                        return;
-                    }
-                };
+                // Every grain's state is checked finite once a step (Simulation::step); the
+                // contacts' geometry once a block, below.
+                let (kinematics, admissible) =
+                    ContactKinematics::between_known(&bi, &bj, dt, &constants[offset]);
+                refused |= !admissible;
                 // A model without tangential force never reads the increment.
                 let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
                     let si = gi.step_body(NO_SHIFT, NO_SHIFT);
@@ -373,6 +383,10 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
                     part.add(start + offset, own_from, term);
                 }
             }
+            if refused {
+                part.error = first_refused(pairs, codes, packed, images, &touching[..in_overlap]);
+                return;
+            }
         }
         // Chunks without a term still count (in order) so that the part's chunks are
         // the chunks its range begins.
@@ -380,6 +394,27 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         part.chunks
             .resize(begun.max(part.chunks.len()), ChunkSums::default());
     });
+}
+
+/// The first of the contacts at `offsets` (into `pairs` and `codes`) the core refuses, with its
+/// pair: the block's contacts checked one by one, as the block check found one.
+#[cold]
+fn first_refused(
+    pairs: &[(u32, u32)],
+    codes: &[u8],
+    packed: &[PairGrain],
+    images: &ImageTable,
+    offsets: &[usize],
+) -> Option<(granular_core::ParameterError, u32, u32)> {
+    offsets.iter().find_map(|&offset| {
+        let (i, j) = pairs[offset];
+        let code = usize::from(codes[offset] & 63);
+        let bi = packed[i as usize].rate_body(NO_SHIFT, NO_SHIFT);
+        let bj = packed[j as usize].rate_body(images.shift[code], NO_SHIFT);
+        ContactKinematics::between_finite(&bi, &bj, 1.0)
+            .err()
+            .map(|e| (e, i, j))
+    })
 }
 
 /// `code` with [`ENGAGED`] set where `history` is not at rest, cleared where it is.
@@ -549,8 +584,8 @@ pub(super) struct ScatterPart {
     chunks: Vec<ChunkSums>,
     /// Terms of the pairs at the start of the part that finish a chunk begun before it.
     carried: Vec<PairSum>,
-    /// The first contact the kinematics refused.
-    error: Option<granular_core::ParameterError>,
+    /// The first contact the kinematics refused, and its pair.
+    error: Option<(granular_core::ParameterError, u32, u32)>,
     /// The forces on the first grains of the pairs across a face, summed by image code (64,
     /// the codes below it).
     image_force: Vec<Vector>,

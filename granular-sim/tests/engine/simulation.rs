@@ -574,3 +574,27 @@ fn a_cell_under_twice_the_search_distance_takes_the_nearest_image_every_step() {
         "{contacts} contacts, {across} across a face"
     );
 }
+
+/// A contact the core refuses (here an overlap of 1.6 radii, past
+/// `granular_core::MAX_OVERLAP_FRACTION`) stops the step with an error that names the pair by its
+/// grains' identifiers, the step and the core's reason: the contacts are checked by block, and the
+/// refused block again contact by contact.
+#[test]
+fn a_contact_too_deep_is_refused_naming_its_grains() {
+    let law = Preset::named("ds1").unwrap().law().unwrap();
+    let cell = ShearCell::new(Vector::new(10.0, 10.0, 10.0));
+    let mut grains = Grains::default();
+    // Grain 0 and 1 touch gently; 2 flies at 3 at 1000 d/t and overlaps it by 0.8 d after one step.
+    grains.push(Vector::new(2.0, 5.0, 5.0), 0.5, 1.0);
+    grains.push(Vector::new(2.0, 5.0 + 0.9999, 5.0), 0.5, 1.0);
+    grains.push(Vector::new(5.0, 5.0, 5.0), 0.5, 1.0);
+    grains.push(Vector::new(6.2, 5.0, 5.0), 0.5, 1.0);
+    grains.velocity[3] = Vector::new(-1000.0, 0.0, 0.0);
+    let mut sim = Simulation::new(law, cell, grains, 1e-3, 0.2).unwrap();
+    let error = sim.step().unwrap_err().to_string();
+    println!("{error}");
+    assert!(
+        error.contains("grains 2 and 3") && error.contains("step 0") && error.contains("overlap"),
+        "{error}"
+    );
+}
