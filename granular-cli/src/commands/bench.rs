@@ -72,13 +72,15 @@ pub(crate) fn print_bench(
         );
     } else {
         println!(
-            "# granular bench: {} grains, {} steps, {} thread(s), ledger {}\nparticle_steps_per_second {:.4e}\n\
+            "# granular bench: {} grains, {} steps, {} thread(s), ledger {}, pair loop {}\n\
+             particle_steps_per_second {:.4e}\n\
              contacts_per_grain {:.3}\nneighbors_per_grain {:.2}\nneighbor_builds {}\nmu {:.4}\n\
              mu_contact {:.4}\npressure {:.4}\ncoordination {:.3}",
             report.particles,
             report.steps,
             report.threads,
             if report.ledger { "on" } else { "off" },
+            report.pair_loop,
             report.particle_steps_per_second,
             report.contacts_per_grain,
             report.neighbors_per_grain,

@@ -57,6 +57,9 @@ pub struct BenchReport {
     pub threads: usize,
     /// Whether the timed steps booked the energy ledger (LAMMPS books none).
     pub ledger: bool,
+    /// The build the pair loop ran in (`x86-64-v3` or `portable`:
+    /// [`Simulation::pair_loop_build`]).
+    pub pair_loop: &'static str,
     /// Wall seconds of the timed steps.
     pub seconds: f64,
     /// `particles * steps / seconds`.
@@ -129,6 +132,7 @@ pub fn time_steps(
         steps,
         threads,
         ledger,
+        pair_loop: sim.pair_loop_build(),
         seconds: busy,
         particle_steps_per_second: (n as f64) * steps as f64 / busy.max(1e-12),
         contacts_per_grain: sim.contact_sums().contacts as f64 / n as f64,

@@ -30,6 +30,7 @@ mod order;
 mod pair_loop;
 mod step;
 mod validate;
+mod wide;
 
 use contacts::PairTable;
 pub use controls::{Confinement, PressureControl, Velocities};
@@ -94,6 +95,10 @@ pub struct Simulation {
     /// Each pair's constants, for the neighbour list's build.
     #[serde(skip)]
     pair_constants: PairTable,
+    /// Whether the pair loop runs in its wide build where the CPU has it (`simulation/wide.rs`;
+    /// the same bits as the portable one).
+    #[serde(skip, default = "on")]
+    wide_registers: bool,
     /// Per-part buffers of the parallel force scatter.
     #[serde(skip)]
     scatter: [ScatterPart; SCATTER_PARTS],
@@ -277,6 +282,7 @@ impl Simulation {
             pair_forces: Vec::new(),
             pair_grains: Vec::new(),
             pair_constants: PairTable::default(),
+            wide_registers: true,
             scatter: Default::default(),
             record_contacts: true,
             ledger_on: true,
@@ -350,6 +356,18 @@ impl Simulation {
             self.boundary_power = self.boundary_power_now();
             self.open_ledger();
         }
+    }
+
+    /// Run the pair loop in its wide build (x86-64-v3) where the CPU has it (`on`, the default),
+    /// or in its portable build: the same bits either way. `GRANULAR_PORTABLE=1` in the
+    /// environment keeps every simulation portable.
+    pub fn set_wide_registers(&mut self, on: bool) {
+        self.wide_registers = on;
+    }
+
+    /// The build the pair loop runs in: `"x86-64-v3"` or `"portable"`.
+    pub fn pair_loop_build(&self) -> &'static str {
+        wide::build_name(self.wide_registers)
     }
 
     /// Start the ledger afresh from the current state: its stored energy, the kinetic energies

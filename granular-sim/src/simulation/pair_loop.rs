@@ -67,6 +67,7 @@ impl Simulation {
             packed: &self.pair_grains,
             booked: self.ledger_on,
             springs,
+            wide: self.wide_registers,
         };
         let recording = self.record_contacts;
         self.contacts_booked = pass.booked;
@@ -178,6 +179,8 @@ pub(super) struct PairPass<'a> {
     pub(super) packed: &'a [PairGrain],
     pub(super) booked: bool,
     pub(super) springs: Springs,
+    /// Whether the loop runs in its wide build where the CPU has it ([`super::wide`]).
+    pub(super) wide: bool,
 }
 
 /// The pair loop of one law ([`Simulation::evaluate_pairs`]): the one part of a force evaluation
@@ -195,22 +198,8 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
     parts: &mut [ScatterPart; SCATTER_PARTS],
     mut records: Option<&mut [PairForce]>,
 ) {
-    let PairPass {
-        images,
-        constants,
-        dt,
-        grains,
-        pairs,
-        packed,
-        booked,
-        springs,
-    } = *pass;
-    // A code's translation and velocity (the codes are below 64: no bounds check).
-    let shift_of = |code: u8| images.shift[usize::from(code & 63)];
-    let velocity_of = |code: u8| Vector::new(images.velocity[usize::from(code & 63)], -0.0, -0.0);
-    let (one_law, table) = (&kernel.law, &kernel.material_laws);
-    let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
-    let n = grains.len();
+    let pairs = pass.pairs;
+    let laws = (&kernel.law, &kernel.material_laws[..]);
     let per = pairs.len().div_ceil(SCATTER_PARTS).max(1);
     // Each part's pairs, histories and records.
     let mut work = Vec::with_capacity(SCATTER_PARTS);
@@ -230,170 +219,205 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
         work.push((range, (own, own_codes), own_records, part));
     }
     let serial = pairs.len() <= SERIAL_PAIRS;
-    crate::parallel::for_each_mut(&mut work, serial, &|(
-        range,
-        (histories, codes),
-        records,
-        part,
-    )| {
-        part.clear(n);
-        let start = range.start;
-        // Pairs before `own_from` finish the chunk the previous part began.
-        let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
-        let pairs = &pairs[range.clone()];
-        let constants = &constants[range.clone()];
-        // Two passes per block of pairs. The first tests every pair's separation and
-        // compacts, without a branch on the outcome, the offsets of the pairs in overlap
-        // and of the pairs apart whose history is not at rest (contacts that opened). The
-        // second books those that opened, then evaluates those in overlap, each in pair
-        // order: each term still enters its chunk's sums in pair order (released energies
-        // and contact terms have separate sums).
-        let mut touching = [0usize; PAIR_BLOCK];
-        let mut opened = [0usize; PAIR_BLOCK];
-        for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
-            let end = (block + PAIR_BLOCK).min(pairs.len());
-            let (mut in_overlap, mut opening) = (0, 0);
-            let mut refused = false;
-            let tested = (block..end).zip(&pairs[block..end]).zip(&codes[block..end]);
-            for ((offset, &(i, j)), &code) in tested {
-                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                let separation = gi.position - (gj.position + shift_of(code));
-                let reach = gi.radius + gj.radius;
-                // A NaN separation counts as overlap: the kinematics then refuse it.
-                let apart = separation.norm_squared() >= reach * reach;
-                let overlap = !apart;
-                let open = apart & (code & ENGAGED != 0);
-                // Both counts are below the block's length before its last pair: the
-                // remainder changes no index, and spares a bounds check a pair.
-                touching[in_overlap % PAIR_BLOCK] = offset;
-                in_overlap += usize::from(overlap);
-                opened[opening % PAIR_BLOCK] = offset;
-                opening += usize::from(open);
+    crate::parallel::for_each_mut(&mut work, serial, &|work| {
+        super::wide::evaluate_part_in(pass, laws, work)
+    });
+}
+
+/// The law of a pair loop and its material table (empty with one material).
+pub(super) type Laws<'a, N, D, T> = (&'a ContactLaw<N, D, T>, &'a [ContactLaw<N, D, T>]);
+
+/// What one part of the pair loop works on: its pairs' range, their histories and codes, their
+/// records (when kept) and its scatter buffers.
+pub(super) type PartWork<'a, H> = (
+    std::ops::Range<usize>,
+    (&'a mut [H], &'a mut [u8]),
+    Option<&'a mut [PairForce]>,
+    &'a mut ScatterPart,
+);
+
+/// One part of [`evaluate_typed`] under the law `laws.0` (or the material table `laws.1`).
+/// Always inlined, so that each build of it ([`super::wide`]) compiles the whole
+/// part, the law included, for its registers.
+#[inline(always)]
+pub(super) fn evaluate_part<N: Normal, D: Damping, T: Tangential>(
+    pass: &PairPass<'_>,
+    (one_law, table): Laws<'_, N, D, T>,
+    (range, (histories, codes), records, part): &mut PartWork<'_, T::History>,
+) {
+    let PairPass {
+        images,
+        constants,
+        dt,
+        grains,
+        pairs,
+        packed,
+        booked,
+        springs,
+        wide: _,
+    } = *pass;
+    // A code's translation and velocity (the codes are below 64: no bounds check).
+    let shift_of = |code: u8| images.shift[usize::from(code & 63)];
+    let velocity_of = |code: u8| Vector::new(images.velocity[usize::from(code & 63)], -0.0, -0.0);
+    let law_of = |i: u32, j: u32| material_law(one_law, table, grains, i as usize, j as usize);
+    let n = grains.len();
+    part.clear(n);
+    let start = range.start;
+    // Pairs before `own_from` finish the chunk the previous part began.
+    let own_from = start.next_multiple_of(PAIR_CHUNK).min(range.end);
+    let pairs = &pairs[range.clone()];
+    let constants = &constants[range.clone()];
+    // Two passes per block of pairs. The first tests every pair's separation and
+    // compacts, without a branch on the outcome, the offsets of the pairs in overlap
+    // and of the pairs apart whose history is not at rest (contacts that opened). The
+    // second books those that opened, then evaluates those in overlap, each in pair
+    // order: each term still enters its chunk's sums in pair order (released energies
+    // and contact terms have separate sums).
+    let mut touching = [0usize; PAIR_BLOCK];
+    let mut opened = [0usize; PAIR_BLOCK];
+    for block in (0..pairs.len()).step_by(PAIR_BLOCK) {
+        let end = (block + PAIR_BLOCK).min(pairs.len());
+        let (mut in_overlap, mut opening) = (0, 0);
+        let mut refused = false;
+        let tested = (block..end).zip(&pairs[block..end]).zip(&codes[block..end]);
+        for ((offset, &(i, j)), &code) in tested {
+            let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+            let separation = gi.position - (gj.position + shift_of(code));
+            let reach = gi.radius + gj.radius;
+            // A NaN separation counts as overlap: the kinematics then refuse it.
+            let apart = separation.norm_squared() >= reach * reach;
+            let overlap = !apart;
+            let open = apart & (code & ENGAGED != 0);
+            // Both counts are below the block's length before its last pair: the
+            // remainder changes no index, and spares a bounds check a pair.
+            touching[in_overlap % PAIR_BLOCK] = offset;
+            in_overlap += usize::from(overlap);
+            opened[opening % PAIR_BLOCK] = offset;
+            opening += usize::from(open);
+        }
+        for &offset in &opened[..opening] {
+            let (i, j) = pairs[offset];
+            let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+            let history = &mut histories[offset];
+            codes[offset] &= !ENGAGED;
+            // Engaged, the history may still be at rest (a contact that touched with
+            // none): then nothing opened.
+            if T::at_rest(history) {
+                continue;
             }
-            for &offset in &opened[..opening] {
-                let (i, j) = pairs[offset];
-                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
-                let history = &mut histories[offset];
-                codes[offset] &= !ENGAGED;
-                // Engaged, the history may still be at rest (a contact that touched with
-                // none): then nothing opened.
-                if T::at_rest(history) {
-                    continue;
-                }
-                let law = law_of(i, j);
-                // The held force's half of the trapezoid over this step's increment is work
-                // done, not energy lost.
-                let released = if !booked {
-                    0.0
-                } else if springs == Springs::Advance {
-                    let code = codes[offset];
-                    let si = gi.step_body(NO_SHIFT, NO_SHIFT);
-                    let sj = gj.step_body(shift_of(code), velocity_of(code));
-                    let separation = si.position - sj.position;
-                    let increment = opening_increment(&si, &sj, &separation, dt);
-                    law.release_over(history, &increment)
-                } else {
-                    law.release(history)
-                };
-                *history = T::History::default();
-                part.add(start + offset, own_from, PairSum::Released(released));
-            }
-            for &offset in &touching[..in_overlap] {
-                let (i, j) = pairs[offset];
-                let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+            let law = law_of(i, j);
+            // The held force's half of the trapezoid over this step's increment is work
+            // done, not energy lost.
+            let released = if !booked {
+                0.0
+            } else if springs == Springs::Advance {
                 let code = codes[offset];
-                let (shift, velocity_shift) = (shift_of(code), velocity_of(code));
-                let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
-                let bj = gj.rate_body(shift, velocity_shift);
-                // Every grain's state is checked finite once a step (Simulation::step); the
-                // contacts' geometry once a block, below.
-                let (kinematics, admissible) =
-                    ContactKinematics::between_known(&bi, &bj, dt, &constants[offset]);
-                refused |= !admissible;
-                // A model without tangential force never reads the increment.
-                let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
-                    let si = gi.step_body(NO_SHIFT, NO_SHIFT);
-                    let sj = gj.step_body(shift, velocity_shift);
-                    kinematics.with_step_velocities(&si, &sj)
-                } else {
-                    ContactKinematics {
-                        tangential_increment: Vector::zeros(),
-                        ..kinematics
-                    }
-                };
-                let law = law_of(i, j);
-                let out = if booked {
-                    law.evaluate(kinematics, &mut histories[offset])
-                } else {
-                    law.forces(kinematics, &mut histories[offset])
-                        .with_ledger(ContactLedger::default())
-                };
-                codes[offset] = code | ENGAGED;
-                let c = &out.ledger;
-                // Sliding power is a ledger channel (Eq. 8): zero while the ledger is off.
-                let sliding = if booked {
-                    sliding_power(
-                        law.tangential.friction(),
-                        &out,
-                        &kinematics.tangential_velocity,
-                    )
-                } else {
-                    0.0
-                };
-                let (iu, ju) = (i as usize, j as usize);
-                // Without tangential force the torques are zero, and the loads' (zero at
-                // the start) stay zero without them.
-                let load_i = &mut part.load[iu];
-                load_i.force += out.force;
-                if T::EXERTS_TORQUE {
-                    load_i.torque += out.torque_i;
+                let si = gi.step_body(NO_SHIFT, NO_SHIFT);
+                let sj = gj.step_body(shift_of(code), velocity_of(code));
+                let separation = si.position - sj.position;
+                let increment = opening_increment(&si, &sj, &separation, dt);
+                law.release_over(history, &increment)
+            } else {
+                law.release(history)
+            };
+            *history = T::History::default();
+            part.add(start + offset, own_from, PairSum::Released(released));
+        }
+        for &offset in &touching[..in_overlap] {
+            let (i, j) = pairs[offset];
+            let (gi, gj) = (&packed[i as usize], &packed[j as usize]);
+            let code = codes[offset];
+            let (shift, velocity_shift) = (shift_of(code), velocity_of(code));
+            let bi = gi.rate_body(NO_SHIFT, NO_SHIFT);
+            let bj = gj.rate_body(shift, velocity_shift);
+            // Every grain's state is checked finite once a step (Simulation::step); the
+            // contacts' geometry once a block, below.
+            let (kinematics, admissible) =
+                ContactKinematics::between_known(&bi, &bj, dt, &constants[offset]);
+            refused |= !admissible;
+            // A model without tangential force never reads the increment.
+            let kinematics = &if springs == Springs::Advance && T::EXERTS_TORQUE {
+                let si = gi.step_body(NO_SHIFT, NO_SHIFT);
+                let sj = gj.step_body(shift, velocity_shift);
+                kinematics.with_step_velocities(&si, &sj)
+            } else {
+                ContactKinematics {
+                    tangential_increment: Vector::zeros(),
+                    ..kinematics
                 }
-                load_i.count += 1;
-                let load_j = &mut part.load[ju];
-                load_j.force -= out.force;
-                if T::EXERTS_TORQUE {
-                    load_j.torque += out.torque_j;
-                }
-                load_j.count += 1;
-                if code & 63 != NO_IMAGE {
-                    part.image_force[usize::from(code & 63)] += out.force;
-                }
-                if let Some(records) = records.as_deref_mut() {
-                    records[offset] = PairForce {
-                        touching: true,
-                        i,
-                        j,
-                        force: out.force,
-                        branch: kinematics.branch,
-                        elastic: c.normal_elastic + c.tangential_elastic,
-                        dissipation: c.normal_viscous_power
-                            + c.tangential_viscous_power
-                            + (c.coulomb_sliding + c.history_projection - c.stiffness_change) / dt,
-                        stiffness: c.stiffness_change / dt,
-                        sliding,
-                    };
-                }
-                if booked {
-                    let term = PairSum::Contact {
-                        elastic_virial: kinematics.branch.component_mul(&kinematics.normal)
-                            * out.elastic_normal_force,
-                        ledger: *c,
-                        sliding,
-                    };
-                    part.add(start + offset, own_from, term);
-                }
+            };
+            let law = law_of(i, j);
+            let out = if booked {
+                law.evaluate(kinematics, &mut histories[offset])
+            } else {
+                law.forces(kinematics, &mut histories[offset])
+                    .with_ledger(ContactLedger::default())
+            };
+            codes[offset] = code | ENGAGED;
+            let c = &out.ledger;
+            // Sliding power is a ledger channel (Eq. 8): zero while the ledger is off.
+            let sliding = if booked {
+                sliding_power(
+                    law.tangential.friction(),
+                    &out,
+                    &kinematics.tangential_velocity,
+                )
+            } else {
+                0.0
+            };
+            let (iu, ju) = (i as usize, j as usize);
+            // Without tangential force the torques are zero, and the loads' (zero at
+            // the start) stay zero without them.
+            let load_i = &mut part.load[iu];
+            load_i.force += out.force;
+            if T::EXERTS_TORQUE {
+                load_i.torque += out.torque_i;
             }
-            if refused {
-                part.error = first_refused(pairs, codes, packed, images, &touching[..in_overlap]);
-                return;
+            load_i.count += 1;
+            let load_j = &mut part.load[ju];
+            load_j.force -= out.force;
+            if T::EXERTS_TORQUE {
+                load_j.torque += out.torque_j;
+            }
+            load_j.count += 1;
+            if code & 63 != NO_IMAGE {
+                part.image_force[usize::from(code & 63)] += out.force;
+            }
+            if let Some(records) = records.as_deref_mut() {
+                records[offset] = PairForce {
+                    touching: true,
+                    i,
+                    j,
+                    force: out.force,
+                    branch: kinematics.branch,
+                    elastic: c.normal_elastic + c.tangential_elastic,
+                    dissipation: c.normal_viscous_power
+                        + c.tangential_viscous_power
+                        + (c.coulomb_sliding + c.history_projection - c.stiffness_change) / dt,
+                    stiffness: c.stiffness_change / dt,
+                    sliding,
+                };
+            }
+            if booked {
+                let term = PairSum::Contact {
+                    elastic_virial: kinematics.branch.component_mul(&kinematics.normal)
+                        * out.elastic_normal_force,
+                    ledger: *c,
+                    sliding,
+                };
+                part.add(start + offset, own_from, term);
             }
         }
-        // Chunks without a term still count (in order) so that the part's chunks are
-        // the chunks its range begins.
-        let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
-        part.chunks
-            .resize(begun.max(part.chunks.len()), ChunkSums::default());
-    });
+        if refused {
+            part.error = first_refused(pairs, codes, packed, images, &touching[..in_overlap]);
+            return;
+        }
+    }
+    // Chunks without a term still count (in order) so that the part's chunks are
+    // the chunks its range begins.
+    let begun = (range.end.max(own_from) - own_from).div_ceil(PAIR_CHUNK);
+    part.chunks
+        .resize(begun.max(part.chunks.len()), ChunkSums::default());
 }
 
 /// The first of the contacts at `offsets` (into `pairs` and `codes`) the core refuses, with its

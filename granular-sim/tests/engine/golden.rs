@@ -178,6 +178,25 @@ fn step_arithmetic_is_unchanged_on_one_and_two_threads() {
     }
 }
 
+/// The pair loop's two builds (`simulation/wide.rs`): the portable one steps the three scenes to
+/// the golden digests too, so that on a CPU with the wide build (where the test above runs it)
+/// both are pinned to the same bits.
+#[test]
+fn the_pair_loop_in_its_portable_build_gives_the_golden_digests() {
+    let mut start = packing();
+    println!("default build here: {}", start.pair_loop_build());
+    start.set_wide_registers(false);
+    assert_eq!(start.pair_loop_build(), "portable");
+    let got = [
+        lees_edwards(start.clone()),
+        pressure_controlled(start.clone()),
+        walls(start),
+    ]
+    .map(|sim| digest(&sim));
+    assert_eq!(got.map(|d| d[0]), GOLDEN_TRAJECTORY[1..], "trajectories");
+    assert_eq!(got.map(|d| d[1]), GOLDEN_LEDGER[1..], "ledgers");
+}
+
 /// Checkpoints written before the move (by `write_checkpoint_fixtures`, at the commit that
 /// recorded [`GOLDEN`]): a bare simulation halfway through the Lees-Edwards scene, and a shear
 /// run's checkpoint (simulation and run state) in its transient stage (`*-0.1.0.json`, formats
