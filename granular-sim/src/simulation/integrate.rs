@@ -43,6 +43,7 @@ impl Simulation {
                 w.top_velocity += h * w.top_acceleration(w.top_force, area);
                 w
             }),
+            wide: self.wide_registers,
         }
     }
 
@@ -103,6 +104,7 @@ impl Simulation {
                 && self.global_damping <= 0.0,
             cell: self.cell,
             steps: self.steps,
+            wide: self.wide_registers,
         };
         let sums = kick.run(
             &mut self.scatter,
@@ -155,12 +157,6 @@ impl Drift {
         (force, torque): (&[Vector], &[Vector]),
         (displacements, crossings): (&mut [Vector], &mut [Crossings]),
     ) -> Result<Option<f64>, SimError> {
-        let (dt, free, cell, walls, track) =
-            (self.dt, self.free, self.cell, self.walls, self.track);
-        let tracking = &self.tracking;
-        // The tracking's half step (`dt / 2`), so that the kick's factors are the packing's too.
-        let h = tracking.h;
-        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
         let n = grains.len();
         packed.resize(n, PairGrain::default());
         let Grains {
@@ -172,72 +168,15 @@ impl Drift {
             ..
         } = grains;
         let (radius, mass) = (&*radius, &*mass);
-        let chunk =
-            |(c, (((((position, velocity), spin), packed), displacement), crossed)): DriftChunk| {
-                let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
-                // The chunk's grains of every array, zipped: no bounds check a grain.
-                let from = c * GRAIN_CHUNK;
-                let to = from + position.len();
-                let constants = mass[from..to]
-                    .iter()
-                    .zip(&radius[from..to])
-                    .zip(&force[from..to])
-                    .zip(&torque[from..to]);
-                let grains = position.iter_mut().zip(velocity).zip(spin);
-                let outputs = packed
-                    .iter_mut()
-                    .zip(displacement.iter_mut())
-                    .zip(crossed.iter_mut());
-                for (
-                    k,
-                    ((((p, v), w), (((&mass, &radius), &force), &torque)), ((out, d), crossed)),
-                ) in grains.zip(constants).zip(outputs).enumerate()
-                {
-                    let i = from + k;
-                    // One pair of divisions for this kick and the packing's predicted one
-                    // (the same h, mass and radius: the same factors).
-                    let rates = kick_rates::<SPINS>(mass, radius, h);
-                    (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
-                    if let Some(walls) = &walls
-                        && i >= free
-                    {
-                        *v = walls.velocity(i);
-                        *w = Vector::zeros();
-                    }
-                    *p += *v * dt;
-                    if let Some(ceiling) = ceiling
-                        && i < free
-                        && left.is_none()
-                        && !(0.0..ceiling).contains(&p.y)
-                    {
-                        left = Some(i);
-                    }
-                    let wrapped = cell.wrap(p, v);
-                    if wrapped != NO_CROSSING {
-                        for (count, more) in crossed.iter_mut().zip(wrapped) {
-                            *count += more;
-                        }
-                    }
-                    if broken.is_none() && !all_finite(&[p]) {
-                        broken = Some(i);
-                    }
-                    if track {
-                        let moved;
-                        (*out, moved) = tracking.pack::<SPINS>(
-                            i,
-                            (*p, *v, *w),
-                            (force, torque),
-                            (mass, radius, rates),
-                            d,
-                        );
-                        if *crossed != NO_CROSSING {
-                            unwrap(out, &cell, *crossed);
-                        }
-                        largest = largest.max(moved);
-                    }
-                }
-                (left, broken, largest)
+        let chunk = |chunk: DriftChunk| {
+            let work = DriftWork::<SPINS> {
+                drift: self,
+                constants: (mass, radius),
+                loads: (force, torque),
+                chunk,
             };
+            super::wide::run(self.tracking.wide, work)
+        };
         // Per chunk: the first grain out of the gap, the first with a non-finite position, the
         // largest squared displacement.
         let flags: Vec<(Option<usize>, Option<usize>, f64)> = if on_the_caller(n) {
@@ -260,6 +199,85 @@ impl Drift {
                 .collect()
         };
         self.outcome(&flags, position)
+    }
+
+    /// One chunk of [`Drift::pass`]: per chunk, the first grain out of the gap, the first with a
+    /// non-finite position, the largest squared displacement. Always inlined, so that each build
+    /// of the pass ([`super::wide`]) compiles it whole.
+    #[inline(always)]
+    fn chunk<const SPINS: bool>(
+        &self,
+        (mass, radius): (&[f64], &[f64]),
+        (force, torque): (&[Vector], &[Vector]),
+        (c, (((((position, velocity), spin), packed), displacement), crossed)): DriftChunk,
+    ) -> (Option<usize>, Option<usize>, f64) {
+        let (dt, free, cell, walls, track) =
+            (self.dt, self.free, self.cell, self.walls, self.track);
+        let tracking = &self.tracking;
+        // The tracking's half step (`dt / 2`), so that the kick's factors are the packing's too.
+        let h = tracking.h;
+        let ceiling = walls.map(|w| w.top_surface + w.bottom_surface.max(1.0));
+        let (mut left, mut broken, mut largest) = (None, None, 0.0_f64);
+        // The chunk's grains of every array, zipped: no bounds check a grain.
+        let from = c * GRAIN_CHUNK;
+        let to = from + position.len();
+        let constants = mass[from..to]
+            .iter()
+            .zip(&radius[from..to])
+            .zip(&force[from..to])
+            .zip(&torque[from..to]);
+        let grains = position.iter_mut().zip(velocity).zip(spin);
+        let outputs = packed
+            .iter_mut()
+            .zip(displacement.iter_mut())
+            .zip(crossed.iter_mut());
+        for (k, ((((p, v), w), (((&mass, &radius), &force), &torque)), ((out, d), crossed))) in
+            grains.zip(constants).zip(outputs).enumerate()
+        {
+            let i = from + k;
+            // One pair of divisions for this kick and the packing's predicted one
+            // (the same h, mass and radius: the same factors).
+            let rates = kick_rates::<SPINS>(mass, radius, h);
+            (*v, *w) = kick::<SPINS>((*v, *w), (force, torque), rates);
+            if let Some(walls) = &walls
+                && i >= free
+            {
+                *v = walls.velocity(i);
+                *w = Vector::zeros();
+            }
+            *p += *v * dt;
+            if let Some(ceiling) = ceiling
+                && i < free
+                && left.is_none()
+                && !(0.0..ceiling).contains(&p.y)
+            {
+                left = Some(i);
+            }
+            let wrapped = cell.wrap(p, v);
+            if wrapped != NO_CROSSING {
+                for (count, more) in crossed.iter_mut().zip(wrapped) {
+                    *count += more;
+                }
+            }
+            if broken.is_none() && !all_finite(&[p]) {
+                broken = Some(i);
+            }
+            if track {
+                let moved;
+                (*out, moved) = tracking.pack::<SPINS>(
+                    i,
+                    (*p, *v, *w),
+                    (force, torque),
+                    (mass, radius, rates),
+                    d,
+                );
+                if *crossed != NO_CROSSING {
+                    unwrap(out, &cell, *crossed);
+                }
+                largest = largest.max(moved);
+            }
+        }
+        (left, broken, largest)
     }
 
     /// The pass's outcome from its chunks' flags: the first grain out of the gap, the first
@@ -285,6 +303,24 @@ impl Drift {
         Ok(self
             .track
             .then(|| flags.iter().map(|f| f.2).fold(0.0, f64::max)))
+    }
+}
+
+/// One chunk of [`Drift::pass`] as [`super::wide::Work`]: the pass, the grains' masses and
+/// radii, their forces and torques, and the chunk.
+struct DriftWork<'a, 'c, const SPINS: bool> {
+    drift: &'a Drift,
+    constants: (&'a [f64], &'a [f64]),
+    loads: (&'a [Vector], &'a [Vector]),
+    chunk: DriftChunk<'c>,
+}
+
+impl<const SPINS: bool> super::wide::Work for DriftWork<'_, '_, SPINS> {
+    type Output = (Option<usize>, Option<usize>, f64);
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        self.drift
+            .chunk::<SPINS>(self.constants, self.loads, self.chunk)
     }
 }
 
@@ -315,6 +351,8 @@ struct SecondKick {
     cell: ShearCell,
     /// Steps taken (for the errors).
     steps: u64,
+    /// Whether it runs in its wide build where the CPU has it ([`super::wide`]).
+    wide: bool,
 }
 
 impl SecondKick {
@@ -340,7 +378,6 @@ impl SecondKick {
         grains: &mut Grains,
         (force, torque, counts): (&mut [Vector], &mut [Vector], &mut [u32]),
     ) -> Result<Option<GrainSums>, SimError> {
-        let (h, summing, cell) = (self.h, self.summing, self.cell);
         let Grains {
             position,
             velocity,
@@ -352,40 +389,14 @@ impl SecondKick {
         let (position, radius, mass) = (&*position, &*radius, &*mass);
         let grain_count = force.len();
         let [first, second] = parts;
-        let chunk =
-            |(c, (((((force, torque), count), velocity), spin), (first, second))): KickChunk| {
-                let mut broken = None;
-                let mut sums = GrainSums::default();
-                // The chunk's grains of every array, zipped: no bounds check a grain.
-                let from = c * GRAIN_CHUNK;
-                let to = from + force.len();
-                let loads = force.iter_mut().zip(torque).zip(count);
-                let grains = velocity.iter_mut().zip(spin);
-                let constants = position[from..to]
-                    .iter()
-                    .zip(&mass[from..to])
-                    .zip(&radius[from..to]);
-                let gathered = first.iter_mut().zip(second);
-                for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
-                    loads.zip(grains).zip(constants).zip(gathered).enumerate()
-                {
-                    // The parts added in order, and left zero for the next pair loop.
-                    (*f, *t, *n) = take_loads(a, b);
-                    let rates = kick_rates::<SPINS>(mass, radius, h);
-                    (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
-                    if broken.is_none() && !all_finite(&[v, w]) {
-                        broken = Some(from + k);
-                    }
-                    if summing {
-                        let peculiar = *v - cell.streaming_velocity(x.y);
-                        sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
-                        sums.translation += 0.5 * mass * peculiar.norm_squared();
-                        let inertia = 0.4 * mass * radius * radius;
-                        sums.rotation += 0.5 * inertia * w.norm_squared();
-                    }
-                }
-                (broken, sums)
+        let chunk = |chunk: KickChunk| {
+            let work = KickWork::<SPINS> {
+                kick: self,
+                grains: (position, mass, radius),
+                chunk,
             };
+            super::wide::run(self.wide, work)
+        };
         let chunks: Vec<(Option<usize>, GrainSums)> = if on_the_caller(grain_count) {
             let loads = ((&mut force[..], &mut torque[..]), &mut counts[..]);
             let grains = ((loads, &mut velocity[..]), &mut angular_velocity[..]);
@@ -413,6 +424,49 @@ impl SecondKick {
         self.outcome(&chunks)
     }
 
+    /// One chunk of [`SecondKick::pass`]: its first grain with a non-finite velocity or spin,
+    /// and its sums. Always inlined, so that each build of the pass ([`super::wide`]) compiles it
+    /// whole.
+    #[inline(always)]
+    fn chunk<const SPINS: bool>(
+        &self,
+        (position, mass, radius): (&[Vector], &[f64], &[f64]),
+        (c, (((((force, torque), count), velocity), spin), (first, second))): KickChunk,
+    ) -> (Option<usize>, GrainSums) {
+        let (h, summing, cell) = (self.h, self.summing, self.cell);
+        let mut broken = None;
+        let mut sums = GrainSums::default();
+        // The chunk's grains of every array, zipped: no bounds check a grain.
+        let from = c * GRAIN_CHUNK;
+        let to = from + force.len();
+        let loads = force.iter_mut().zip(torque).zip(count);
+        let grains = velocity.iter_mut().zip(spin);
+        let constants = position[from..to]
+            .iter()
+            .zip(&mass[from..to])
+            .zip(&radius[from..to]);
+        let gathered = first.iter_mut().zip(second);
+        for (k, (((((f, t), n), (v, w)), ((x, &mass), &radius)), (a, b))) in
+            loads.zip(grains).zip(constants).zip(gathered).enumerate()
+        {
+            // The parts added in order, and left zero for the next pair loop.
+            (*f, *t, *n) = take_loads(a, b);
+            let rates = kick_rates::<SPINS>(mass, radius, h);
+            (*v, *w) = kick::<SPINS>((*v, *w), (*f, *t), rates);
+            if broken.is_none() && !all_finite(&[v, w]) {
+                broken = Some(from + k);
+            }
+            if summing {
+                let peculiar = *v - cell.streaming_velocity(x.y);
+                sums.boundary_kinetic += mass * peculiar.y * peculiar.x;
+                sums.translation += 0.5 * mass * peculiar.norm_squared();
+                let inertia = 0.4 * mass * radius * radius;
+                sums.rotation += 0.5 * inertia * w.norm_squared();
+            }
+        }
+        (broken, sums)
+    }
+
     /// The pass's outcome from its chunks: the first grain with a non-finite velocity or spin,
     /// else the chunks' sums added in order when it summed.
     fn outcome(
@@ -435,6 +489,22 @@ impl SecondKick {
             }
             total
         }))
+    }
+}
+
+/// One chunk of [`SecondKick::pass`] as [`super::wide::Work`]: the pass, the grains'
+/// positions, masses and radii, and the chunk.
+struct KickWork<'a, 'c, const SPINS: bool> {
+    kick: &'a SecondKick,
+    grains: (&'a [Vector], &'a [f64], &'a [f64]),
+    chunk: KickChunk<'c>,
+}
+
+impl<const SPINS: bool> super::wide::Work for KickWork<'_, '_, SPINS> {
+    type Output = (Option<usize>, GrainSums);
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        self.kick.chunk::<SPINS>(self.grains, self.chunk)
     }
 }
 
@@ -550,6 +620,25 @@ where
     partial.iter().sum()
 }
 
+/// One chunk of [`Tracking::pass`] as [`super::wide::Work`]: the pass, the grains, their forces
+/// and torques, their wraps since the build, and the chunk.
+struct TrackWork<'a, 'c, const SPINS: bool> {
+    tracking: &'a Tracking,
+    grains: &'a Grains,
+    loads: (&'a [Vector], &'a [Vector]),
+    crossings: &'a [Crossings],
+    chunk: (usize, (&'c mut [PairGrain], &'c mut [Vector])),
+}
+
+impl<const SPINS: bool> super::wide::Work for TrackWork<'_, '_, SPINS> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(self) -> f64 {
+        self.tracking
+            .chunk::<SPINS>(self.grains, self.loads, self.crossings, self.chunk)
+    }
+}
+
 /// The grain-wise constants of packing one grain for the pair loop after its drift.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Tracking {
@@ -564,6 +653,9 @@ pub(super) struct Tracking {
     boundary: Boundary,
     /// The walls at the top wall's predicted full-step speed.
     predicted_walls: Option<Walls>,
+    /// Whether its passes (and the drift's) run in their wide build where the CPU has it
+    /// ([`super::wide`]).
+    wide: bool,
 }
 
 impl Tracking {
@@ -592,38 +684,15 @@ impl Tracking {
     ) -> f64 {
         packed.resize(g.len(), PairGrain::default());
         let crossings = &*crossings;
-        let chunk = |(c, (packed, displacement)): (usize, (&mut [PairGrain], &mut [Vector]))| {
-            let mut largest: f64 = 0.0;
-            // The chunk's grains of every array, zipped: no bounds check a grain.
-            let from = c * GRAIN_CHUNK;
-            let to = from + packed.len();
-            let states = g.position[from..to]
-                .iter()
-                .zip(&g.velocity[from..to])
-                .zip(&g.angular_velocity[from..to]);
-            let constants = g.mass[from..to].iter().zip(&g.radius[from..to]);
-            let loads = force[from..to].iter().zip(&torque[from..to]);
-            let outputs = packed
-                .iter_mut()
-                .zip(displacement)
-                .zip(&crossings[from..to]);
-            for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), ((out, d), &crossed))) in
-                states.zip(constants).zip(loads).zip(outputs).enumerate()
-            {
-                let moved;
-                (*out, moved) = self.pack::<SPINS>(
-                    from + k,
-                    (x, v, w),
-                    (f, t),
-                    (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
-                    d,
-                );
-                if crossed != NO_CROSSING {
-                    unwrap(out, &self.cell, crossed);
-                }
-                largest = largest.max(moved);
-            }
-            largest
+        let chunk = |chunk: (usize, (&mut [PairGrain], &mut [Vector]))| {
+            let work = TrackWork::<SPINS> {
+                tracking: self,
+                grains: g,
+                loads: (force, torque),
+                crossings,
+                chunk,
+            };
+            super::wide::run(self.wide, work)
         };
         if on_the_caller(g.len()) {
             chunk((0, (&mut packed[..], displacements)))
@@ -635,6 +704,49 @@ impl Tracking {
                 .map(chunk)
                 .reduce(|| 0.0, f64::max)
         }
+    }
+
+    /// One chunk of [`Tracking::pass`]: its largest squared displacement. Always inlined, so
+    /// that each build of the pass ([`super::wide`]) compiles it whole.
+    #[inline(always)]
+    fn chunk<const SPINS: bool>(
+        &self,
+        g: &Grains,
+        (force, torque): (&[Vector], &[Vector]),
+        crossings: &[Crossings],
+        (c, (packed, displacement)): (usize, (&mut [PairGrain], &mut [Vector])),
+    ) -> f64 {
+        let mut largest: f64 = 0.0;
+        // The chunk's grains of every array, zipped: no bounds check a grain.
+        let from = c * GRAIN_CHUNK;
+        let to = from + packed.len();
+        let states = g.position[from..to]
+            .iter()
+            .zip(&g.velocity[from..to])
+            .zip(&g.angular_velocity[from..to]);
+        let constants = g.mass[from..to].iter().zip(&g.radius[from..to]);
+        let loads = force[from..to].iter().zip(&torque[from..to]);
+        let outputs = packed
+            .iter_mut()
+            .zip(displacement)
+            .zip(&crossings[from..to]);
+        for (k, (((((&x, &v), &w), (&mass, &radius)), (&f, &t)), ((out, d), &crossed))) in
+            states.zip(constants).zip(loads).zip(outputs).enumerate()
+        {
+            let moved;
+            (*out, moved) = self.pack::<SPINS>(
+                from + k,
+                (x, v, w),
+                (f, t),
+                (mass, radius, kick_rates::<SPINS>(mass, radius, self.h)),
+                d,
+            );
+            if crossed != NO_CROSSING {
+                unwrap(out, &self.cell, crossed);
+            }
+            largest = largest.max(moved);
+        }
+        largest
     }
 
     /// Grain `i` at `(position, velocity, spin)`: its displacement relative to the mean flow

@@ -179,7 +179,8 @@ pub(super) struct PairPass<'a> {
     pub(super) packed: &'a [PairGrain],
     pub(super) booked: bool,
     pub(super) springs: Springs,
-    /// Whether the loop runs in its wide build where the CPU has it ([`super::wide`]).
+    /// Whether the loop runs in its wide build where the CPU has it ([`super::wide`]; the unit
+    /// tests' build has none).
     pub(super) wide: bool,
 }
 
@@ -220,7 +221,7 @@ pub(super) fn evaluate_typed<N: Normal, D: Damping, T: Tangential>(
     }
     let serial = pairs.len() <= SERIAL_PAIRS;
     crate::parallel::for_each_mut(&mut work, serial, &|work| {
-        super::wide::evaluate_part_in(pass, laws, work)
+        super::wide::run(pass.wide, Part { pass, laws, work })
     });
 }
 
@@ -235,6 +236,21 @@ pub(super) type PartWork<'a, H> = (
     Option<&'a mut [PairForce]>,
     &'a mut ScatterPart,
 );
+
+/// One part of the pair loop as [`super::wide::Work`].
+struct Part<'p, 'w, 'h, N: Normal, D: Damping, T: Tangential> {
+    pass: &'p PairPass<'p>,
+    laws: Laws<'p, N, D, T>,
+    work: &'w mut PartWork<'h, T::History>,
+}
+
+impl<N: Normal, D: Damping, T: Tangential> super::wide::Work for Part<'_, '_, '_, N, D, T> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        evaluate_part(self.pass, self.laws, self.work);
+    }
+}
 
 /// One part of [`evaluate_typed`] under the law `laws.0` (or the material table `laws.1`).
 /// Always inlined, so that each build of it ([`super::wide`]) compiles the whole

@@ -1,17 +1,18 @@
-//! The pair loop's part built twice: portable (the target's baseline, SSE2 on x86-64) and, on
+//! The step's hot loops built twice: portable (the target's baseline, SSE2 on x86-64) and, on
 //! x86-64, for the CPUs that have AVX2 and FMA (x86-64-v3: three-operand instructions and 16
-//! registers of four doubles), chosen at run time. Both builds are the same source and the same
-//! IEEE arithmetic in the same order: Rust never fuses a multiply and an add it was not asked to
-//! fuse, so the wide build gives the portable build's bits (tested: `golden.rs`).
+//! registers of four doubles), chosen at run time. What is built twice is each [`Work`]: the
+//! pair loop's part and a chunk of each pass over the grains (the drift, the tracking, the
+//! second kick). Both builds are the same source and the same IEEE arithmetic in the same
+//! order: Rust never fuses a multiply and an add it was not asked to fuse, so the wide build
+//! gives the portable build's bits (tested: `golden.rs`).
 //!
 //! This is granular-sim's one `unsafe` call: a function compiled for features the baseline lacks
 //! may be called only where the CPU has them, which [`available`] checks first.
-//! `GRANULAR_PORTABLE=1` in the environment keeps the portable build on any CPU.
+//! `GRANULAR_PORTABLE=1` in the environment keeps the portable build on any CPU. The crate's own
+//! unit tests build the portable loops alone (a shorter test build; the same bits): the engine's
+//! integration tests run both.
 
-use super::pair_loop::{Laws, PairPass, PartWork, evaluate_part};
-use crate::law_choice::{Damping, Normal, Tangential};
-
-/// Whether the part runs in its wide build: on x86-64 CPUs with every feature it is compiled
+/// Whether the loops run in their wide build: on x86-64 CPUs with every feature it is compiled
 /// for, unless `GRANULAR_PORTABLE` is set to anything but `0` (detected once a process).
 pub(super) fn available() -> bool {
     static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
@@ -21,7 +22,7 @@ pub(super) fn available() -> bool {
     })
 }
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", not(test)))]
 fn detected() -> bool {
     std::is_x86_feature_detected!("avx")
         && std::is_x86_feature_detected!("avx2")
@@ -32,7 +33,7 @@ fn detected() -> bool {
         && std::is_x86_feature_detected!("popcnt")
 }
 
-#[cfg(not(target_arch = "x86_64"))]
+#[cfg(not(all(target_arch = "x86_64", not(test))))]
 fn detected() -> bool {
     false
 }
@@ -47,36 +48,35 @@ pub(super) fn build_name(wide: bool) -> &'static str {
     }
 }
 
-/// One part of the pair loop ([`evaluate_part`]) in the wide build where `pass.wide` asks for
-/// it and [`available`] holds, else in the portable one.
-#[inline(always)]
-pub(super) fn evaluate_part_in<N: Normal, D: Damping, T: Tangential>(
-    pass: &PairPass<'_>,
-    laws: Laws<'_, N, D, T>,
-    work: &mut PartWork<'_, T::History>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if pass.wide && available() {
-        // SAFETY: `available` found every feature `evaluate_part_wide` is compiled for on this
-        // CPU; the function itself is safe Rust.
-        #[allow(unsafe_code)]
-        unsafe {
-            evaluate_part_wide(pass, laws, work)
-        };
-        return;
-    }
-    evaluate_part(pass, laws, work);
+/// Work that runs in either build ([`run`]): the pair loop's part, a chunk of a pass over the
+/// grains. Its `run` is `#[inline(always)]`, so that the wide function, which calls it directly,
+/// compiles it whole with its features (a call through a closure or a function's `Fn` is not
+/// inlined there: measured, no wide code).
+pub(super) trait Work {
+    /// What the work gives back.
+    type Output;
+    /// Do the work.
+    fn run(self) -> Self::Output;
 }
 
-/// [`evaluate_part`] compiled for the wide features (those [`detected`] checks). It calls the
-/// part directly: LLVM inlines an `#[inline(always)]` function into a caller with more features,
-/// but not a call through a closure or a function pointer's `Fn` (measured: no wide code).
-#[cfg(target_arch = "x86_64")]
+/// `work` in the wide build where `wide` asks for it and [`available`] holds, else in the
+/// portable one.
+#[inline(always)]
+#[cfg_attr(test, allow(unused_variables))]
+pub(super) fn run<W: Work>(wide: bool, work: W) -> W::Output {
+    #[cfg(all(target_arch = "x86_64", not(test)))]
+    if wide && available() {
+        // SAFETY: `available` found every feature `run_wide` is compiled for on this CPU; the
+        // function itself is safe Rust.
+        #[allow(unsafe_code)]
+        return unsafe { run_wide(work) };
+    }
+    work.run()
+}
+
+/// `work` compiled for the wide features (those [`detected`] checks).
+#[cfg(all(target_arch = "x86_64", not(test)))]
 #[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-fn evaluate_part_wide<N: Normal, D: Damping, T: Tangential>(
-    pass: &PairPass<'_>,
-    laws: Laws<'_, N, D, T>,
-    work: &mut PartWork<'_, T::History>,
-) {
-    evaluate_part(pass, laws, work);
+fn run_wide<W: Work>(work: W) -> W::Output {
+    work.run()
 }
