@@ -16,11 +16,13 @@
 //! booked as the trapezoid of the elastic normal virials at the step's ends
 //! (`simulation/controls.rs`, `control_work`). Measured figures, and those of the bookings
 //! before, are in benches/RESULTS.md ("The ledger under pressure control"). From a steady state
-//! the tolerances are met. From rest the order is (1.99 against 2.03) but the residual
-//! fraction at dt/2 is 2.01 times the constant-volume run's, against the bound of 2: that test
-//! stays ignored with its figure. From rest the control's strain per step sits at its clamp of
-//! 1e-4 whatever dt is, and the controlled run dissipates an eighth of what the run at constant
-//! volume does (its residual is a quarter of that run's in energy).
+//! both tolerances are met. From rest the control's strain per step sits at its clamp of 1e-4
+//! whatever dt is, and the controlled run dissipates an eighth of what the run at constant
+//! volume does: the two residual fractions are of runs of different dissipation, and their ratio
+//! says nothing about the control's booking. From rest the test is therefore the order alone,
+//! and the controlled run's residual per unit of its own dissipation at dt = t_c/50 at most
+//! 1e-3, the fraction that chose that dt (docs/physics.md §5). The order is met, the fraction
+//! not: that test stays ignored with its figure (benches/RESULTS.md).
 
 use granular_sim::presets::Preset;
 use granular_sim::protocol::prepare::prepare;
@@ -58,9 +60,9 @@ fn residual_fraction(controlled: bool, halving: u32) -> f64 {
     sim.residual_fraction().abs()
 }
 
-/// The tolerances above, on residual fractions at dt and dt/2 at constant volume and under
-/// control.
-fn judge(free: [f64; 2], controlled: [f64; 2]) {
+/// The first tolerance above: the controlled run's order at least the constant-volume run's less
+/// 0.25 (residual fractions at dt and dt/2).
+fn judge_order(free: [f64; 2], controlled: [f64; 2]) {
     let order = |r: [f64; 2]| (r[0] / r[1]).log2();
     println!(
         "order at constant volume {:.2}, under control {:.2}",
@@ -73,6 +75,11 @@ fn judge(free: [f64; 2], controlled: [f64; 2]) {
         order(controlled),
         order(free)
     );
+}
+
+/// Both tolerances above.
+fn judge(free: [f64; 2], controlled: [f64; 2]) {
+    judge_order(free, controlled);
     assert!(
         controlled[1] <= 2.0 * free[1],
         "residual fraction at dt/2 under control {:.3e}, at constant volume {:.3e}",
@@ -81,12 +88,19 @@ fn judge(free: [f64; 2], controlled: [f64; 2]) {
     );
 }
 
+/// From rest: the order alone, and the controlled run's residual fraction at dt = t_c/50 at most
+/// 1e-3 (see the module's doc).
 #[test]
-#[ignore = "not met: from rest the residual fraction at dt/2 is 2.01x the constant-volume run's (bound 2x); the order is met (1.99 against 2.03)"]
-fn pressure_control_books_its_work_at_the_integrators_order() {
+#[ignore = "not met: from rest the residual under control at dt = t_c/50 is 1.49e-3 of its dissipation (bound 1e-3); the order is met (1.98 against 2.06)"]
+fn pressure_control_from_rest_books_its_work_at_the_integrators_order() {
     let free = [residual_fraction(false, 0), residual_fraction(false, 1)];
     let controlled = [residual_fraction(true, 0), residual_fraction(true, 1)];
-    judge(free, controlled);
+    judge_order(free, controlled);
+    assert!(
+        controlled[0] <= 1e-3,
+        "residual fraction under control at dt = t_c/50: {:.3e}",
+        controlled[0]
+    );
 }
 
 /// The same comparison from a steady state: the packing first sheared under control over strain

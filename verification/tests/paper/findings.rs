@@ -113,7 +113,8 @@ fn finding_2_mu_rises_with_i() {
 /// the intervals apart. The fit's own interval from 3 points (one degree of freedom) reflects
 /// their scatter about the line, not the realisation, so whether -1 and -2 lie inside the
 /// intervals is reported, not asserted (an earlier bound, the low exponent within 0.15 of -1,
-/// had no source and is gone); the paper-scale verdict is `paper_scale::findings_3_and_4`.
+/// had no source and is gone); the paper-scale verdict (the committed run's, a regression check)
+/// is `paper_scale::committed_run_keeps_findings_3_and_4_verdicts`.
 #[test]
 fn finding_3_z_phi_over_i_exponents() {
     let v = f3::check(data()).unwrap();
@@ -160,7 +161,8 @@ fn finding_5_sliding_dominates_at_low_i() {
 /// (errors 0.014-0.034); asserted: the shift averaged over the sweep above two of its standard
 /// errors (one-sided, 97.7% where the shift is exactly two errors; the points' block errors
 /// combined as independent), and slopes `d mu / d ln I` of the same sign. Three errors at
-/// every I is reported; at the paper's size it is `paper_scale::finding_6`.
+/// every I is reported; at the paper's size it is
+/// `paper_scale::committed_run_keeps_finding_6_verdicts`.
 #[test]
 fn finding_6_ds3_above_ds1() {
     let v = f6::check(data()).unwrap();
@@ -184,7 +186,8 @@ fn finding_6_ds3_above_ds1() {
 /// windows, since neighbouring windows are correlated); beta rises and decays (Eq. 10 with a
 /// positive peak inside the record). Reported, not asserted: mu_t over the second half of the
 /// record below the scatter of Eq. 7 itself, a bound the suite's 800 grains make wide enough to
-/// hold by noise alone; at 10,000 grains it does not hold (`paper_scale::finding_7`). (In the
+/// hold by noise alone; at 10,000 grains it does not hold
+/// (`paper_scale::committed_run_keeps_finding_7_verdicts`). (In the
 /// first windows mu_t is large at any size: the step's shock raises the layer's pressure many
 /// times over, as REPRODUCTION.md gives it, and the monotonic Eq. 11 cannot follow the stored
 /// energy's rise and fall.)

@@ -8,6 +8,9 @@
 //! check, or to the data, that alters a verdict at the paper's size fails here, and every claim
 //! the suite asserts at its own size must hold at the paper's too. The errors are block errors
 //! (one packing a sweep: the run has no replicas).
+//!
+//! These are regression checks of committed data, not evidence: each asserts the verdict the
+//! committed run gave, and the names say so (`committed_run_keeps_...`).
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -54,7 +57,7 @@ fn verdicts(finding: u8, claims: &[Claim], expected: &[bool]) {
 /// Eq. 5 agrees with Eq. 7 at every point (none outside three block errors; each set's mean
 /// difference within 0.01 and three errors); the kinetic stress matters at the highest I only.
 #[test]
-fn finding_1() {
+fn committed_run_keeps_finding_1_verdicts() {
     let v = f1::check(data()).unwrap();
     assert_eq!(v.outside, 0);
     for m in &v.means {
@@ -68,7 +71,7 @@ fn finding_1() {
 
 /// mu rises with I for every set, the slope's 95% interval above zero.
 #[test]
-fn finding_2() {
+fn committed_run_keeps_finding_2_verdicts() {
     verdicts(2, &f2::check(data()).unwrap().claims(), &[true]);
 }
 
@@ -77,7 +80,7 @@ fn finding_2() {
 /// as I^2, `Gamma_n` faster); `Gamma_n` faster than `Gamma_s`. The exponents are printed and
 /// stand in the run's README.
 #[test]
-fn findings_3_and_4() {
+fn committed_run_keeps_findings_3_and_4_verdicts() {
     let v3 = f3::check(data()).unwrap();
     println!(
         "low {:.3} [{:.3}, {:.3}], high {:.3} [{:.3}, {:.3}]",
@@ -99,7 +102,7 @@ fn findings_3_and_4() {
 /// Sliding dominates at low I and the viscous share grows; DS2 never crosses; DS1 and DS3 cross
 /// below the paper's 0.62 and 0.55, each interval wholly below the paper's value.
 #[test]
-fn finding_5() {
+fn committed_run_keeps_finding_5_verdicts() {
     let v = f5::check(data()).unwrap();
     verdicts(5, &v.claims(), &[true]);
     for (set, paper) in v.sets.iter().zip([Some(0.62), None, Some(0.55)]) {
@@ -118,7 +121,7 @@ fn finding_5() {
 /// DS3 above DS1 by more than three block errors at every I and on average; both slopes
 /// positive.
 #[test]
-fn finding_6() {
+fn committed_run_keeps_finding_6_verdicts() {
     let v = f6::check(data()).unwrap();
     println!("mean shift {:+.4} +- {:.4}", v.mean.mean, v.mean.error);
     verdicts(6, &v.claims(), &[true, true, true]);
@@ -128,7 +131,7 @@ fn finding_6() {
 /// the second half of the record is not below Eq. 7's own window scatter, which shrinks with
 /// the layer's grains.
 #[test]
-fn finding_7() {
+fn committed_run_keeps_finding_7_verdicts() {
     let v = f7::check(data()).unwrap();
     println!(
         "late |mu_t| {:.4}, Eq. 7 scatter {:.4}",
@@ -165,7 +168,7 @@ fn overlap(a: (f64, f64), b: (f64, f64)) -> bool {
 /// have overlapping 95% intervals. The findings the paper's size does not reproduce (3's high
 /// exponent, 4, 5's crossovers) are not effects of size.
 #[test]
-fn size_does_not_move_the_findings() {
+fn committed_size_series_keeps_the_findings_unmoved() {
     for preset in ["ds1", "ds2", "ds3"] {
         let rows: Vec<SeriesRow> = [500, 2000, 10000]
             .iter()
@@ -209,7 +212,7 @@ fn size_does_not_move_the_findings() {
 /// 4000), and only with `gamma_n` = 500 does its interval admit the paper's 0.62; DS3 with
 /// `gamma_n` = 500 still crosses far below the paper's 0.55.
 #[test]
-fn damping_moves_the_crossover() {
+fn committed_damping_series_keeps_the_crossover_moving() {
     let crossover = |label: &str| {
         series_row(label)
             .crossover
@@ -240,7 +243,7 @@ fn damping_moves_the_crossover() {
 /// Eq. 5 - Eq. 7 is smaller (rho's interval below 1): judged by block errors, finding 1 is
 /// conservative. The ratios are printed and stand in that folder's README.
 #[test]
-fn block_errors_against_replicas() {
+fn committed_replicas_keep_the_block_errors_verdict() {
     use verification::replicas::{QUANTITIES, quantity_ratio};
     let folder = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("results/replicas/checkpoints");
     let mut plan = Plan::quick();
