@@ -325,14 +325,22 @@ fn run_option_errors_name_the_problem() {
 }
 
 /// `granular bench` times steady shear and reports the documented keys, without the ledger
-/// unless `--ledger on` (the same state then steps to the same mu, P and Z, to the bit);
+/// unless `--ledger on` (the same state then steps to the same mu, P and Z, to the bit), and the
+/// build its loops ran in: x86-64-v3 where the CPU has it, portable under `GRANULAR_PORTABLE=1`
+/// (the same mu, P and Z, to the bit);
 /// `export-lammps` writes a LAMMPS data file with every grain and an input with the preset's
 /// pair style.
 #[test]
 fn bench_and_export_lammps() {
     let state = std::env::temp_dir().join(format!("granular-bench-{}.json", std::process::id()));
-    let bench = |extra: &[&str]| {
-        let output = granular()
+    let bench_in = |extra: &[&str], portable: bool| {
+        let mut command = granular();
+        if portable {
+            command.env("GRANULAR_PORTABLE", "1");
+        } else {
+            command.env_remove("GRANULAR_PORTABLE");
+        }
+        let output = command
             .args([
                 "bench",
                 "--particles",
@@ -348,13 +356,38 @@ fn bench_and_export_lammps() {
             .unwrap();
         json_of(&output)
     };
+    let bench = |extra: &[&str]| bench_in(extra, false);
     let value = bench(&[]);
     let booked = bench(&["--ledger", "on"]);
+    let portable = bench_in(&[], true);
     std::fs::remove_file(&state).ok();
     assert_eq!(value["ledger"], false);
     assert_eq!(booked["ledger"], true);
     for key in ["mu", "pressure", "coordination", "neighbor_builds"] {
         assert_eq!(value[key], booked[key], "{key}");
+    }
+    // The features the wide build is compiled for (granular-sim's simulation/wide.rs).
+    #[cfg(target_arch = "x86_64")]
+    let wide = std::is_x86_feature_detected!("avx")
+        && std::is_x86_feature_detected!("avx2")
+        && std::is_x86_feature_detected!("fma")
+        && std::is_x86_feature_detected!("bmi1")
+        && std::is_x86_feature_detected!("bmi2")
+        && std::is_x86_feature_detected!("lzcnt")
+        && std::is_x86_feature_detected!("popcnt");
+    #[cfg(not(target_arch = "x86_64"))]
+    let wide = false;
+    let expected = if wide { "x86-64-v3" } else { "portable" };
+    assert_eq!(value["pair_loop"], expected);
+    assert_eq!(portable["pair_loop"], "portable");
+    for key in [
+        "mu",
+        "mu_contact",
+        "pressure",
+        "coordination",
+        "neighbor_builds",
+    ] {
+        assert_eq!(value[key], portable[key], "{key}");
     }
     for key in [
         "particle_steps_per_second",
