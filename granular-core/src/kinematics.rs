@@ -177,9 +177,11 @@ impl ContactKinematics {
         // One division for the normal, none for the effective mass and radius.
         let normal = branch * (1.0 / distance);
         let overlap = i.radius + j.radius - distance;
-        // A NaN distance or overlap fails both comparisons.
-        let admissible =
-            (distance > 0.0) & (overlap <= MAX_OVERLAP_FRACTION * i.radius.min(j.radius));
+        // A NaN distance or overlap fails the comparisons; an infinite distance gives an
+        // overlap of minus infinity, refused as not finite (`check`).
+        let admissible = (distance > 0.0)
+            & (overlap > f64::NEG_INFINITY)
+            & (overlap <= MAX_OVERLAP_FRACTION * i.radius.min(j.radius));
         let mut kinematics = Self {
             normal,
             branch,

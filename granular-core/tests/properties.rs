@@ -491,11 +491,12 @@ proptest! {
 }
 
 /// A body for the pair-constants test: finite or infinite mass (a wall grain), any of the
-/// radii, at any position (coincident centres and deep overlaps included).
+/// radii, at any position (coincident centres, deep overlaps and infinite or NaN coordinates,
+/// which `between_finite` refuses, included).
 fn any_body() -> impl Strategy<Value = Body> {
     (
         vector(1.5),
-        prop_oneof![Just(0.0), Just(1.0), 0.3..0.7f64],
+        prop_oneof![8 => 0.3..0.7f64, 1 => Just(0.0), 1 => Just(1.0), 1 => Just(f64::INFINITY)],
         0.3..0.7f64,
         prop_oneof![3 => 0.1..2.0f64, 1 => Just(f64::INFINITY)],
         vector(1.0),
@@ -513,13 +514,21 @@ fn any_body() -> impl Strategy<Value = Body> {
 proptest! {
     /// The pair's constants, computed once (`PairConstants::of`), give `between_finite`'s
     /// kinematics to the bit (`between_known`), and its admissibility flag is false exactly
-    /// where `between_finite` refuses the contact (coincident centres, too deep an overlap).
+    /// where `between_finite` refuses the contact (coincident centres, a non-finite or too deep
+    /// an overlap, as its contract states them).
     #[test]
     fn the_kinematics_from_the_pair_constants_are_between_finite_to_the_bit(i in any_body(), j in any_body()) {
         prop_assume!(i.mass.is_finite() || j.mass.is_finite());
         let dt = 1e-4;
         let constants = PairConstants::of(&i, &j);
         let (known, admissible) = ContactKinematics::between_known(&i, &j, dt, &constants);
+        // The refusal as `between_finite`'s contract states it, written apart from its code.
+        let distance = (i.position - j.position).norm();
+        let overlap = i.radius + j.radius - distance;
+        let refused = distance.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+            || !overlap.is_finite()
+            || overlap > granular_core::MAX_OVERLAP_FRACTION * i.radius.min(j.radius);
+        prop_assert_eq!(admissible, !refused, "distance {}, overlap {}", distance, overlap);
         match ContactKinematics::between_finite(&i, &j, dt) {
             Ok(k) => {
                 prop_assert!(admissible);
@@ -529,7 +538,9 @@ proptest! {
             }
             Err(e) => {
                 prop_assert!(!admissible, "{e} but admissible");
-                prop_assert_eq!(ContactKinematics::check(&i, &j, &known), Err(e));
+                // As text: a NaN distance compares unequal to itself.
+                let recheck = ContactKinematics::check(&i, &j, &known);
+                prop_assert_eq!(format!("{recheck:?}"), format!("{:?}", Err::<(), _>(e)));
             }
         }
     }

@@ -95,8 +95,8 @@ pub struct Simulation {
     /// Each pair's constants, for the neighbour list's build.
     #[serde(skip)]
     pair_constants: PairTable,
-    /// Whether the pair loop runs in its wide build where the CPU has it (`simulation/wide.rs`;
-    /// the same bits as the portable one).
+    /// Whether the step's hot loops (the pair loop, the passes over the grains) run in their
+    /// wide build where the CPU has it (`simulation/wide.rs`; the same bits as the portable one).
     #[serde(skip, default = "on")]
     wide_registers: bool,
     /// Per-part buffers of the parallel force scatter.
@@ -358,14 +358,15 @@ impl Simulation {
         }
     }
 
-    /// Run the pair loop in its wide build (x86-64-v3) where the CPU has it (`on`, the default),
-    /// or in its portable build: the same bits either way. `GRANULAR_PORTABLE=1` in the
+    /// Run the step's hot loops (the pair loop, the passes over the grains) in their wide build
+    /// (x86-64-v3) where the CPU has it (`on`, the default), or in their portable build: the same
+    /// bits either way. `GRANULAR_PORTABLE=1` in the
     /// environment keeps every simulation portable.
     pub fn set_wide_registers(&mut self, on: bool) {
         self.wide_registers = on;
     }
 
-    /// The build the pair loop runs in: `"x86-64-v3"` or `"portable"`.
+    /// The build the step's hot loops run in: `"x86-64-v3"` or `"portable"`.
     pub fn pair_loop_build(&self) -> &'static str {
         wide::build_name(self.wide_registers)
     }

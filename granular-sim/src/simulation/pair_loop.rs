@@ -424,8 +424,13 @@ pub(super) fn evaluate_part<N: Normal, D: Damping, T: Tangential>(
                 part.add(start + offset, own_from, term);
             }
         }
-        if refused {
-            part.error = first_refused(pairs, codes, packed, images, &touching[..in_overlap]);
+        // The block's contacts one by one where the block check refused one (none refused
+        // there: the block stands, as every contact in it was admissible).
+        if refused
+            && let Some(refusal) =
+                first_refused(pairs, codes, packed, images, &touching[..in_overlap])
+        {
+            part.error = Some(refusal);
             return;
         }
     }

@@ -38,7 +38,7 @@ fn detected() -> bool {
     false
 }
 
-/// The name of the build the pair loop runs in here (`x86-64-v3` or `portable`), as `granular
+/// The name of the build the loops run in here (`x86-64-v3` or `portable`), as `granular
 /// bench` reports it.
 pub(super) fn build_name(wide: bool) -> &'static str {
     if wide && available() {

@@ -17,8 +17,8 @@
 //! (`simulation/controls.rs`, `control_work`). Measured figures, and those of the bookings
 //! before, are in benches/RESULTS.md ("The ledger under pressure control"). From a steady state
 //! both tolerances are met. From rest the control's strain per step sits at its clamp of 1e-4
-//! whatever dt is, and the controlled run dissipates an eighth of what the run at constant
-//! volume does: the two residual fractions are of runs of different dissipation, and their ratio
+//! whatever dt is, and the controlled run dissipates far less than the run at constant volume
+//! (benches/RESULTS.md): the two residual fractions are of runs of different dissipation, and their ratio
 //! says nothing about the control's booking. From rest the test is therefore the order alone,
 //! and the controlled run's residual per unit of its own dissipation at dt = t_c/50 at most
 //! 1e-3, the fraction that chose that dt (docs/physics.md §5). The order is met, the fraction
