@@ -68,6 +68,7 @@ impl Body {
     }
 
     /// Velocity of the material point at `lever` from the centre: `v + omega x lever`.
+    #[inline(always)]
     pub fn point_velocity(&self, lever: &Vector) -> Vector {
         self.velocity + self.angular_velocity.cross(lever)
     }
@@ -273,6 +274,7 @@ impl ContactKinematics {
     }
 
     /// Normal and tangential relative velocity of the contact points of i and j.
+    #[inline(always)]
     fn relative_velocity(&self, i: &Body, j: &Body) -> (f64, Vector) {
         let n = self.normal;
         let at_i = i.point_velocity(&(-n * self.lever_i));

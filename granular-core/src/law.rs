@@ -175,8 +175,10 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         self.evaluate_booked(kinematics, history, &mut Unbooked)
     }
 
-    /// [`ContactLaw::evaluate`], booking the channels into `ledger`.
-    #[inline]
+    /// [`ContactLaw::evaluate`], booking the channels into `ledger`. Always inlined: a caller's
+    /// loop keeps the kinematics, the history and the ledger in registers (measured: called, it
+    /// and its struct copies were a third of the LAMMPS plugin's booked pass).
+    #[inline(always)]
     pub fn evaluate_booked<B: Bookkeeping>(
         &self,
         kinematics: &ContactKinematics,
@@ -215,6 +217,7 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
     /// The spring energy a history holds, all of it lost when a contact ends at an exact event
     /// (force zero) and its history is dropped (book it into
     /// [`crate::EnergyLedger::history_discarded`]).
+    #[inline]
     pub fn release(&self, history: &T::History) -> f64 {
         self.tangential.stored_energy(history)
     }

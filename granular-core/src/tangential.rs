@@ -350,6 +350,7 @@ impl TangentialModel for HistorySpring {
         LaneVector::select(sliding, &truncated, &force)
     }
 
+    #[inline]
     fn stored_energy(&self, history: &SpringHistory) -> f64 {
         0.5 * history.scale * self.stiffness * history.displacement.norm_squared()
     }

@@ -97,6 +97,70 @@ int32_t granular_contacts_evaluate(const granular_law *law, size_t n, const gran
                                    const granular_body *j, double dt, double *const *history,
                                    int32_t book_ledger, granular_outcome *out);
 
+/* LAMMPS's per-atom arrays, as `atom` holds them: nall = nlocal + nghost atoms, the owned
+ * first; vectors 3 doubles an atom (atom->x[0], atom->v[0], ...). mask NULL: no atom frozen;
+ * otherwise an atom with mask & freeze_bit is frozen (infinite mass, as fix freeze). f and torque
+ * are added to. */
+typedef struct granular_atoms {
+    int32_t nlocal;
+    int32_t nall;
+    const double *x;
+    const double *v;
+    const double *omega;
+    const double *radius;
+    const double *rmass;
+    const int32_t *mask;
+    int32_t freeze_bit;
+    double *f;
+    double *torque;
+} granular_atoms;
+
+/* A LAMMPS half neighbour list (list->inum, ilist, numneigh, firstneigh and NEIGHMASK) with
+ * fix neigh/history's touch flags and histories (firstflag, firstvalue:
+ * granular_law_history_doubles doubles a pair). numneigh, firstneigh, firsttouch and firstvalue
+ * are indexed by owned atom. */
+typedef struct granular_neighbours {
+    int32_t inum;
+    const int32_t *ilist;
+    const int32_t *numneigh;
+    const int32_t *const *firstneigh;
+    int32_t neighmask;
+    int32_t *const *firsttouch;
+    double *const *firstvalue;
+} granular_neighbours;
+
+/* What granular_lammps_compute adds up over its contacts, a pair across ranks (newton off, a
+ * ghost neighbour) counted half: the ledger's energies of this step and the elastic energy
+ * stored after it (book_ledger != 0; otherwise 0), and the virial sum_pairs del_a F_b in
+ * ev_tally_xyz's order xx, yy, zz, xy, xz, yz (virial != 0; otherwise 0). */
+typedef struct granular_sums {
+    double normal_viscous;
+    double tangential_viscous;
+    double coulomb_sliding;
+    double history_projection;
+    double history_discarded;
+    double stiffness_change;
+    double elastic;
+    double virial[6];
+} granular_sums;
+
+/* One force pass of a LAMMPS pair style on LAMMPS's own arrays: every pair of the half list
+ * tested as gran/hertz/history tests it (in contact when rsq < (R_i + R_j)^2; a pair apart has
+ * its touch flag and history zeroed, booking the spring energy released when it had touched),
+ * every contact evaluated in its history slot, its force and torques added to atom i and, with
+ * newton_pair or an owned j, to atom j; each contact bit for bit what
+ * granular_contact_evaluate gives it. dt == 0 is the setup pass (as granular_contact_evaluate).
+ * book_ledger == 0 computes forces only: no ledger arithmetic. The atoms are checked first
+ * (finite state, positive radii, positive or frozen masses): a refusal names the atom and
+ * nothing is written. A contact the law refuses (coincident centres, too deep an overlap, two
+ * frozen atoms) adds nothing and keeps its history; the rest are evaluated and the status names
+ * the first such pair. Forces, torques and sums are checked after the pass: a non-finite one
+ * (a history or state out of f64's range) is refused naming the atom; the call's results are
+ * then not to be used. On an error *sums is zero. */
+int32_t granular_lammps_compute(const granular_law *law, const granular_atoms *atoms,
+                                const granular_neighbours *list, double dt, int32_t newton_pair,
+                                int32_t book_ledger, int32_t virial, granular_sums *sums);
+
 /* The message of this thread's last error: copies at most len - 1 bytes and a NUL into buffer
  * (when buffer is not NULL) and returns the message's full length. */
 size_t granular_last_error(char *buffer, size_t len);

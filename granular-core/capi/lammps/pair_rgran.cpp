@@ -19,7 +19,8 @@
 using namespace LAMMPS_NS;
 
 PairRGran::PairRGran(LAMMPS *lmp, int normal) :
-    PairGranHookeHistory(lmp), normal_model(normal), law(nullptr), book_ledger(1), pending(0)
+    PairGranHookeHistory(lmp), normal_model(normal), law(nullptr), book_ledger(1), batch_entry(0),
+    pending(0)
 {
   // Our history: the spring xi (3 doubles, antisymmetric in i, j) and its force scale (1,
   // symmetric). Set before init_style creates fix neigh/history with size_history values.
@@ -57,18 +58,32 @@ void PairRGran::make_law()
     error->all(FLERR, "granular law needs a history size the pair style does not hold");
 }
 
-// gran/hertz/history's arguments, then optionally `ledger yes|no`.
+// gran/hertz/history's arguments, then optionally `ledger yes|no` and `entry native|batch`, in
+// either order.
 void PairRGran::settings(int narg, char **arg)
 {
   book_ledger = 1;
-  if (narg >= 2 && strcmp(arg[narg - 2], "ledger") == 0) {
-    const std::string value = arg[narg - 1];
-    if (value == "yes")
-      book_ledger = 1;
-    else if (value == "no")
-      book_ledger = 0;
-    else
-      error->all(FLERR, "Illegal pair_style rgran ledger value " + value + " (yes or no)");
+  batch_entry = 0;
+  while (narg >= 2) {
+    const std::string key = arg[narg - 2], value = arg[narg - 1];
+    if (key == "ledger") {
+      if (value == "yes")
+        book_ledger = 1;
+      else if (value == "no")
+        book_ledger = 0;
+      else
+        error->all(FLERR, "Illegal pair_style rgran ledger value " + value + " (yes or no)");
+    } else if (key == "entry") {
+      if (value == "native")
+        batch_entry = 0;
+      else if (value == "batch")
+        batch_entry = 1;
+      else
+        error->all(FLERR,
+                   "Illegal pair_style rgran entry value " + value + " (native or batch)");
+    } else {
+      break;
+    }
     narg -= 2;
   }
   PairGranHookeHistory::settings(narg, arg);
@@ -126,7 +141,75 @@ void PairRGran::compute(int eflag, int vflag)
   // The setup pass advances no time: the held springs are not advanced (shearupdate = 0 in
   // gran/hooke/history), which the C ABI does for dt = 0.
   const double step = update->setupflag ? 0.0 : dt;
+  // Per-atom energies or virials are tallied contact by contact, on the batch entry.
+  if (batch_entry || eflag_atom || vflag_atom || cvflag_atom)
+    compute_batches(step);
+  else
+    compute_native(step);
+}
 
+// One call of granular_lammps_compute on LAMMPS's arrays: it walks the list, tests the pairs,
+// evaluates the contacts and adds their forces in place; only the sums come back.
+void PairRGran::compute_native(double step)
+{
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  granular_atoms atoms;
+  atoms.nlocal = nlocal;
+  atoms.nall = nall;
+  atoms.x = nall ? atom->x[0] : nullptr;
+  atoms.v = nall ? atom->v[0] : nullptr;
+  atoms.omega = nall ? atom->omega[0] : nullptr;
+  atoms.radius = atom->radius;
+  atoms.rmass = atom->rmass;
+  atoms.mask = atom->mask;
+  atoms.freeze_bit = freeze_group_bit;
+  atoms.f = nall ? atom->f[0] : nullptr;
+  atoms.torque = nall ? atom->torque[0] : nullptr;
+
+  granular_neighbours neighbours;
+  neighbours.inum = list->inum;
+  neighbours.ilist = list->ilist;
+  neighbours.numneigh = list->numneigh;
+  neighbours.firstneigh = list->firstneigh;
+  neighbours.neighmask = NEIGHMASK;
+  neighbours.firsttouch = fix_history->firstflag;
+  neighbours.firstvalue = fix_history->firstvalue;
+
+  granular_sums sums;
+  const int status = granular_lammps_compute(law, &atoms, &neighbours, step, force->newton_pair,
+                                             book_ledger, vflag_global, &sums);
+  if (status != GRANULAR_OK) fail(status);
+
+  double ledger[LEDGER_CHANNELS] = {0.0};
+  ledger[LEDGER_NORMAL_VISCOUS] = sums.normal_viscous;
+  ledger[LEDGER_TANGENTIAL_VISCOUS] = sums.tangential_viscous;
+  ledger[LEDGER_COULOMB_SLIDING] = sums.coulomb_sliding;
+  ledger[LEDGER_HISTORY_PROJECTION] = sums.history_projection;
+  ledger[LEDGER_HISTORY_DISCARDED] = sums.history_discarded;
+  ledger[LEDGER_STIFFNESS_WORK] = sums.stiffness_change;
+  ledger[LEDGER_ELASTIC] = sums.elastic;
+  add_ledger(ledger);
+  if (eflag_global) eng_vdwl += sums.elastic;
+  if (vflag_global)
+    for (int k = 0; k < 6; k++) virial[k] += sums.virial[k];
+}
+
+// This pass's channels into pvector: energies summed, the elastic energy as it is now.
+void PairRGran::add_ledger(const double *ledger)
+{
+  for (int m = LEDGER_NORMAL_VISCOUS; m <= LEDGER_STIFFNESS_WORK; m++) pvector[m] += ledger[m];
+  pvector[LEDGER_DISSIPATION] += ledger[LEDGER_NORMAL_VISCOUS] +
+      ledger[LEDGER_TANGENTIAL_VISCOUS] + ledger[LEDGER_COULOMB_SLIDING] +
+      ledger[LEDGER_HISTORY_PROJECTION] + ledger[LEDGER_HISTORY_DISCARDED] -
+      ledger[LEDGER_STIFFNESS_WORK];
+  pvector[LEDGER_ELASTIC] = ledger[LEDGER_ELASTIC];
+}
+
+// The contacts gathered into batches of granular_contacts_evaluate, their forces added and
+// tallied here one by one (per-atom energies and virials need that).
+void PairRGran::compute_batches(double step)
+{
   double **x = atom->x;
   double **v = atom->v;
   double **omega = atom->omega;
@@ -199,13 +282,7 @@ void PairRGran::compute(int eflag, int vflag)
     }
   }
   flush(step, ledger, evflag);
-
-  for (int m = LEDGER_NORMAL_VISCOUS; m <= LEDGER_STIFFNESS_WORK; m++) pvector[m] += ledger[m];
-  pvector[LEDGER_DISSIPATION] += ledger[LEDGER_NORMAL_VISCOUS] +
-      ledger[LEDGER_TANGENTIAL_VISCOUS] + ledger[LEDGER_COULOMB_SLIDING] +
-      ledger[LEDGER_HISTORY_PROJECTION] + ledger[LEDGER_HISTORY_DISCARDED] -
-      ledger[LEDGER_STIFFNESS_WORK];
-  pvector[LEDGER_ELASTIC] = ledger[LEDGER_ELASTIC];
+  add_ledger(ledger);
 }
 
 // Evaluate the gathered batch and add its forces, torques and ledger in pair order.

@@ -11,9 +11,15 @@
  *
  * A last keyword pair `ledger no` (after gran/hertz/history's own arguments) computes forces
  * only, as gran/hertz/history does: no ledger channel is booked (c_ledger stays 0, the pair
- * energy too), and the contacts in overlap are evaluated several at a time in SIMD lanes.
- * `ledger yes` is the default. Contacts are handed to granular in batches
- * (granular_contacts_evaluate), and their forces added in pair order. */
+ * energy too). `ledger yes` is the default.
+ *
+ * A force pass is one call of granular_lammps_compute on LAMMPS's own arrays and neighbour
+ * list: granular walks the rows, tests the pairs as gran/hertz/history does, and adds the forces
+ * in place, in pair order. A pass that tallies per-atom energies or virials (compute
+ * stress/atom, pe/atom) gathers the contacts into batches of granular_contacts_evaluate instead
+ * (the contacts in overlap several at a time in SIMD lanes with `ledger no`) and tallies them one
+ * by one; `entry batch` (after the other arguments, before or after `ledger`) makes every pass do
+ * so. Both give each contact the same bits. */
 #ifndef LMP_PAIR_RGRAN_H
 #define LMP_PAIR_RGRAN_H
 
@@ -54,7 +60,11 @@ class PairRGran : public PairGranHookeHistory {
   int normal_model;
   granular_law *law;
   int book_ledger;
+  int batch_entry;    // `entry batch`: every pass through granular_contacts_evaluate
   void make_law();
+  void compute_native(double step);
+  void compute_batches(double step);
+  void add_ledger(const double *ledger);
   void fail(int status);
 
   // The batch being gathered: bodies, history slots and what the scatter needs of each pair.

@@ -1,8 +1,9 @@
 //! C ABI over granular-core (`include/granular.h`): create a LAMMPS-family contact law with the
 //! same validation as the Rust API, evaluate one contact into forces, torques, the updated
-//! history and the ledger, or many contacts in one call ([`evaluate_many`], forces-only ones in
-//! SIMD lanes). Errors are status codes with a thread-local message; panics are caught at the
-//! boundary and reported as [`GRANULAR_PANIC`].
+//! history and the ledger, many contacts in one call ([`evaluate_many`], forces-only ones in
+//! SIMD lanes), or a whole force pass on LAMMPS's own arrays and neighbour list ([`compute`],
+//! the entry the LAMMPS plugin uses). Errors are status codes with a thread-local message;
+//! panics are caught at the boundary and reported as [`GRANULAR_PANIC`].
 
 use granular_core::{
     Attraction, Body, ContactForces, ContactKinematics, ContactLaw, ContactLedger, Hertz,
@@ -11,7 +12,9 @@ use granular_core::{
 };
 
 mod batch;
+mod lammps;
 pub use batch::evaluate_many;
+pub use lammps::{Atoms, GranularSums, Pass, Row, compute};
 use std::cell::RefCell;
 use std::ffi::c_char;
 
@@ -581,6 +584,219 @@ pub unsafe extern "C" fn granular_contacts_evaluate(
             unsafe { slot.cast::<[f64; HISTORY_DOUBLES]>().write_unaligned(*h) };
         }
         evaluated
+    })
+}
+
+/// LAMMPS's per-atom arrays as C hands them (`granular.h`): vectors as 3 doubles an atom
+/// (`atom->x[0]`), `nall` atoms, the `nlocal` owned ones first.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct GranularAtoms {
+    /// Owned atoms.
+    pub nlocal: i32,
+    /// Owned and ghost atoms.
+    pub nall: i32,
+    /// Positions.
+    pub x: *const f64,
+    /// Velocities.
+    pub v: *const f64,
+    /// Angular velocities.
+    pub omega: *const f64,
+    /// Radii.
+    pub radius: *const f64,
+    /// Masses.
+    pub rmass: *const f64,
+    /// Group masks (null: no atom frozen).
+    pub mask: *const i32,
+    /// The frozen group's bit (`mask[k] & freeze_bit`: infinite mass).
+    pub freeze_bit: i32,
+    /// Forces, added to.
+    pub f: *mut f64,
+    /// Torques, added to.
+    pub torque: *mut f64,
+}
+
+/// A LAMMPS half neighbour list with `fix neigh/history`'s arrays (`granular.h`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct GranularNeighbours {
+    /// Rows.
+    pub inum: i32,
+    /// The owned atom of each row.
+    pub ilist: *const i32,
+    /// Neighbours of atom i.
+    pub numneigh: *const i32,
+    /// Neighbour indices of atom i (special bits masked off with `neighmask`).
+    pub firstneigh: *const *const i32,
+    /// LAMMPS's `NEIGHMASK`.
+    pub neighmask: i32,
+    /// Touch flags of atom i's pairs.
+    pub firsttouch: *const *mut i32,
+    /// Histories of atom i's pairs, `granular_law_history_doubles` doubles each.
+    pub firstvalue: *const *mut f64,
+}
+
+/// A slice of `n` elements at `pointer`, refused by name when it is null.
+///
+/// # Safety
+/// A non-null `pointer` must be valid for `n` elements for the call.
+#[allow(unsafe_code)] // C ABI: the caller's arrays.
+unsafe fn array<'a, T>(pointer: *const T, n: usize, what: &str) -> Result<&'a [T], (i32, String)> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if pointer.is_null() {
+        return Err(null(what));
+    }
+    // SAFETY: non-null, and valid for n elements by the contract.
+    Ok(unsafe { std::slice::from_raw_parts(pointer, n) })
+}
+
+/// [`array`], writable.
+///
+/// # Safety
+/// As [`array`], and no other live reference into the elements.
+#[allow(unsafe_code)] // C ABI: the caller's arrays.
+unsafe fn array_mut<'a, T>(
+    pointer: *mut T,
+    n: usize,
+    what: &str,
+) -> Result<&'a mut [T], (i32, String)> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if pointer.is_null() {
+        return Err(null(what));
+    }
+    // SAFETY: non-null, valid for n elements and unaliased by the contract.
+    Ok(unsafe { std::slice::from_raw_parts_mut(pointer, n) })
+}
+
+/// See `granular.h`.
+///
+/// # Safety
+/// `law` a live law; `atoms` and `list` readable, their arrays valid for the lengths
+/// `granular.h` states, the written ones (forces, torques, touch flags, histories) not
+/// overlapping any other; `sums` writable.
+#[allow(unsafe_code)] // C ABI: reads and writes LAMMPS's arrays.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn granular_lammps_compute(
+    law: *const GranularLaw,
+    atoms: *const GranularAtoms,
+    list: *const GranularNeighbours,
+    dt: f64,
+    newton_pair: i32,
+    book_ledger: i32,
+    virial: i32,
+    sums: *mut GranularSums,
+) -> i32 {
+    guarded(|| {
+        // SAFETY: each pointer is checked for null; the contract makes them valid.
+        let law = unsafe { law.as_ref() }.ok_or_else(|| null("law"))?;
+        let a = unsafe { atoms.as_ref() }.ok_or_else(|| null("atoms"))?;
+        let list = unsafe { list.as_ref() }.ok_or_else(|| null("neighbour list"))?;
+        if sums.is_null() {
+            return Err(null("sums"));
+        }
+        let (Ok(nall), Ok(nlocal), Ok(inum)) = (
+            usize::try_from(a.nall),
+            usize::try_from(a.nlocal),
+            usize::try_from(list.inum),
+        ) else {
+            return Err((
+                GRANULAR_INVALID_STATE,
+                format!(
+                    "nall = {}, nlocal = {}, inum = {}: none may be negative",
+                    a.nall, a.nlocal, list.inum
+                ),
+            ));
+        };
+        // SAFETY: by the contract each array holds nall atoms (3 doubles each for vectors),
+        // and the written ones overlap nothing else.
+        let mut atoms = unsafe {
+            Atoms {
+                nlocal,
+                x: array(a.x.cast::<[f64; 3]>(), nall, "x")?,
+                v: array(a.v.cast::<[f64; 3]>(), nall, "v")?,
+                omega: array(a.omega.cast::<[f64; 3]>(), nall, "omega")?,
+                radius: array(a.radius, nall, "radius")?,
+                rmass: array(a.rmass, nall, "rmass")?,
+                mask: if a.mask.is_null() {
+                    &[]
+                } else {
+                    array(a.mask, nall, "mask")?
+                },
+                freeze_bit: a.freeze_bit,
+                f: array_mut(a.f.cast::<[f64; 3]>(), nall, "f")?,
+                torque: array_mut(a.torque.cast::<[f64; 3]>(), nall, "torque")?,
+            }
+        };
+        // SAFETY: ilist holds inum rows; numneigh, firstneigh, firsttouch and firstvalue are
+        // indexed by owned atoms (checked below to be under nlocal).
+        let (ilist, numneigh, firstneigh, firsttouch, firstvalue) = unsafe {
+            (
+                array(list.ilist, inum, "ilist")?,
+                array(list.numneigh, nlocal, "numneigh")?,
+                array(list.firstneigh, nlocal, "firstneigh")?,
+                array(list.firsttouch, nlocal, "firsttouch")?,
+                array(list.firstvalue, nlocal, "firstvalue")?,
+            )
+        };
+        let rows = ilist.iter().map(|&entry| {
+            let i = usize::try_from(entry)
+                .ok()
+                .filter(|&i| i < nlocal)
+                .ok_or_else(|| {
+                    (
+                        GRANULAR_INVALID_STATE,
+                        format!("ilist names atom {entry}, not one of the {nlocal} owned"),
+                    )
+                })?;
+            let n = usize::try_from(numneigh[i]).map_err(|_| {
+                (
+                    GRANULAR_INVALID_STATE,
+                    format!("numneigh[{i}] = {} is negative", numneigh[i]),
+                )
+            })?;
+            // SAFETY: row i's arrays hold numneigh[i] pairs by the contract; each row's touch
+            // flags and histories are its own (fix neigh/history's pages), and a row's slices
+            // live only while the walk visits it (one row at a time), so an atom listed twice
+            // is not aliased.
+            unsafe {
+                Ok(Row {
+                    i,
+                    neighbours: array(firstneigh[i], n, "firstneigh row")?,
+                    touch: array_mut(firsttouch[i], n, "firsttouch row")?,
+                    history: array_mut(
+                        firstvalue[i].cast::<[f64; HISTORY_DOUBLES]>(),
+                        n,
+                        "firstvalue row",
+                    )?,
+                })
+            }
+        });
+        let pass = Pass {
+            dt,
+            newton_pair: newton_pair != 0,
+            ledger: if book_ledger != 0 {
+                Ledger::Booked
+            } else {
+                Ledger::Unbooked
+            },
+            virial: virial != 0,
+            neighmask: list.neighmask,
+        };
+        let result = match law {
+            GranularLaw::Hooke(l) => compute(l, &mut atoms, rows, &pass),
+            GranularLaw::Hertz(l) => compute(l, &mut atoms, rows, &pass),
+        };
+        let (written, outcome) = match result {
+            Ok(s) => (s, Ok(())),
+            Err(e) => (GranularSums::default(), Err(e)),
+        };
+        // SAFETY: non-null and writable by the contract.
+        unsafe { *sums = written };
+        outcome
     })
 }
 

@@ -416,8 +416,8 @@ fn ledger_and_trajectory_equal_on_one_and_two_ranks() {
 /// kinetic part. The torque sum turns LAMMPS's virial x F_y into the y F_x the power needs
 /// (for spheres (r x F)_z = -(|r| / (R_i + R_j)) (T_i + T_j)_z, so the error is the overlap
 /// fraction, 1e-3, of a 0.6% term). LAMMPS's dashpot sees half-step velocities, so the residual
-/// is first order in dt: measured 6.1e-3, 2.9e-3, 1.4e-3 of D at dt, dt/2, dt/4 over the same
-/// strain (orders 1.05, 1.11). Asserted: under 1e-2 at dt and order in [0.8, 1.4].
+/// is first order in dt (figures in benches/RESULTS.md). Asserted: under 1e-2 at dt and order
+/// in [0.8, 1.4].
 #[test]
 fn ledger_closes_against_fix_deform_work() {
     let Some(lammps) = lammps() else { return };
@@ -463,5 +463,85 @@ fn ledger_closes_against_fix_deform_work() {
             (0.8..=1.4).contains(&order),
             "closure order {order:.2} (residuals {fractions:?})"
         );
+    }
+}
+
+/// The two ways a force pass crosses into granular give each contact the same bits: the native
+/// entry (one `granular_lammps_compute` a pass, the default) and `entry batch` (contacts
+/// gathered into `granular_contacts_evaluate`, forces-only ones in SIMD lanes), booking the
+/// ledger and not, over 200 steps of the sheared packing with histories built and released.
+/// The native run also dumps `compute stress/atom` every 50 steps, which sends those passes
+/// through the batch entry: mixing the two leaves the trajectory unchanged. Asserted: positions,
+/// velocities, forces and torques equal to the last bit at every frame, the ledger's channels too
+/// (each summed in pair order on both). The pair energy and the virial are tallied differently
+/// (LAMMPS's `ev_tally_xyz` adds half a pair twice under newton off, the native entry the pair
+/// once): each is bounded by the rounding of one sum over the contacts, 1e-13 of its largest
+/// value over the run.
+#[test]
+fn native_and_batch_entries_give_the_same_bits() {
+    let Some(lammps) = lammps() else { return };
+    let s = state();
+    for ledger in ["yes", "no"] {
+        let mut runs = Vec::new();
+        for entry in ["native", "batch"] {
+            let name = format!("entry-{entry}-ledger-{ledger}");
+            let per_atom = if entry == "native" {
+                "compute sa all stress/atom NULL pair\n\
+                 dump sa all custom 50 sa.dump id c_sa[1] c_sa[4]\n"
+            } else {
+                ""
+            };
+            let body = format!(
+                "compute ledger all pair rgran/hertz/history\n\
+                 thermo_style custom step c_ledger[1] c_ledger[2] c_ledger[3] c_ledger[4] \
+                 c_ledger[5] c_ledger[6] c_ledger[7] c_ledger[8] pe press pxy\n\
+                 thermo_modify format float %.17g norm no\nthermo 10\n{per_atom}\
+                 dump traj all custom 50 traj.{name}.dump id x y z vx vy vz fx fy fz \
+                 tqx tqy tqz\ndump_modify traj format float %.17g sort id\nrun 200\n"
+            );
+            let arguments = format!("{} ledger {ledger} entry {entry}", s.pair_arguments);
+            let log = run(
+                lammps,
+                &name,
+                &input(lammps, "rgran/hertz/history", &arguments, s.dt, &body),
+                1,
+            );
+            runs.push((
+                thermo(&log),
+                dump(&s.dir.join(format!("traj.{name}.dump")), 1),
+            ));
+        }
+        let ((thermo_n, traj_n), (thermo_b, traj_b)) = (&runs[0], &runs[1]);
+        assert_eq!(traj_n.len(), 5, "frames at steps 0, 50, ..., 200");
+        assert_eq!(
+            traj_n, traj_b,
+            "ledger {ledger}: the entries' trajectories differ"
+        );
+        assert_eq!(thermo_n.len(), 21);
+        for (step, a) in thermo_n {
+            assert_eq!(
+                a[..8],
+                thermo_b[step][..8],
+                "ledger {ledger}, step {step}: channels"
+            );
+        }
+        // pe, press, pxy: each against its largest value over the run.
+        for column in 8..11 {
+            let scale = thermo_n
+                .values()
+                .fold(0.0_f64, |m, r| m.max(r[column].abs()));
+            for (step, a) in thermo_n {
+                let (x, y) = (a[column], thermo_b[step][column]);
+                assert!(
+                    (x - y).abs() <= 1e-13 * scale,
+                    "ledger {ledger}, step {step}, column {column}: {x} against {y}"
+                );
+            }
+        }
+        if ledger == "yes" {
+            let last = thermo_n.values().last().unwrap();
+            assert!(last[6] > 0.0, "the run dissipates: {last:?}");
+        }
+        eprintln!("ledger {ledger}: trajectories and ledgers bit-equal over 200 steps");
     }
 }
