@@ -3,9 +3,10 @@
 # same run: the state `granular export-lammps` writes (DS1, steady shear at I = 0.1, constant
 # volume), S steps, on 1 and 2 MPI ranks, in the LAMMPS that setup.sh built. Prints one table.
 #
-# The plugin runs twice: booking the ledger (its default) and with `ledger no` (forces only, as
-# the built-in style; the contacts in SIMD lanes). Each of the three runs REPEATS times (default
-# 3), interleaved; the table gives medians.
+# The plugin runs twice, each pass one call of granular_lammps_compute (the native entry):
+# booking the ledger (its default) and with `ledger no` (forces only, as the built-in style; the
+# contacts in SIMD lanes). Each of the three runs REPEATS times (default 3), interleaved; the
+# table gives medians.
 #
 # Usage: granular-core/capi/lammps/throughput.sh [N ...]   (default 4000; STEPS=2000, REPEATS=3)
 set -euo pipefail

@@ -275,10 +275,18 @@ pub fn compute<'r, N: NormalModel>(
     let mut refusal = Refusal(None);
     let booked = pass.ledger == Ledger::Booked;
     match (booked, pass.virial) {
-        (false, false) => walk::<N, false, false>(law, atoms, rows, pass, &mut sums, &mut refusal),
-        (false, true) => walk::<N, false, true>(law, atoms, rows, pass, &mut sums, &mut refusal),
-        (true, false) => walk::<N, true, false>(law, atoms, rows, pass, &mut sums, &mut refusal),
-        (true, true) => walk::<N, true, true>(law, atoms, rows, pass, &mut sums, &mut refusal),
+        (false, false) => {
+            walk_in_build::<N, false, false>(law, atoms, rows, pass, &mut sums, &mut refusal)
+        }
+        (false, true) => {
+            walk_in_build::<N, false, true>(law, atoms, rows, pass, &mut sums, &mut refusal)
+        }
+        (true, false) => {
+            walk_in_build::<N, true, false>(law, atoms, rows, pass, &mut sums, &mut refusal)
+        }
+        (true, true) => {
+            walk_in_build::<N, true, true>(law, atoms, rows, pass, &mut sums, &mut refusal)
+        }
     }?;
     atoms.check_forces()?;
     if !sums.all_finite() {
@@ -294,6 +302,62 @@ pub fn compute<'r, N: NormalModel>(
             format!("contact of atoms {i} and {j} (local indices): {message}"),
         )),
     }
+}
+
+/// Whether the pass runs in its wide build: on x86-64 CPUs with AVX2 and FMA (x86-64-v3),
+/// unless `GRANULAR_PORTABLE` is set to anything but `0` (detected once a process). Both builds
+/// are the same source and the same IEEE arithmetic in the same order (Rust fuses no multiply
+/// and add it was not asked to), so they give the same bits.
+fn wide_build() -> bool {
+    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *WIDE.get_or_init(|| {
+        let portable = std::env::var("GRANULAR_PORTABLE").is_ok_and(|v| v != "0");
+        #[cfg(target_arch = "x86_64")]
+        let detected = std::is_x86_feature_detected!("avx")
+            && std::is_x86_feature_detected!("avx2")
+            && std::is_x86_feature_detected!("fma")
+            && std::is_x86_feature_detected!("bmi1")
+            && std::is_x86_feature_detected!("bmi2")
+            && std::is_x86_feature_detected!("lzcnt")
+            && std::is_x86_feature_detected!("popcnt");
+        #[cfg(not(target_arch = "x86_64"))]
+        let detected = false;
+        !portable && detected
+    })
+}
+
+/// [`walk`] in the wide build where [`wide_build`] holds, else in the portable one.
+#[inline(always)]
+fn walk_in_build<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
+    law: &ContactLaw<N, Viscoelastic, HistorySpring>,
+    atoms: &mut Atoms,
+    rows: impl Iterator<Item = Result<Row<'r>, (i32, String)>>,
+    pass: &Pass,
+    sums: &mut GranularSums,
+    refusal: &mut Refusal,
+) -> Result<(), (i32, String)> {
+    #[cfg(target_arch = "x86_64")]
+    if wide_build() {
+        // SAFETY: `wide_build` found every feature `walk_wide` is compiled for on this CPU; the
+        // function itself is safe Rust.
+        #[allow(unsafe_code)]
+        return unsafe { walk_wide::<N, BOOKED, VIRIAL>(law, atoms, rows, pass, sums, refusal) };
+    }
+    walk::<N, BOOKED, VIRIAL>(law, atoms, rows, pass, sums, refusal)
+}
+
+/// [`walk`] compiled for the features [`wide_build`] checks.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+fn walk_wide<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
+    law: &ContactLaw<N, Viscoelastic, HistorySpring>,
+    atoms: &mut Atoms,
+    rows: impl Iterator<Item = Result<Row<'r>, (i32, String)>>,
+    pass: &Pass,
+    sums: &mut GranularSums,
+    refusal: &mut Refusal,
+) -> Result<(), (i32, String)> {
+    walk::<N, BOOKED, VIRIAL>(law, atoms, rows, pass, sums, refusal)
 }
 
 /// The pass, compiled once for each ledger and virial choice. Forces-only passes of a law with

@@ -2,7 +2,10 @@
 //! in LAMMPS's layout (owned atoms, then ghosts; a half list; touch flags and histories), every
 //! force, torque, history, touch flag and sum bit for bit what a walk of the same list with
 //! `evaluate` gives, booked and unbooked, newton on and off, stepped and in a setup pass; and
-//! its refusals naming the atom or the pair.
+//! its refusals naming the atom or the pair. The entry runs in its wide build where the CPU has
+//! AVX2 and FMA; `the_portable_build_gives_the_same_bits` runs the comparison again in a child
+//! process with `GRANULAR_PORTABLE=1`, so that both builds meet the reference (compiled for the
+//! baseline in this test binary).
 
 use granular_capi::{
     GRANULAR_HERTZ, GRANULAR_HOOKE, GRANULAR_INVALID_STATE, GRANULAR_NULL_POINTER, GRANULAR_OK,
@@ -335,6 +338,31 @@ proptest! {
 }
 
 /// A packing with contacts, for the refusals.
+/// The bit-for-bit comparison again in the portable build (the build is chosen once a process,
+/// so in a child process of this test binary with `GRANULAR_PORTABLE=1`).
+#[test]
+fn the_portable_build_gives_the_same_bits() {
+    if std::env::var_os("GRANULAR_PORTABLE").is_some() {
+        return;
+    }
+    let output = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "the_native_pass_gives_each_contact_what_one_call_gives_it",
+            "--test-threads",
+            "1",
+        ])
+        .env("GRANULAR_PORTABLE", "1")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success() && text.contains("1 passed"),
+        "the portable build: {text}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
 fn sample() -> Packing {
     use proptest::strategy::ValueTree;
     let mut runner = proptest::test_runner::TestRunner::deterministic();
