@@ -19,8 +19,8 @@
 //! register in a build for a CPU that has it (`-C target-cpu=...`).
 
 use crate::{
-    Body, ContactForces, ContactKinematics, ContactLaw, DampingModel, MAX_OVERLAP_FRACTION,
-    NormalModel, TangentialModel, Vector,
+    Body, ContactForces, ContactKinematics, ContactLaw, ContactLedger, DampingModel,
+    MAX_OVERLAP_FRACTION, NormalModel, TangentialModel, Vector,
 };
 
 /// One value per contact of a group of [`LANES`]: four in a build for a CPU with AVX, two
@@ -377,10 +377,82 @@ impl ForcesLanes {
     }
 }
 
+/// [`ContactLedger`]s of [`LANES`] contacts, channel by channel.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LedgerLanes {
+    /// Stored normal elastic energies.
+    pub normal_elastic: Lane,
+    /// Stored tangential elastic energies.
+    pub tangential_elastic: Lane,
+    /// Normal viscous dissipation rates.
+    pub normal_viscous_power: Lane,
+    /// Tangential viscous dissipation rates.
+    pub tangential_viscous_power: Lane,
+    /// Coulomb sliding losses of the step.
+    pub coulomb_sliding: Lane,
+    /// Work of the stiffness change on the held springs.
+    pub stiffness_change: Lane,
+    /// Spring energy lost to the projection into the tangent plane.
+    pub history_projection: Lane,
+}
+
+impl LedgerLanes {
+    /// The ledgers `ledgers[l]` in lane `l`.
+    #[inline(always)]
+    pub fn from_array(ledgers: &[ContactLedger; LANES]) -> Self {
+        let channel = |c: fn(&ContactLedger) -> f64| {
+            let mut values = [0.0; LANES];
+            for (value, ledger) in values.iter_mut().zip(ledgers) {
+                *value = c(ledger);
+            }
+            Lane::from_array(values)
+        };
+        Self {
+            normal_elastic: channel(|l| l.normal_elastic),
+            tangential_elastic: channel(|l| l.tangential_elastic),
+            normal_viscous_power: channel(|l| l.normal_viscous_power),
+            tangential_viscous_power: channel(|l| l.tangential_viscous_power),
+            coulomb_sliding: channel(|l| l.coulomb_sliding),
+            stiffness_change: channel(|l| l.stiffness_change),
+            history_projection: channel(|l| l.history_projection),
+        }
+    }
+
+    /// The ledger of lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> ContactLedger {
+        ContactLedger {
+            normal_elastic: lane(self.normal_elastic, l),
+            tangential_elastic: lane(self.tangential_elastic, l),
+            normal_viscous_power: lane(self.normal_viscous_power, l),
+            tangential_viscous_power: lane(self.tangential_viscous_power, l),
+            coulomb_sliding: lane(self.coulomb_sliding, l),
+            stiffness_change: lane(self.stiffness_change, l),
+            history_projection: lane(self.history_projection, l),
+        }
+    }
+}
+
 impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
     /// Whether [`ContactLaw::forces_lanes`] computes in lanes throughout (otherwise some of
     /// its submodels run their scalar code lane by lane: the same result, no faster).
     pub const LANE_KERNEL: bool = N::LANE_KERNEL && D::LANE_KERNEL && T::LANE_KERNEL;
+
+    /// Whether [`ContactLaw::evaluate_lanes`] computes in lanes (the normal elastic energy, two
+    /// products, is the scalar model's once a lane).
+    pub const BOOKED_LANE_KERNEL: bool = N::LANE_KERNEL && D::LANE_KERNEL && T::BOOKED_LANE_KERNEL;
+
+    /// [`ContactLaw::evaluate`] of [`LANES`] contacts at once: lane `l` gives the forces and
+    /// the ledger `self.evaluate(&kinematics.lane(l), &mut histories[l])` gives, to the bit,
+    /// and updates its history the same way. Every lane must hold a contact in overlap.
+    #[inline]
+    pub fn evaluate_lanes(
+        &self,
+        kinematics: &KinematicsLanes,
+        histories: &mut [T::History; LANES],
+    ) -> (ForcesLanes, LedgerLanes) {
+        self.lanes_booked::<true>(kinematics, histories)
+    }
 
     /// [`ContactLaw::forces`] of [`LANES`] contacts at once: lane `l` gives the bits
     /// `self.forces(&kinematics.lane(l), &mut histories[l])` gives, and updates its history the
@@ -391,6 +463,17 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         kinematics: &KinematicsLanes,
         histories: &mut [T::History; LANES],
     ) -> ForcesLanes {
+        self.lanes_booked::<false>(kinematics, histories).0
+    }
+
+    /// The lane kernel, booking the ledger when `BOOK` (otherwise it is zero and its
+    /// arithmetic not compiled).
+    #[inline(always)]
+    fn lanes_booked<const BOOK: bool>(
+        &self,
+        kinematics: &KinematicsLanes,
+        histories: &mut [T::History; LANES],
+    ) -> (ForcesLanes, LedgerLanes) {
         let n = kinematics.normal;
         let scale = self
             .normal
@@ -404,17 +487,34 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
             crate::Attraction::Allow => total,
             crate::Attraction::Clamp => select(total.simd_gt(Lane::ZERO), total, Lane::ZERO),
         };
-        let tangential_force =
+        let (tangential_force, mut ledger) = if BOOK {
             self.tangential
+                .force_lanes_booked(histories, kinematics, scale, normal_force)
+        } else {
+            let force = self
+                .tangential
                 .force_lanes(histories, kinematics, scale, normal_force);
+            (force, LedgerLanes::default())
+        };
+        if BOOK {
+            ledger.normal_elastic = per_lane(|l| {
+                self.normal.elastic_energy_at(
+                    lane(kinematics.overlap, l),
+                    lane(kinematics.effective_radius, l),
+                    lane(scale, l),
+                )
+            });
+            ledger.normal_viscous_power = -(normal_force - elastic) * kinematics.normal_velocity;
+        }
         let moment = n.cross(&tangential_force);
-        ForcesLanes {
+        let forces = ForcesLanes {
             force: n.scaled(normal_force).plus(&tangential_force),
             torque_i: moment.negated().scaled(kinematics.lever_i),
             torque_j: moment.negated().scaled(kinematics.lever_j),
             normal_force,
             elastic_normal_force: elastic,
             tangential_force,
-        }
+        };
+        (forces, ledger)
     }
 }

@@ -56,7 +56,7 @@ mod tangential;
 pub use damping::{DampingModel, LinearDashpot, Tsuji, Undamped, Viscoelastic};
 pub use error::ParameterError;
 pub use kinematics::{Body, ContactKinematics, MAX_OVERLAP_FRACTION, PairConstants, Wall};
-pub use lanes::{BodyLanes, ForcesLanes, KinematicsLanes, LANES, Lane, LaneVector};
+pub use lanes::{BodyLanes, ForcesLanes, KinematicsLanes, LANES, Lane, LaneVector, LedgerLanes};
 pub use law::{Attraction, ContactForces, ContactLaw, ContactOutcome};
 pub use ledger::{Bookkeeping, ContactLedger, EnergyLedger, Unbooked};
 pub use normal::{Hertz, Hooke, NormalModel};

@@ -10,9 +10,10 @@
 //!
 //! Each step that changes the spring energy writes its own ledger channel.
 
-use crate::lanes::{KinematicsLanes, Lane, LaneVector, lane};
+use crate::lanes::{KinematicsLanes, Lane, LaneVector, LedgerLanes, lane, select};
 use crate::{
-    Bookkeeping, ContactKinematics, ParameterError, Unbooked, Vector, non_negative, positive,
+    Bookkeeping, ContactKinematics, ContactLedger, ParameterError, Unbooked, Vector, non_negative,
+    positive,
 };
 
 /// How the history is carried into the tangent plane of the current normal.
@@ -52,18 +53,23 @@ impl HistoryFrame {
         }
     }
 
-    /// [`HistoryFrame::carry`]'s carried history in each lane, to the bit.
+    /// [`HistoryFrame::carry`] in each lane, to the bit: the carried history and the squared
+    /// length lost.
     #[inline(always)]
-    fn carry_lanes(self, history: &LaneVector, normal: &LaneVector) -> LaneVector {
+    fn carry_lanes(self, history: &LaneVector, normal: &LaneVector) -> (LaneVector, Lane) {
         let along = history.dot(normal);
         let projected = history.minus(&normal.scaled(along));
         match self {
-            Self::Project => projected,
+            Self::Project => (projected, along * along),
             Self::Rotate => {
                 let kept = history.norm_squared().sqrt();
                 let now = projected.norm_squared().sqrt();
                 let rotated = projected.scaled(kept / now);
-                LaneVector::select(now.simd_gt(Lane::ZERO), &rotated, &projected)
+                let turned = now.simd_gt(Lane::ZERO);
+                (
+                    LaneVector::select(turned, &rotated, &projected),
+                    select(turned, Lane::ZERO, along * along),
+                )
             }
         }
     }
@@ -127,6 +133,40 @@ pub trait TangentialModel: Copy + core::fmt::Debug + Send + Sync {
         }
         LaneVector::from_array(forces)
     }
+    /// Whether [`TangentialModel::force_lanes_booked`] computes in lanes (crate::lanes).
+    const BOOKED_LANE_KERNEL: bool = false;
+    /// [`TangentialModel::force`] booked, in each lane, to the bit: the force, each lane's
+    /// history updated as `force` updates it, and the tangential channels `force` books
+    /// (tangential elastic and viscous, Coulomb sliding, stiffness change, projection; the
+    /// normal channels of the result are zero); by default the scalar code once a lane.
+    #[inline]
+    fn force_lanes_booked(
+        &self,
+        histories: &mut [Self::History; crate::LANES],
+        kinematics: &KinematicsLanes,
+        scale: Lane,
+        normal_force: Lane,
+    ) -> (LaneVector, LedgerLanes) {
+        let mut forces = [Vector::zeros(); crate::LANES];
+        let mut ledgers = [ContactLedger::default(); crate::LANES];
+        let each = forces
+            .iter_mut()
+            .zip(&mut ledgers)
+            .zip(histories.iter_mut());
+        for (l, ((force, ledger), history)) in each.enumerate() {
+            *force = self.force(
+                history,
+                &kinematics.lane(l),
+                lane(scale, l),
+                lane(normal_force, l),
+                ledger,
+            );
+        }
+        (
+            LaneVector::from_array(forces),
+            LedgerLanes::from_array(&ledgers),
+        )
+    }
     /// Elastic energy the history holds.
     fn stored_energy(&self, history: &Self::History) -> f64;
     /// Work the held spring force still does on the pair in the step in which the contact is
@@ -176,6 +216,17 @@ impl TangentialModel for Frictionless {
     ) -> LaneVector {
         LaneVector::ZERO
     }
+    const BOOKED_LANE_KERNEL: bool = true;
+    #[inline(always)]
+    fn force_lanes_booked(
+        &self,
+        _: &mut [(); crate::LANES],
+        _: &KinematicsLanes,
+        _: Lane,
+        _: Lane,
+    ) -> (LaneVector, LedgerLanes) {
+        (LaneVector::ZERO, LedgerLanes::default())
+    }
     fn stored_energy(&self, _: &()) -> f64 {
         0.0
     }
@@ -212,6 +263,64 @@ pub struct HistorySpring {
 }
 
 impl HistorySpring {
+    /// The lane kernel of [`HistorySpring::force`], booking the tangential channels when
+    /// `BOOK` (otherwise the ledger is zero and its arithmetic not compiled).
+    #[inline(always)]
+    fn spring_lanes<const BOOK: bool>(
+        &self,
+        histories: &mut [SpringHistory; crate::LANES],
+        k: &KinematicsLanes,
+        scale: Lane,
+        normal_force: Lane,
+    ) -> (LaneVector, LedgerLanes) {
+        let mut held = [Vector::zeros(); crate::LANES];
+        let mut old = [0.0; crate::LANES];
+        for ((held, old), h) in held.iter_mut().zip(&mut old).zip(histories.iter()) {
+            (*held, *old) = (h.displacement, h.scale);
+        }
+        let held = LaneVector::from_array(held);
+        let old_scale = Lane::from_array(old);
+        let kt = Lane::splat(self.stiffness);
+        let (framed, lost) = self.frame.carry_lanes(&held, &k.normal);
+        let trial = framed.plus(&k.tangential_increment);
+        let damping_rate = k.effective_mass * Lane::splat(self.gamma_t);
+        let viscous = k.tangential_velocity.scaled(scale * damping_rate);
+        let force = trial.scaled(scale * kt).plus(&viscous).negated();
+        let limit = Lane::splat(self.friction) * normal_force.abs();
+        let sliding = force.norm_squared().simd_gt(limit * limit);
+        let stretched = trial.norm_squared().simd_gt(Lane::ZERO);
+        let ratio = limit / force.norm_squared().sqrt();
+        let lag = k
+            .tangential_velocity
+            .scaled(k.effective_mass * Lane::splat(self.gamma_t / self.stiffness));
+        let rescaled = trial.plus(&lag).scaled(ratio).minus(&lag);
+        let displacement = LaneVector::select(sliding & stretched, &rescaled, &trial);
+        let truncated = LaneVector::select(stretched, &force.scaled(ratio), &LaneVector::ZERO);
+        for (l, history) in histories.iter_mut().enumerate() {
+            history.displacement = displacement.lane(l);
+            history.scale = lane(scale, l);
+        }
+        let mut ledger = LedgerLanes::default();
+        if BOOK {
+            let half = Lane::splat(0.5);
+            ledger.history_projection = half * old_scale * kt * lost;
+            ledger.stiffness_change = half * (scale - old_scale) * kt * displacement.dot(&framed);
+            let mean = framed
+                .scaled(old_scale)
+                .plus(&displacement.scaled(scale))
+                .scaled(Lane::splat(0.5 * self.stiffness));
+            let stuck = displacement.x.simd_eq(trial.x)
+                & displacement.y.simd_eq(trial.y)
+                & displacement.z.simd_eq(trial.z);
+            let slip = trial.minus(&displacement);
+            ledger.coulomb_sliding = select(stuck, Lane::ZERO, mean.dot(&slip));
+            ledger.tangential_viscous_power =
+                scale * damping_rate * k.tangential_velocity.norm_squared();
+            ledger.tangential_elastic = half * scale * kt * displacement.norm_squared();
+        }
+        (LaneVector::select(sliding, &truncated, &force), ledger)
+    }
+
     /// Spring `k_t` (> 0), tangential damping `gamma_t` (>= 0), friction `mu_p` (>= 0).
     pub fn new(stiffness: f64, gamma_t: f64, friction: f64) -> Result<Self, ParameterError> {
         Ok(Self {
@@ -326,28 +435,22 @@ impl TangentialModel for HistorySpring {
         scale: Lane,
         normal_force: Lane,
     ) -> LaneVector {
-        let held = LaneVector::from_array(histories.map(|h| h.displacement));
-        let kt = Lane::splat(self.stiffness);
-        let framed = self.frame.carry_lanes(&held, &k.normal);
-        let trial = framed.plus(&k.tangential_increment);
-        let damping_rate = k.effective_mass * Lane::splat(self.gamma_t);
-        let viscous = k.tangential_velocity.scaled(scale * damping_rate);
-        let force = trial.scaled(scale * kt).plus(&viscous).negated();
-        let limit = Lane::splat(self.friction) * normal_force.abs();
-        let sliding = force.norm_squared().simd_gt(limit * limit);
-        let stretched = trial.norm_squared().simd_gt(Lane::ZERO);
-        let ratio = limit / force.norm_squared().sqrt();
-        let lag = k
-            .tangential_velocity
-            .scaled(k.effective_mass * Lane::splat(self.gamma_t / self.stiffness));
-        let rescaled = trial.plus(&lag).scaled(ratio).minus(&lag);
-        let displacement = LaneVector::select(sliding & stretched, &rescaled, &trial);
-        let truncated = LaneVector::select(stretched, &force.scaled(ratio), &LaneVector::ZERO);
-        for (l, history) in histories.iter_mut().enumerate() {
-            history.displacement = displacement.lane(l);
-            history.scale = lane(scale, l);
-        }
-        LaneVector::select(sliding, &truncated, &force)
+        self.spring_lanes::<false>(histories, k, scale, normal_force)
+            .0
+    }
+
+    const BOOKED_LANE_KERNEL: bool = true;
+    /// [`HistorySpring::force`] in lanes with its ledger, each channel in the scalar code's
+    /// order of operations; the sliding channel's "exactly 0 while stuck" as a select.
+    #[inline(always)]
+    fn force_lanes_booked(
+        &self,
+        histories: &mut [SpringHistory; crate::LANES],
+        k: &KinematicsLanes,
+        scale: Lane,
+        normal_force: Lane,
+    ) -> (LaneVector, LedgerLanes) {
+        self.spring_lanes::<true>(histories, k, scale, normal_force)
     }
 
     #[inline]

@@ -1,14 +1,15 @@
 //! The lane kernel against the scalar law: every lane of `ContactLaw::forces_lanes` gives the
-//! bits `ContactLaw::forces` gives for its contact alone, the histories included, for every
+//! bits `ContactLaw::forces` gives for its contact alone, and every lane of
+//! `ContactLaw::evaluate_lanes` those of `ContactLaw::evaluate`, ledger and histories included, for every
 //! law (2 normal models x 4 dampings x 4 tangential models x 2 attraction policies), stuck and
 //! sliding, approaching and separating, with signed zeros (grains at rest, empty histories).
 //! The tolerance is zero: IEEE 754 rounds each operation the same in any register width.
 
 use granular_core::{
-    Attraction, Body, BodyLanes, ContactForces, ContactKinematics, ContactLaw, DampingModel,
-    Frictionless, Hertz, HistoryFrame, HistorySpring, Hooke, KinematicsLanes, LANES, LinearDashpot,
-    Mindlin, MindlinHistory, NormalModel, SpringHistory, TangentialModel, Tsuji, Undamped, Vector,
-    Viscoelastic,
+    Attraction, Body, BodyLanes, ContactForces, ContactKinematics, ContactLaw, ContactLedger,
+    DampingModel, Frictionless, Hertz, HistoryFrame, HistorySpring, Hooke, KinematicsLanes, LANES,
+    LinearDashpot, Mindlin, MindlinHistory, NormalModel, SpringHistory, TangentialModel, Tsuji,
+    Undamped, Vector, Viscoelastic,
 };
 use proptest::prelude::*;
 
@@ -150,7 +151,57 @@ where
             law
         );
     }
+    // Booked: every channel of the ledger too.
+    let mut scalar_histories = contacts.clone().map(|c| T::History::from_held(&c));
+    let mut lane_histories = scalar_histories;
+    let scalar: Vec<_> = contacts
+        .iter()
+        .zip(scalar_histories.iter_mut())
+        .map(|(c, h)| law.evaluate(&c.kinematics, h))
+        .collect();
+    let (forces, ledgers) = law.evaluate_lanes(
+        &KinematicsLanes::from_fn(|l| &contacts[l].kinematics),
+        &mut lane_histories,
+    );
+    for l in 0..LANES {
+        prop_assert_eq!(
+            force_bits(&forces.lane(l)),
+            force_bits(&scalar[l].forces()),
+            "booked lane {} of {:?}",
+            l,
+            law
+        );
+        prop_assert_eq!(
+            ledger_bits(&ledgers.lane(l)),
+            ledger_bits(&scalar[l].ledger),
+            "ledger of lane {} of {:?}: {:?} against {:?}",
+            l,
+            law,
+            ledgers.lane(l),
+            scalar[l].ledger
+        );
+        prop_assert_eq!(
+            format!("{:?}", lane_histories[l]),
+            format!("{:?}", scalar_histories[l]),
+            "booked history of lane {} of {:?}",
+            l,
+            law
+        );
+    }
     Ok(())
+}
+
+fn ledger_bits(l: &ContactLedger) -> [u64; 7] {
+    [
+        l.normal_elastic,
+        l.tangential_elastic,
+        l.normal_viscous_power,
+        l.tangential_viscous_power,
+        l.coulomb_sliding,
+        l.stiffness_change,
+        l.history_projection,
+    ]
+    .map(f64::to_bits)
 }
 
 fn with_attractions<N: NormalModel, D: DampingModel, T: TangentialModel>(

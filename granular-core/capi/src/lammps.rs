@@ -15,8 +15,8 @@
 use crate::{GRANULAR_INVALID_STATE, HISTORY_DOUBLES, Ledger, all_finite, check_dt};
 use granular_core::{
     Body, BodyLanes, ContactForces, ContactKinematics, ContactLaw, ContactLedger, HistorySpring,
-    KinematicsLanes, LANES, Lane, LaneVector, NormalModel, PairConstants, ParameterError,
-    SpringHistory, Vector, Viscoelastic,
+    KinematicsLanes, LANES, Lane, LaneVector, LedgerLanes, NormalModel, PairConstants,
+    ParameterError, SpringHistory, Vector, Viscoelastic,
 };
 
 /// LAMMPS's per-atom arrays for `nall` atoms, the `nlocal` owned ones first.
@@ -81,6 +81,17 @@ pub struct GranularSums {
 }
 
 impl GranularSums {
+    /// A contact's channels over a step `dt`, counted with `weight`.
+    #[inline(always)]
+    fn book(&mut self, l: &ContactLedger, weight: f64, dt: f64) {
+        self.normal_viscous += weight * l.normal_viscous_power * dt;
+        self.tangential_viscous += weight * l.tangential_viscous_power * dt;
+        self.coulomb_sliding += weight * l.coulomb_sliding;
+        self.history_projection += weight * l.history_projection;
+        self.stiffness_change += weight * l.stiffness_change;
+        self.elastic += weight * (l.normal_elastic + l.tangential_elastic);
+    }
+
     fn all_finite(&self) -> bool {
         all_finite(
             [
@@ -360,9 +371,10 @@ fn walk_wide<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     walk::<N, BOOKED, VIRIAL>(law, atoms, rows, pass, sums, refusal)
 }
 
-/// The pass, compiled once for each ledger and virial choice. Forces-only passes of a law with
-/// a lane kernel gather the contacts in overlap into groups of [`LANES`] and evaluate each group
-/// at once ([`ContactLaw::forces_lanes`], every lane the scalar law's bits); a group is
+/// The pass, compiled once for each ledger and virial choice. A law with a lane kernel gathers
+/// the contacts in overlap into groups of [`LANES`] and evaluates each group at once
+/// ([`ContactLaw::evaluate_lanes`] booked, [`ContactLaw::forces_lanes`] not; every lane the
+/// scalar law's bits); a group is
 /// scattered in the order its contacts were found, so every force sum keeps the list's order.
 #[inline(always)]
 fn walk<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
@@ -375,7 +387,11 @@ fn walk<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
 ) -> Result<(), (i32, String)> {
     let nall = atoms.x.len();
     let nlocal = atoms.nlocal;
-    let lanes = !BOOKED && ContactLaw::<N, Viscoelastic, HistorySpring>::LANE_KERNEL;
+    let lanes = if BOOKED {
+        ContactLaw::<N, Viscoelastic, HistorySpring>::BOOKED_LANE_KERNEL
+    } else {
+        ContactLaw::<N, Viscoelastic, HistorySpring>::LANE_KERNEL
+    };
     let mut group: [Option<Pending<'r>>; LANES] = core::array::from_fn(|_| None);
     let mut filled = 0;
     for row in rows {
@@ -435,12 +451,17 @@ fn walk<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
                 slot,
             };
             if frozen_i & atoms.frozen(j) {
+                // The contacts found before it first, so that the first refusal is noted first.
+                in_lanes::<N, BOOKED, VIRIAL>(law, atoms, &mut group, filled, pass, sums, refusal);
+                filled = 0;
                 refusal.note(i, j, ParameterError::BothFixed);
             } else if lanes {
                 group[filled] = Some(contact);
                 filled += 1;
                 if filled == LANES {
-                    in_lanes::<N, VIRIAL>(law, atoms, &mut group, filled, pass, sums, refusal);
+                    in_lanes::<N, BOOKED, VIRIAL>(
+                        law, atoms, &mut group, filled, pass, sums, refusal,
+                    );
                     filled = 0;
                 }
             } else {
@@ -448,9 +469,7 @@ fn walk<'r, N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
             }
         }
     }
-    if filled > 0 {
-        in_lanes::<N, VIRIAL>(law, atoms, &mut group, filled, pass, sums, refusal);
-    }
+    in_lanes::<N, BOOKED, VIRIAL>(law, atoms, &mut group, filled, pass, sums, refusal);
     Ok(())
 }
 
@@ -508,13 +527,7 @@ fn alone<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     let forces = if BOOKED {
         let mut l = ContactLedger::default();
         let forces = law.evaluate_booked(&kinematics, &mut held, &mut l);
-        let dt = pass.dt;
-        sums.normal_viscous += weight * l.normal_viscous_power * dt;
-        sums.tangential_viscous += weight * l.tangential_viscous_power * dt;
-        sums.coulomb_sliding += weight * l.coulomb_sliding;
-        sums.history_projection += weight * l.history_projection;
-        sums.stiffness_change += weight * l.stiffness_change;
-        sums.elastic += weight * (l.normal_elastic + l.tangential_elastic);
+        sums.book(&l, weight, pass.dt);
         forces
     } else {
         law.forces(&kinematics, &mut held)
@@ -523,11 +536,11 @@ fn alone<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     scatter::<VIRIAL>(atoms, i, j, &del, weight, &forces, pass, sums);
 }
 
-/// The group's `filled` contacts in lanes, forces only (the spare lanes repeat the first
-/// contact, and what they give is dropped); a group with a contact the kinematics refuse goes
-/// contact by contact, which names it.
+/// The group's `filled` contacts in lanes (the spare lanes repeat the first contact, and what
+/// they give is dropped), booked or forces only; a group with a contact the kinematics refuse
+/// goes contact by contact, which names it. Nothing to do when `filled` is 0.
 #[inline(always)]
-fn in_lanes<N: NormalModel, const VIRIAL: bool>(
+fn in_lanes<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     law: &ContactLaw<N, Viscoelastic, HistorySpring>,
     atoms: &mut Atoms,
     group: &mut [Option<Pending>; LANES],
@@ -536,6 +549,9 @@ fn in_lanes<N: NormalModel, const VIRIAL: bool>(
     sums: &mut GranularSums,
     refusal: &mut Refusal,
 ) {
+    if filled == 0 {
+        return;
+    }
     let (mut i, mut j) = ([0; LANES], [0; LANES]);
     let mut springs = [SpringHistory::default(); LANES];
     for l in 0..LANES {
@@ -547,7 +563,7 @@ fn in_lanes<N: NormalModel, const VIRIAL: bool>(
     let Some(mut kinematics) = KinematicsLanes::between_finite(&bi, &bj, kinematic_step(pass.dt))
     else {
         for contact in group[..filled].iter_mut().filter_map(Option::take) {
-            alone::<N, false, VIRIAL>(law, atoms, contact, pass, sums, refusal);
+            alone::<N, BOOKED, VIRIAL>(law, atoms, contact, pass, sums, refusal);
         }
         return;
     };
@@ -555,10 +571,20 @@ fn in_lanes<N: NormalModel, const VIRIAL: bool>(
         kinematics.tangential_increment = LaneVector::ZERO;
         kinematics.dt = Lane::ZERO;
     }
-    let forces = law.forces_lanes(&kinematics, &mut springs);
+    let (forces, ledgers) = if BOOKED {
+        law.evaluate_lanes(&kinematics, &mut springs)
+    } else {
+        (
+            law.forces_lanes(&kinematics, &mut springs),
+            LedgerLanes::default(),
+        )
+    };
     for (l, contact) in group[..filled].iter_mut().enumerate() {
         if let Some(c) = contact.take() {
             *c.slot = hold(&springs[l]);
+            if BOOKED {
+                sums.book(&ledgers.lane(l), c.weight, pass.dt);
+            }
             scatter::<VIRIAL>(
                 atoms,
                 c.i,
