@@ -175,9 +175,9 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         self.evaluate_booked(kinematics, history, &mut Unbooked)
     }
 
-    /// [`ContactLaw::evaluate`], booking the channels into `ledger`. Always inlined: a caller's
-    /// loop keeps the kinematics, the history and the ledger in registers (measured: called, it
-    /// and its struct copies were a third of the LAMMPS plugin's booked pass).
+    /// [`ContactLaw::evaluate`], booking the channels into `ledger`. Always inlined, so that a
+    /// caller's loop keeps the kinematics, the history and the ledger in registers instead of
+    /// copying them through a call (what that cost the LAMMPS plugin: benches/RESULTS.md).
     #[inline(always)]
     pub fn evaluate_booked<B: Bookkeeping>(
         &self,
