@@ -402,4 +402,8 @@ fn the_laws_say_whether_they_compute_in_lanes() {
     const { assert!(Frictionless::LANE_KERNEL) };
     const { assert!(!WithMindlin::LANE_KERNEL) };
     const { assert!(ContactLaw::<Hooke, Undamped, HistorySpring>::LANE_KERNEL) };
+    // Booked: the history spring and the frictionless law in lanes, Mindlin lane by lane.
+    const { assert!(Presets::BOOKED_LANE_KERNEL) };
+    const { assert!(Frictionless::BOOKED_LANE_KERNEL) };
+    const { assert!(!WithMindlin::BOOKED_LANE_KERNEL) };
 }

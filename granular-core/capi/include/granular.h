@@ -118,7 +118,7 @@ typedef struct granular_atoms {
 /* A LAMMPS half neighbour list (list->inum, ilist, numneigh, firstneigh and NEIGHMASK) with
  * fix neigh/history's touch flags and histories (firstflag, firstvalue:
  * granular_law_history_doubles doubles a pair). numneigh, firstneigh, firsttouch and firstvalue
- * are indexed by owned atom. */
+ * are indexed by owned atom; ilist names each owned atom at most once. */
 typedef struct granular_neighbours {
     int32_t inum;
     const int32_t *ilist;
@@ -154,7 +154,10 @@ typedef struct granular_sums {
  * (finite state, positive radii, positive or frozen masses): a refusal names the atom and
  * nothing is written. A contact the law refuses (coincident centres, too deep an overlap, two
  * frozen atoms) adds nothing and keeps its history; the rest are evaluated and the status names
- * the first such pair. Forces, torques and sums are checked after the pass: a non-finite one
+ * the first such pair. ilist is checked before anything is written (an atom not owned, or listed
+ * twice); a row found malformed during the pass (a negative numneigh, a neighbour index past
+ * nall) stops it there, the rows before it already added: the call's results are then not to be
+ * used. Forces, torques and sums are checked after the pass: a non-finite one
  * (a history or state out of f64's range) is refused naming the atom; the call's results are
  * then not to be used. On an error *sums is zero. */
 int32_t granular_lammps_compute(const granular_law *law, const granular_atoms *atoms,

@@ -742,7 +742,10 @@ pub unsafe extern "C" fn granular_lammps_compute(
                 array(list.firstvalue, nlocal, "firstvalue")?,
             )
         };
-        let rows = ilist.iter().map(|&entry| {
+        // Each row once: the walk holds the histories of several rows at a time (a lane group
+        // spans rows), so a row listed twice would be two writable views of one slot.
+        let mut listed = vec![false; nlocal];
+        for &entry in ilist {
             let i = usize::try_from(entry)
                 .ok()
                 .filter(|&i| i < nlocal)
@@ -752,6 +755,16 @@ pub unsafe extern "C" fn granular_lammps_compute(
                         format!("ilist names atom {entry}, not one of the {nlocal} owned"),
                     )
                 })?;
+            if std::mem::replace(&mut listed[i], true) {
+                return Err((
+                    GRANULAR_INVALID_STATE,
+                    format!("ilist names atom {i} twice: each owned atom has one row"),
+                ));
+            }
+        }
+        let rows = ilist.iter().map(|&entry| {
+            // Checked above: an owned atom's index.
+            let i = entry as usize;
             let n = usize::try_from(numneigh[i]).map_err(|_| {
                 (
                     GRANULAR_INVALID_STATE,
@@ -759,9 +772,9 @@ pub unsafe extern "C" fn granular_lammps_compute(
                 )
             })?;
             // SAFETY: row i's arrays hold numneigh[i] pairs by the contract; each row's touch
-            // flags and histories are its own (fix neigh/history's pages), and a row's slices
-            // live only while the walk visits it (one row at a time), so an atom listed twice
-            // is not aliased.
+            // flags and histories are its own (fix neigh/history's pages), and each row is
+            // made once (ilist checked above to name each atom at most once), so no two
+            // writable slices overlap.
             unsafe {
                 Ok(Row {
                     i,

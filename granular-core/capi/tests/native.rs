@@ -523,4 +523,18 @@ fn null_arrays_and_stray_neighbours_are_refused_by_name() {
             p.rows[0].0
         )
     );
+    // A row listed twice is refused before anything is written.
+    let mut p = sample();
+    let twice = p.rows[0].clone();
+    p.rows.push(twice);
+    let (status, message, after, _) = native(&law, &p, 1e-4, true, true, false);
+    assert_eq!(status, GRANULAR_INVALID_STATE);
+    assert_eq!(
+        message,
+        format!(
+            "ilist names atom {} twice: each owned atom has one row",
+            p.rows[0].0
+        )
+    );
+    assert!(after.f.iter().flatten().all(|&b| b == 0), "forces written");
 }

@@ -252,8 +252,8 @@ fn largest_relative_difference(
 /// styles' `single`), of the plugin and of LAMMPS's own style on the same sheared packing, at
 /// step 0 (the setup pass, histories empty) and after 50 and 100 steps in which each style
 /// built its own histories. Bound 1e-10 of the largest value in each frame (the issue's); the
-/// differences measured are rounding, 1e-16 at step 0 growing to ~4e-13 by step 100. `extra`
-/// is appended to the plugin's arguments.
+/// differences measured are rounding (figures in benches/RESULTS.md). `extra` is appended to
+/// the plugin's arguments.
 fn forces_match(style: &str, arguments: &str, extra: &str) {
     let Some(lammps) = lammps() else { return };
     let s = state();
@@ -339,8 +339,8 @@ fn plugin_forces_equal_lammps_hooke_history() {
 
 /// The same 200 steps on one rank and on two (`mpirun -np 2`, newton off: pairs across ranks
 /// are computed on both and their energy halved on each): the ledger totals after
-/// reduction across ranks agree to 1e-12 of the net dissipation (measured: 3e-16 at step 50,
-/// 4.4e-15 at 200: summation order), the trajectory to 1e-12 (measured 3e-14 by step 200).
+/// reduction across ranks agree to 1e-12 of the net dissipation (the difference is summation
+/// order), the trajectory to 1e-12 (measured figures in benches/RESULTS.md).
 #[test]
 fn ledger_and_trajectory_equal_on_one_and_two_ranks() {
     let Some(lammps) = lammps() else { return };
@@ -475,8 +475,8 @@ fn ledger_closes_against_fix_deform_work() {
 /// velocities, forces and torques equal to the last bit at every frame, the ledger's channels too
 /// (each summed in pair order on both). The pair energy and the virial are tallied differently
 /// (LAMMPS's `ev_tally_xyz` adds half a pair twice under newton off, the native entry the pair
-/// once): each is bounded by the rounding of one sum over the contacts, 1e-13 of its largest
-/// value over the run.
+/// once): each is bounded by the rounding of one sum over the contacts, about 900 contacts x
+/// 1.1e-16, so 1e-13 of its largest value over the run.
 #[test]
 fn native_and_batch_entries_give_the_same_bits() {
     let Some(lammps) = lammps() else { return };
