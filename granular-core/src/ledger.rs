@@ -9,6 +9,8 @@
 //!
 //! is the integrator's error alone.
 
+use crate::Vector;
+
 /// What one contact evaluation writes. Each field is written by exactly one line of the law.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -40,6 +42,28 @@ pub struct ContactLedger {
     /// Energy lost when the history is carried into the new tangent plane,
     /// `U_t(held) - U_t(carried)` (> 0 for [`crate::HistoryFrame::Project`], 0 for `Rotate`).
     pub history_projection: f64,
+}
+
+/// Eq. 8's sliding power of a contact, `-F_t . v_t` while its tangential force is at the
+/// Coulomb limit `friction |F_n|` (to a relative 1e-9, the rounding of the rescale), 0 while it
+/// sticks: while a contact slides its whole tangential force is Coulomb friction, dashpot
+/// included, so this is the split of the paper's Eq. 8 (not the ledger's
+/// [`ContactLedger::coulomb_sliding`], which follows LAMMPS's split of the force into spring
+/// and dashpot). `tangential_velocity` is the one the evaluation saw.
+#[inline]
+pub fn sliding_power(
+    friction: f64,
+    normal_force: f64,
+    tangential_force: &Vector,
+    tangential_velocity: &Vector,
+) -> f64 {
+    let threshold = friction * normal_force.abs() * (1.0 - 1e-9);
+    let magnitude_squared = tangential_force.norm_squared();
+    if magnitude_squared > 0.0 && magnitude_squared >= threshold * threshold {
+        -tangential_force.dot(tangential_velocity)
+    } else {
+        0.0
+    }
 }
 
 /// Where a contact evaluation books its channels, one closure per channel: a

@@ -58,7 +58,7 @@ pub use error::ParameterError;
 pub use kinematics::{Body, ContactKinematics, MAX_OVERLAP_FRACTION, PairConstants, Wall};
 pub use lanes::{BodyLanes, ForcesLanes, KinematicsLanes, LANES, Lane, LaneVector, LedgerLanes};
 pub use law::{Attraction, ContactForces, ContactLaw, ContactOutcome};
-pub use ledger::{Bookkeeping, ContactLedger, EnergyLedger, Unbooked};
+pub use ledger::{Bookkeeping, ContactLedger, EnergyLedger, Unbooked, sliding_power};
 pub use normal::{Hertz, Hooke, NormalModel};
 pub use parameters::{LammpsParameters, MaterialParameters, RestitutionTarget};
 pub use stress::stress_contribution;

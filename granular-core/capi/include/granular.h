@@ -35,7 +35,9 @@ typedef struct granular_body {
 } granular_body;
 
 /* The energy ledger of one evaluation (granular_core::ContactLedger): stored energies after it,
- * viscous powers (integrate over the time the force acts), energies moved in this step. */
+ * viscous powers (integrate over the time the force acts), energies moved in this step; and
+ * sliding_power, the paper's Eq. 8 split: -F_t . v_t while the contact is at the Coulomb limit,
+ * 0 while it sticks (part of the losses above, not added to them; 0 without the ledger). */
 typedef struct granular_ledger {
     double normal_elastic;
     double tangential_elastic;
@@ -44,6 +46,7 @@ typedef struct granular_ledger {
     double coulomb_sliding;
     double stiffness_change;
     double history_projection;
+    double sliding_power;
 } granular_ledger;
 
 /* What one evaluation gives: the force on i (j receives its negative), the torques on i and j,
@@ -131,7 +134,8 @@ typedef struct granular_neighbours {
 
 /* What granular_lammps_compute adds up over its contacts, a pair across ranks (newton off, a
  * ghost neighbour) counted half: the ledger's energies of this step and the elastic energy
- * stored after it (book_ledger != 0; otherwise 0), and the virial sum_pairs del_a F_b in
+ * stored after it, and sliding, Eq. 8's sliding energy sliding_power * dt (book_ledger != 0;
+ * otherwise 0), and the virial sum_pairs del_a F_b in
  * ev_tally_xyz's order xx, yy, zz, xy, xz, yz (virial != 0; otherwise 0). */
 typedef struct granular_sums {
     double normal_viscous;
@@ -141,6 +145,7 @@ typedef struct granular_sums {
     double history_discarded;
     double stiffness_change;
     double elastic;
+    double sliding;
     double virial[6];
 } granular_sums;
 

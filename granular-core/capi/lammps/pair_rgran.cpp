@@ -189,6 +189,7 @@ void PairRGran::compute_native(double step)
   ledger[LEDGER_HISTORY_DISCARDED] = sums.history_discarded;
   ledger[LEDGER_STIFFNESS_WORK] = sums.stiffness_change;
   ledger[LEDGER_ELASTIC] = sums.elastic;
+  ledger[LEDGER_SLIDING] = sums.sliding;
   add_ledger(ledger);
   if (eflag_global) eng_vdwl += sums.elastic;
   if (vflag_global)
@@ -204,6 +205,7 @@ void PairRGran::add_ledger(const double *ledger)
       ledger[LEDGER_HISTORY_PROJECTION] + ledger[LEDGER_HISTORY_DISCARDED] -
       ledger[LEDGER_STIFFNESS_WORK];
   pvector[LEDGER_ELASTIC] = ledger[LEDGER_ELASTIC];
+  pvector[LEDGER_SLIDING] += ledger[LEDGER_SLIDING];
 }
 
 // The contacts gathered into batches of granular_contacts_evaluate, their forces added and
@@ -328,6 +330,7 @@ void PairRGran::flush(double step, double *ledger, int tally)
     ledger[LEDGER_COULOMB_SLIDING] += p.weight * l.coulomb_sliding;
     ledger[LEDGER_HISTORY_PROJECTION] += p.weight * l.history_projection;
     ledger[LEDGER_STIFFNESS_WORK] += p.weight * l.stiffness_change;
+    ledger[LEDGER_SLIDING] += p.weight * l.sliding_power * step;
     const double elastic = l.normal_elastic + l.tangential_elastic;
     ledger[LEDGER_ELASTIC] += p.weight * elastic;
 

@@ -6,7 +6,7 @@
  * freeze groups) by deriving from PairGranHookeHistory; only the force loop is ours. The energy
  * ledger is accumulated per rank in pvector and read in an input with
  *   compute ledger all pair rgran/hertz/history
- * (c_ledger[1..8], summed over ranks; see LEDGER_* below). The stored elastic energy of the
+ * (c_ledger[1..9], summed over ranks; see LEDGER_* below). The stored elastic energy of the
  * contacts is also tallied as the pair energy, so thermo's pe is it.
  *
  * A last keyword pair `ledger no` (after gran/hertz/history's own arguments) computes forces
@@ -43,6 +43,8 @@ class PairRGran : public PairGranHookeHistory {
     LEDGER_STIFFNESS_WORK,      // 6: work of the Hertz scaling of the held spring (a source)
     LEDGER_DISSIPATION,         // 7: net loss, 1 + 2 + 3 + 4 + 5 - 6
     LEDGER_ELASTIC,             // 8: elastic energy stored in the contacts now
+    LEDGER_SLIDING,             // 9: Eq. 8's sliding: -F_t . v_t dt of contacts at the Coulomb
+                                //    limit (a part of 7, not added to it)
     LEDGER_CHANNELS
   };
 

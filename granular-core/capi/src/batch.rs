@@ -181,6 +181,7 @@ impl Contacts<'_> {
             match in_contact(
                 &forces.lane(l),
                 ContactLedger::default(),
+                0.0,
                 &springs[l],
                 &mut histories[k],
                 &mut out[k],

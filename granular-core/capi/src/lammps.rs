@@ -16,7 +16,7 @@ use crate::{GRANULAR_INVALID_STATE, HISTORY_DOUBLES, Ledger, all_finite, check_d
 use granular_core::{
     Body, BodyLanes, ContactForces, ContactKinematics, ContactLaw, ContactLedger, HistorySpring,
     KinematicsLanes, LANES, Lane, LaneVector, LedgerLanes, NormalModel, PairConstants,
-    ParameterError, SpringHistory, Vector, Viscoelastic,
+    ParameterError, SpringHistory, TangentialModel, Vector, Viscoelastic, sliding_power,
 };
 
 /// LAMMPS's per-atom arrays for `nall` atoms, the `nlocal` owned ones first.
@@ -76,14 +76,19 @@ pub struct GranularSums {
     pub stiffness_change: f64,
     /// Elastic energy stored in the contacts after the step.
     pub elastic: f64,
+    /// Eq. 8's sliding energy over the step: `-F_t . v_t dt` of the contacts at the Coulomb
+    /// limit ([`granular_core::sliding_power`]), part of the losses above, not added to them.
+    pub sliding: f64,
     /// Virial of the contact forces.
     pub virial: [f64; 6],
 }
 
 impl GranularSums {
-    /// A contact's channels over a step `dt`, counted with `weight`.
+    /// A contact's channels over a step `dt`, counted with `weight`, with the Eq. 8 sliding
+    /// power `sliding` of its forces.
     #[inline(always)]
-    fn book(&mut self, l: &ContactLedger, weight: f64, dt: f64) {
+    fn book(&mut self, l: &ContactLedger, sliding: f64, weight: f64, dt: f64) {
+        self.sliding += weight * sliding * dt;
         self.normal_viscous += weight * l.normal_viscous_power * dt;
         self.tangential_viscous += weight * l.tangential_viscous_power * dt;
         self.coulomb_sliding += weight * l.coulomb_sliding;
@@ -102,6 +107,7 @@ impl GranularSums {
                 self.history_discarded,
                 self.stiffness_change,
                 self.elastic,
+                self.sliding,
             ]
             .into_iter()
             .chain(self.virial),
@@ -527,7 +533,13 @@ fn alone<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     let forces = if BOOKED {
         let mut l = ContactLedger::default();
         let forces = law.evaluate_booked(&kinematics, &mut held, &mut l);
-        sums.book(&l, weight, pass.dt);
+        let sliding = sliding_power(
+            law.tangential.friction(),
+            forces.normal_force,
+            &forces.tangential_force,
+            &kinematics.tangential_velocity,
+        );
+        sums.book(&l, sliding, weight, pass.dt);
         forces
     } else {
         law.forces(&kinematics, &mut held)
@@ -582,8 +594,15 @@ fn in_lanes<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     for (l, contact) in group[..filled].iter_mut().enumerate() {
         if let Some(c) = contact.take() {
             *c.slot = hold(&springs[l]);
+            let contact_forces = forces.lane(l);
             if BOOKED {
-                sums.book(&ledgers.lane(l), c.weight, pass.dt);
+                let sliding = sliding_power(
+                    law.tangential.friction(),
+                    contact_forces.normal_force,
+                    &contact_forces.tangential_force,
+                    &kinematics.tangential_velocity.lane(l),
+                );
+                sums.book(&ledgers.lane(l), sliding, c.weight, pass.dt);
             }
             scatter::<VIRIAL>(
                 atoms,
@@ -591,7 +610,7 @@ fn in_lanes<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
                 c.j,
                 &c.del,
                 c.weight,
-                &forces.lane(l),
+                &contact_forces,
                 pass,
                 sums,
             );

@@ -7,8 +7,8 @@
 
 use granular_core::{
     Attraction, Body, ContactForces, ContactKinematics, ContactLaw, ContactLedger, Hertz,
-    HistorySpring, Hooke, LammpsParameters, NormalModel, ParameterError, SpringHistory, Vector,
-    Viscoelastic, positive,
+    HistorySpring, Hooke, LammpsParameters, NormalModel, ParameterError, SpringHistory,
+    TangentialModel, Vector, Viscoelastic, positive,
 };
 
 mod batch;
@@ -79,10 +79,14 @@ pub struct GranularLedger {
     pub stiffness_change: f64,
     /// Projection loss of this step.
     pub history_projection: f64,
+    /// Eq. 8's sliding power, `-F_t . v_t` while the contact is at the Coulomb limit, else 0
+    /// ([`granular_core::sliding_power`]).
+    pub sliding_power: f64,
 }
 
-impl From<ContactLedger> for GranularLedger {
-    fn from(l: ContactLedger) -> Self {
+impl GranularLedger {
+    /// The channels of `l` with Eq. 8's `sliding_power` beside them.
+    fn of(l: ContactLedger, sliding_power: f64) -> Self {
         Self {
             normal_elastic: l.normal_elastic,
             tangential_elastic: l.tangential_elastic,
@@ -91,6 +95,7 @@ impl From<ContactLedger> for GranularLedger {
             coulomb_sliding: l.coulomb_sliding,
             stiffness_change: l.stiffness_change,
             history_projection: l.history_projection,
+            sliding_power,
         }
     }
 }
@@ -271,6 +276,7 @@ fn check_dt(dt: f64) -> Result<(), (i32, String)> {
 fn in_contact(
     forces: &ContactForces,
     ledger: ContactLedger,
+    sliding_power: f64,
     advanced: &SpringHistory,
     history: &mut [f64; HISTORY_DOUBLES],
     out: &mut GranularOutcome,
@@ -292,6 +298,7 @@ fn in_contact(
         l.coulomb_sliding,
         l.stiffness_change,
         l.history_projection,
+        sliding_power,
     ];
     if !all_finite(
         vectors
@@ -320,7 +327,7 @@ fn in_contact(
         torque_i: forces.torque_i.into(),
         torque_j: forces.torque_j.into(),
         normal_force: forces.normal_force,
-        ledger: ledger.into(),
+        ledger: GranularLedger::of(ledger, sliding_power),
         released: 0.0,
         in_contact: 1,
     };
@@ -379,17 +386,24 @@ pub(crate) fn evaluate_checked<N: NormalModel>(
         kinematics.tangential_increment = Vector::zeros();
         kinematics.dt = 0.0;
     }
-    let (forces, booked) = match ledger {
+    let (forces, booked, sliding) = match ledger {
         Ledger::Booked => {
             let out = law.evaluate(&kinematics, &mut spring);
-            (out.forces(), out.ledger)
+            let sliding = granular_core::sliding_power(
+                law.tangential.friction(),
+                out.normal_force,
+                &out.tangential_force,
+                &kinematics.tangential_velocity,
+            );
+            (out.forces(), out.ledger, sliding)
         }
         Ledger::Unbooked => (
             law.forces(&kinematics, &mut spring),
             ContactLedger::default(),
+            0.0,
         ),
     };
-    in_contact(&forces, booked, &spring, history, out)
+    in_contact(&forces, booked, sliding, &spring, history, out)
 }
 
 /// Evaluate one contact (the Rust side of `granular_contact_evaluate`), booking the ledger.

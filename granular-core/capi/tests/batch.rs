@@ -86,6 +86,7 @@ fn bits(out: &GranularOutcome) -> Vec<u64> {
             l.coulomb_sliding,
             l.stiffness_change,
             l.history_projection,
+            l.sliding_power,
             out.released,
             f64::from(out.in_contact),
         ])

@@ -166,6 +166,7 @@ fn reference(
                 sums.history_projection += weight * l.history_projection;
                 sums.stiffness_change += weight * l.stiffness_change;
                 sums.elastic += weight * (l.normal_elastic + l.tangential_elastic);
+                sums.sliding += weight * l.sliding_power * dt;
             }
             for a in 0..3 {
                 f[i][a] += out.force[a];
@@ -298,6 +299,7 @@ fn sum_bits(s: &GranularSums) -> Vec<u64> {
         s.history_discarded,
         s.stiffness_change,
         s.elastic,
+        s.sliding,
     ]
     .iter()
     .chain(&s.virial)

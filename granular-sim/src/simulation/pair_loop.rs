@@ -575,20 +575,19 @@ pub struct ContactSums {
     pub sliding_power: f64,
 }
 
-/// Tangential power `-F_t . v_t` of a contact at the Coulomb limit (0 while it sticks): while a
-/// contact slides, its whole tangential force is Coulomb friction (Eq. 8).
+/// Tangential power `-F_t . v_t` of a contact at the Coulomb limit (0 while it sticks):
+/// [`granular_core::sliding_power`] of the outcome (Eq. 8).
 pub(super) fn sliding_power(
     friction: f64,
     out: &granular_core::ContactOutcome,
     tangential_velocity: &Vector,
 ) -> f64 {
-    let threshold = friction * out.normal_force.abs() * (1.0 - 1e-9);
-    let magnitude_squared = out.tangential_force.norm_squared();
-    if magnitude_squared > 0.0 && magnitude_squared >= threshold * threshold {
-        -out.tangential_force.dot(tangential_velocity)
-    } else {
-        0.0
-    }
+    granular_core::sliding_power(
+        friction,
+        out.normal_force,
+        &out.tangential_force,
+        tangential_velocity,
+    )
 }
 
 /// One contact of the last force evaluation, as measurements need it.
