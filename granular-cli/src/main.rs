@@ -9,6 +9,7 @@ mod progress;
 mod report;
 
 use clap::{Parser, Subcommand};
+use commands::analyze::{AnalyzeArgs, run_analyze};
 use commands::bench::{
     AccuracyArgs, BenchArgs, ExportArgs, ScalingArgs, run_accuracy, run_bench, run_export,
     run_scaling,
@@ -57,8 +58,12 @@ enum Command {
     /// Time S steps of steady Lees-Edwards shear at constant volume (the state export-lammps
     /// writes): particle-steps per second, contacts per grain, mu, P, Z.
     Bench(BenchArgs),
-    /// Write data.lammps and in.lammps for LAMMPS to run the same S steps of the same system.
+    /// Write a scene's experiment for LAMMPS on granular's pair styles (then `analyze`), or
+    /// data.lammps and in.lammps for LAMMPS to run the same S steps `bench` times.
     ExportLammps(ExportArgs),
+    /// Read the outputs of an exported experiment LAMMPS ran: the summary `shear` gives, or a
+    /// sweep's table, CSV, JSON and plots.
+    Analyze(AnalyzeArgs),
     /// Speed against error: dt from t_c/10 to t_c/200 and skins from 0.025 d to 0.4 d on a
     /// sheared DS1 packing, and binary collisions; tables, JSON and Pareto plots.
     Accuracy(AccuracyArgs),
@@ -93,6 +98,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => run_reproduce(args),
         Command::Bench(args) => run_bench(args),
         Command::ExportLammps(args) => run_export(args),
+        Command::Analyze(args) => run_analyze(args),
         Command::Accuracy(args) => run_accuracy(args),
         Command::Scaling(args) => run_scaling(args),
         Command::Fit(args) => run_fit(args),

@@ -33,9 +33,14 @@ pub(crate) enum Ledger {
 
 #[derive(clap::Args)]
 pub(crate) struct ExportArgs {
+    /// A scene whose experiment LAMMPS is to run (a shear run in Lees-Edwards at constant
+    /// volume), on granular's pair styles; `granular analyze` reads its outputs.
+    /// Without one: the state `granular bench` times, on LAMMPS's own gran/hertz/history.
+    #[arg(conflicts_with_all = ["preset", "particles", "steps", "inertial", "seed", "state"])]
+    pub(crate) scene: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub(crate) state: StateArgs,
-    /// Folder for data.lammps and in.lammps.
+    /// Folder for data.lammps and in.lammps (and, with a scene, lammps.json and scene.toml).
     #[arg(long)]
     pub(crate) out: std::path::PathBuf,
 }
@@ -95,6 +100,26 @@ pub(crate) fn print_bench(
 }
 
 pub(crate) fn run_export(args: &ExportArgs) -> Result<(), Error> {
+    if let Some(scene) = &args.scene {
+        let scene = granular_sim::io::scene::Scene::read(scene)?;
+        granular_sim::io::files::check_writable_folder(&args.out)?;
+        let manifest = with_threads(scene.threads, || {
+            granular_sim::io::lammps::export_experiment(&scene, &args.out)
+        })?;
+        let steps = manifest
+            .points
+            .last()
+            .map_or(0, |p| p.measure_step + p.per_block * p.blocks as u64);
+        println!(
+            "wrote {}: {} grains, {} point(s), {steps} steps; run in that folder with `lmp -in \
+             in.lammps -var plugin PATH/rgranplugin.so`, then `granular analyze {}`",
+            args.out.display(),
+            manifest.grains,
+            manifest.points.len(),
+            args.out.display()
+        );
+        return Ok(());
+    }
     let s = &args.state;
     let preset = Preset::new(s.preset)?;
     granular_sim::protocol::bench::check_timed_steps(s.steps)?;

@@ -1,5 +1,6 @@
 //! One module a command: its arguments and what it runs.
 
+pub(crate) mod analyze;
 pub(crate) mod bench;
 pub(crate) mod collide;
 pub(crate) mod fit;

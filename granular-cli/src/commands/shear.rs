@@ -520,7 +520,7 @@ fn run_replicas(law: Law, args: &ShearArgs, scene: &Scene, preset: &Preset) -> R
 
 /// A flat summary as a table: each value, `+-` its block error, and `+-` its error across
 /// replicas where there is one.
-fn print_table(object: &serde_json::Map<String, serde_json::Value>) {
+pub(crate) fn print_table(object: &serde_json::Map<String, serde_json::Value>) {
     let units = object.get("units");
     for (key, v) in object
         .iter()
@@ -558,7 +558,10 @@ fn describe(scene: &Scene, preset: &Preset) -> String {
 /// `preset` (the preset's name, or `scene` for a scene's own grains and material) and `law`
 /// (the contact law in words, [`Preset::law_name`]) and `units` (the dimension of each
 /// dimensional field in the scene's units, [`granular_sim::measure::summary::UNITS`]).
-fn label_with_scene(summary: &mut serde_json::Value, scene: &Scene) -> Result<(), Error> {
+pub(crate) fn label_with_scene(
+    summary: &mut serde_json::Value,
+    scene: &Scene,
+) -> Result<(), Error> {
     if let Some(object) = summary.as_object_mut() {
         object.insert("scene".into(), scene.identity()?.into());
         let setup = scene.setup()?;

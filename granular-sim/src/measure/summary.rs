@@ -362,6 +362,98 @@ impl From<BlockRow> for [f64; FIELDS] {
     }
 }
 
+/// What one block of a steady shear run measured over the whole cell: means over its samples,
+/// loss rates over its duration. [`BlockRow::new`] makes the Eq. 5, 7 and 8 values of it, the
+/// one place they are written, for granular's own runs and for a run on LAMMPS alike.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlockMeans {
+    /// The imposed shear rate.
+    pub shear_rate: f64,
+    /// Equivalent diameter `d` of Eq. 1.
+    pub diameter: f64,
+    /// Grain density.
+    pub density: f64,
+    /// Flowing grains `N` (the contacts are `Z N / 2`).
+    pub grains: usize,
+    /// `sigma_yy`, contact and kinetic.
+    pub pressure: f64,
+    /// `tr(sigma) / 3`, contact and kinetic.
+    pub mean_stress: f64,
+    /// `-sigma_yx`, contact and kinetic.
+    pub shear_stress: f64,
+    /// `-sigma_yx` of the contacts.
+    pub contact_shear_stress: f64,
+    /// `sigma_yy` of the contacts.
+    pub contact_pressure: f64,
+    /// Coordination `Z = 2 N_c / N`.
+    pub coordination: f64,
+    /// Solid fraction `phi`.
+    pub solid_fraction: f64,
+    /// Kinetic energy per grain relative to the flow.
+    pub kinetic_per_grain: f64,
+    /// Elastic energy per contact (NaN without the ledger).
+    pub elastic_per_contact: f64,
+    /// Coordination without rattlers (NaN where not measured).
+    pub coordination_nonrattler: f64,
+    /// Slope of `v_x` against `y` (NaN where not measured).
+    pub velocity_profile_slope: f64,
+    /// Net contact loss rate: the dissipation less the stiffness-change work (NaN without the
+    /// ledger).
+    pub dissipation: f64,
+    /// Eq. 8's sliding loss rate ([`granular_core::sliding_power`] summed).
+    pub sliding: f64,
+    /// The stiffness-change work rate (an energy source).
+    pub stiffness: f64,
+    /// The pressure control's work in Eq. 5's form, `-W_p / (gammadot sigma_yy V t)` (0 at
+    /// constant volume).
+    pub pressure_control: f64,
+    /// Rate of dilatation `(d ln Ly / dt) / gammadot` over the block.
+    pub beta: f64,
+}
+
+impl BlockRow {
+    /// The block's row: Eq. 1's `I` and `Gamma~` from the block's pressure, Eq. 5 (and Eq. 8's
+    /// parts) from the loss rates per contact, Eq. 7 from the stresses.
+    pub fn new(m: &BlockMeans) -> Self {
+        let (p, z, phi) = (m.pressure, m.coordination, m.solid_fraction);
+        let (d, rho, shear_rate) = (m.diameter, m.density, m.shear_rate);
+        let contacts = z * m.grains as f64 / 2.0;
+        let inertial = shear_rate * d / (p / rho).sqrt();
+        let gamma_tilde = core::f64::consts::PI * d * d * p.powf(1.5) / (3.0 * rho.sqrt());
+        let eq5 = |rate: f64| z * phi / inertial * (rate / contacts) / gamma_tilde;
+        let viscous = m.dissipation - m.sliding;
+        let mu_total = m.shear_stress / p;
+        let mu_contact = m.contact_shear_stress / m.contact_pressure;
+        BlockRow {
+            inertial_number: inertial,
+            pressure: p,
+            solid_fraction: phi,
+            coordination: z,
+            mu_eq7_contact: mu_contact,
+            mu_eq7_total: mu_total,
+            mu_eq5: eq5(m.dissipation),
+            mu_n: eq5(viscous),
+            mu_s: eq5(m.sliding),
+            gamma_tilde,
+            gamma_n_per_contact: viscous / contacts,
+            gamma_s_per_contact: m.sliding / contacts,
+            kinetic_per_grain: m.kinetic_per_grain,
+            elastic_per_contact: m.elastic_per_contact,
+            coordination_nonrattler: m.coordination_nonrattler,
+            beta: m.beta,
+            velocity_profile_slope: m.velocity_profile_slope,
+            mu_stiffness: eq5(m.stiffness),
+            mu_eq5_minus_eq7: eq5(m.dissipation) - mu_total,
+            mu_kinetic: mu_total - mu_contact,
+            mu_pressure_control: m.pressure_control,
+            mu_unexplained: eq5(m.dissipation) + m.pressure_control - mu_total,
+            mean_stress: m.mean_stress,
+            inertial_number_mean_stress: shear_rate * d / (m.mean_stress / rho).sqrt(),
+            mu_eq7_mean_stress: m.shear_stress / m.mean_stress,
+        }
+    }
+}
+
 /// The summary of block rows: each column's mean and standard error.
 #[allow(clippy::too_many_arguments)]
 pub fn summary_from_blocks(

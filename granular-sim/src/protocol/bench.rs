@@ -12,7 +12,6 @@ use crate::protocol::prepare::prepare;
 use crate::protocol::shear::{ShearRun, ShearState, Stage};
 use crate::simulation::Simulation;
 use serde::Serialize;
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// The neighbour skin of the shear runs, in small diameters.
@@ -159,57 +158,14 @@ pub fn export_lammps(
 ) -> Result<(), SimError> {
     let output = |path: &Path, e: std::io::Error| SimError::output(path, e.to_string());
     std::fs::create_dir_all(dir).map_err(|e| output(dir, e))?;
-    let (g, l) = (&sim.grains(), sim.cell().length);
-    // LAMMPS keeps the tilt within half the box length: the same image, shifted by Lx.
-    let mut tilt = sim.cell().shear_offset;
-    if tilt > 0.5 * l.x {
-        tilt -= l.x;
-    }
-    let mut data = String::with_capacity(150 * g.len() + 500);
-    let _ = writeln!(
-        data,
-        "granular export: preset {}, {} grains, steady shear at gammadot {}\n\n{} atoms\n1 atom types\n\n\
-         0 {} xlo xhi\n0 {} ylo yhi\n0 {} zlo zhi\n{} 0 0 xy xz yz\n\nAtoms # sphere\n",
+    let g = sim.grains();
+    let header = format!(
+        "granular export: preset {}, {} grains, steady shear at gammadot {}",
         preset.label(),
         g.len(),
-        sim.cell().shear_rate,
-        g.len(),
-        l.x,
-        l.y,
-        l.z,
-        tilt
+        sim.cell().shear_rate
     );
-    for i in 0..g.len() {
-        let p = g.position[i];
-        let volume = 4.0 / 3.0 * core::f64::consts::PI * g.radius[i].powi(3);
-        let _ = writeln!(
-            data,
-            "{} 1 {} {} {} {} {}",
-            g.id_of(i) + 1,
-            2.0 * g.radius[i],
-            g.mass[i] / volume,
-            p.x,
-            p.y,
-            p.z
-        );
-    }
-    let _ = writeln!(data, "\nVelocities\n");
-    for i in 0..g.len() {
-        let (v, w) = (g.velocity[i], g.angular_velocity[i]);
-        let _ = writeln!(
-            data,
-            "{} {} {} {} {} {} {}",
-            g.id_of(i) + 1,
-            v.x,
-            v.y,
-            v.z,
-            w.x,
-            w.y,
-            w.z
-        );
-    }
-    let data_path = dir.join("data.lammps");
-    std::fs::write(&data_path, data).map_err(|e| output(&data_path, e))?;
+    crate::io::lammps::write_data(sim, &header, false, &dir.join("data.lammps"))?;
     // The presets' law only: `gran/hertz/history` is what LAMMPS is given.
     preset.law()?;
     let p = &preset.law;

@@ -5,7 +5,7 @@
 use crate::SimError;
 use crate::limits;
 use crate::measure::summary::{
-    BlockRow, PROFILE_LAYERS, ProfileRow, ShearSummary, summary_from_blocks,
+    BlockMeans, BlockRow, PROFILE_LAYERS, ProfileRow, ShearSummary, summary_from_blocks,
 };
 use crate::presets::{Preset, PresetName};
 use crate::protocol::prepare::{bring_to_solid_fraction, equivalent_diameter};
@@ -682,50 +682,34 @@ impl ShearState {
         let stiffness = booked((l.stiffness_change - start.ledger.stiffness_change) / duration);
         let total = booked((l.dissipated() - start.ledger.dissipated()) / duration - stiffness);
         let sliding = booked((sim.sliding_dissipation() - start.sliding) / duration);
-        let viscous = total - sliding;
         let (sums, n) = (&self.sums, self.samples);
         let mean = |sum: f64| sum / n;
-        let (p, z, phi) = (
-            mean(sums.pressure),
-            mean(sums.coordination),
-            mean(sums.solid_fraction),
-        );
+        let (p, phi) = (mean(sums.pressure), mean(sums.solid_fraction));
         let control = -booked(sim.pressure_work() - start.pressure_work)
             / duration
             / (self.shear_rate * p * sim.grains().solid_volume() / phi);
-        let (d, rho, shear_rate) = (self.diameter, self.density, self.shear_rate);
-        let contacts = z * sim.grains().len() as f64 / 2.0;
-        let inertial = shear_rate * d / (p / rho).sqrt();
-        let gamma_tilde = core::f64::consts::PI * d * d * p.powf(1.5) / (3.0 * rho.sqrt());
-        let eq5 = |rate: f64| z * phi / inertial * (rate / contacts) / gamma_tilde;
-        self.blocks.push(BlockRow {
-            inertial_number: inertial,
+        self.blocks.push(BlockRow::new(&BlockMeans {
+            shear_rate: self.shear_rate,
+            diameter: self.diameter,
+            density: self.density,
+            grains: sim.grains().len(),
             pressure: p,
+            mean_stress: mean(sums.mean_stress),
+            shear_stress: mean(sums.shear_stress),
+            contact_shear_stress: mean(sums.contact_shear_stress),
+            contact_pressure: mean(sums.contact_pressure),
+            coordination: mean(sums.coordination),
             solid_fraction: phi,
-            coordination: z,
-            mu_eq7_contact: mean(sums.contact_shear_stress) / mean(sums.contact_pressure),
-            mu_eq7_total: mean(sums.shear_stress) / p,
-            mu_eq5: eq5(total),
-            mu_n: eq5(viscous),
-            mu_s: eq5(sliding),
-            gamma_tilde,
-            gamma_n_per_contact: viscous / contacts,
-            gamma_s_per_contact: sliding / contacts,
             kinetic_per_grain: mean(sums.kinetic_per_grain),
             elastic_per_contact: booked(mean(sums.elastic_per_contact)),
             coordination_nonrattler: mean(sums.coordination_nonrattler),
-            beta: (sim.cell().length.y / start.height).ln() / (duration * shear_rate),
             velocity_profile_slope: mean(sums.profile_slope),
-            mu_stiffness: eq5(stiffness),
-            mu_eq5_minus_eq7: eq5(total) - mean(sums.shear_stress) / p,
-            mu_kinetic: mean(sums.shear_stress) / p
-                - mean(sums.contact_shear_stress) / mean(sums.contact_pressure),
-            mu_pressure_control: control,
-            mu_unexplained: eq5(total) + control - mean(sums.shear_stress) / p,
-            mean_stress: mean(sums.mean_stress),
-            inertial_number_mean_stress: shear_rate * d / (mean(sums.mean_stress) / rho).sqrt(),
-            mu_eq7_mean_stress: mean(sums.shear_stress) / mean(sums.mean_stress),
-        });
+            dissipation: total,
+            sliding,
+            stiffness,
+            pressure_control: control,
+            beta: (sim.cell().length.y / start.height).ln() / (duration * self.shear_rate),
+        }));
     }
 
     /// The summary of a finished run.

@@ -7,6 +7,7 @@ mod compression;
 mod constant_volume;
 mod fuzz;
 mod golden;
+mod lammps_export;
 mod pressure_work;
 mod resume;
 mod scene_laws;

@@ -17,13 +17,30 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-struct Lammps {
+pub(super) struct Lammps {
     binary: PathBuf,
     library_path: PathBuf,
-    plugin: PathBuf,
+    pub(super) plugin: PathBuf,
 }
 
-fn lammps() -> Option<&'static Lammps> {
+impl Lammps {
+    /// LAMMPS on `ranks` MPI ranks (alone for one), its libraries found.
+    pub(super) fn on(&self, ranks: usize) -> Command {
+        let mut command = if ranks > 1 {
+            let mut c = Command::new("mpirun");
+            c.args(["--allow-run-as-root", "--oversubscribe", "-np"])
+                .arg(ranks.to_string())
+                .arg(&self.binary);
+            c
+        } else {
+            Command::new(&self.binary)
+        };
+        command.env("LD_LIBRARY_PATH", &self.library_path);
+        command
+    }
+}
+
+pub(super) fn lammps() -> Option<&'static Lammps> {
     static FOUND: OnceLock<Option<Lammps>> = OnceLock::new();
     FOUND
         .get_or_init(|| {
@@ -137,18 +154,9 @@ fn run(lammps: &Lammps, name: &str, text: &str, ranks: usize) -> String {
     let path = dir.join(format!("in.{name}"));
     std::fs::write(&path, text).unwrap();
     let log = dir.join(format!("log.{name}"));
-    let mut command = if ranks > 1 {
-        let mut c = Command::new("mpirun");
-        c.args(["--allow-run-as-root", "--oversubscribe", "-np"])
-            .arg(ranks.to_string())
-            .arg(&lammps.binary);
-        c
-    } else {
-        Command::new(&lammps.binary)
-    };
-    let output = command
+    let output = lammps
+        .on(ranks)
         .current_dir(dir)
-        .env("LD_LIBRARY_PATH", &lammps.library_path)
         .arg("-in")
         .arg(&path)
         .arg("-log")

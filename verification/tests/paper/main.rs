@@ -4,6 +4,7 @@
 
 mod energy_closure;
 mod findings;
+mod lammps_experiment;
 mod lammps_forces;
 mod lammps_plugin;
 mod oblique_and_limits;
