@@ -1039,3 +1039,89 @@ fn a_constant_volume_scene_holds_its_solid_fraction() {
         refused(&output, &[expected], &body);
     }
 }
+
+/// `export-lammps SCENE` writes the scene's experiment for granular's pair style (the data file,
+/// the input, the manifest, the scene), takes none of the bench state's flags beside a scene,
+/// and refuses what LAMMPS cannot run naming the key; `analyze` of a folder LAMMPS has not run
+/// in names the output it lacks.
+#[test]
+fn export_lammps_of_a_scene_and_analyze() {
+    let base = std::env::temp_dir().join(format!("granular-export-scene-{}", std::process::id()));
+    std::fs::create_dir_all(&base).unwrap();
+    let scene = base.join("scene.toml");
+    std::fs::write(
+        &scene,
+        "preset = \"ds1\"\nboundary = \"lees-edwards-constant-volume\"\nparticles = 60\n\
+         inertial = 0.1\n\n[cell]\npressure = 1.0\nsolid_fraction = 0.56\n",
+    )
+    .unwrap();
+    let dir = base.join("run");
+    let output = granular()
+        .arg("export-lammps")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let data = std::fs::read_to_string(dir.join("data.lammps")).unwrap();
+    assert!(data.contains("60 atoms"), "{data}");
+    let input = std::fs::read_to_string(dir.join("in.lammps")).unwrap();
+    for line in [
+        "pair_style rgran/hertz/history 100000 28571.428571428572 2000 1000 0.4 1 limit_damping",
+        "compute ledger all pair rgran/hertz/history",
+        "compute peculiar all temp/deform",
+        "plugin load ${plugin}",
+    ] {
+        assert!(input.contains(line), "{line} missing in\n{input}");
+    }
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lammps.json")).unwrap()).unwrap();
+    let point = &manifest["points"][0];
+    let (per_block, every) = (
+        point["per_block"].as_u64().unwrap(),
+        point["sample_every"].as_u64().unwrap(),
+    );
+    assert_eq!(per_block % every, 0, "{manifest}");
+    assert_eq!(point["measure_step"].as_u64().unwrap() % per_block, 0);
+    assert!(dir.join("scene.toml").is_file());
+    // Not run yet: analyze names the first output it lacks.
+    let output = granular().arg("analyze").arg(&dir).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success() && stderr.contains("blocks-0.txt"),
+        "{stderr}"
+    );
+    // A scene and the bench state's flags: one or the other.
+    let output = granular()
+        .arg("export-lammps")
+        .arg(&scene)
+        .args(["--particles", "100", "--out"])
+        .arg(base.join("both"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success() && stderr.contains("--particles"),
+        "{stderr}"
+    );
+    let output = granular()
+        .arg("export-lammps")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scenes/examples/ds1-walls.toml"
+        ))
+        .arg("--out")
+        .arg(base.join("walls"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !output.status.success() && stderr.contains("boundary = \"walls\""),
+        "{stderr}"
+    );
+}
