@@ -40,6 +40,16 @@ pub(crate) struct ExportArgs {
     pub(crate) scene: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub(crate) state: StateArgs,
+    /// With a scene: its prepared packing tiled NX,NY,NZ times (periodic copies, which the
+    /// settling strain decorrelates): a packing larger than granular prepares in reasonable time.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        num_args = 3,
+        value_name = "NX,NY,NZ",
+        requires = "scene"
+    )]
+    pub(crate) tile: Option<Vec<usize>>,
     /// Folder for data.lammps and in.lammps (and, with a scene, lammps.json and scene.toml).
     #[arg(long)]
     pub(crate) out: std::path::PathBuf,
@@ -103,8 +113,17 @@ pub(crate) fn run_export(args: &ExportArgs) -> Result<(), Error> {
     if let Some(scene) = &args.scene {
         let scene = granular_sim::io::scene::Scene::read(scene)?;
         granular_sim::io::files::check_writable_folder(&args.out)?;
+        let copies = match args.tile.as_deref() {
+            None => [1, 1, 1],
+            Some(&[x, y, z]) if x > 0 && y > 0 && z > 0 => [x, y, z],
+            Some(other) => {
+                return Err(crate::error::invalid(format!(
+                    "--tile {other:?}: three counts, each at least 1"
+                )));
+            }
+        };
         let manifest = with_threads(scene.threads, || {
-            granular_sim::io::lammps::export_experiment(&scene, &args.out)
+            granular_sim::io::lammps::export_experiment(&scene, copies, &args.out)
         })?;
         let steps = manifest
             .points

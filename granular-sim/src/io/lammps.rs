@@ -18,10 +18,11 @@
 //!   kinetic energy relative to the flow.
 //!
 //! Lees-Edwards shear at constant volume only: `fix deform xy erate ... remap v`. Under a
-//! normal stress LAMMPS has no control for a sheared (triclinic) cell that leaves the equations
-//! of motion alone: `fix press/berendsen` refuses triclinic boxes, `fix nph/sphere` makes the
-//! grains' motion part of a barostat's. So neither a scene's sweep nor its transient (both hold
-//! the pressure); between rough walls, not yet.
+//! normal stress the LAMMPS the pair styles build against (29 Sep 2021) has no control for a
+//! sheared (triclinic) cell that leaves the equations of motion alone: `fix press/berendsen`
+//! refuses triclinic boxes, `fix nph/sphere` makes the grains' motion part of a barostat's. So
+//! neither a scene's sweep nor its transient (both hold the pressure); between rough walls, not
+//! yet.
 
 use crate::SimError;
 use crate::io::protocol::Protocol;
@@ -155,10 +156,10 @@ fn points_of(scene: &Scene) -> Result<Vec<f64>, SimError> {
         BoundaryKind::LeesEdwardsConstantVolume => {}
         BoundaryKind::LeesEdwards => {
             return Err(SimError::Invalid(
-                "boundary = \"lees-edwards\": LAMMPS has no sigma_yy control for a sheared \
-                 (triclinic) cell that leaves the grains' equations of motion alone (fix \
-                 press/berendsen refuses triclinic boxes; fix nph/sphere couples them to a \
-                 barostat); export boundary = \"lees-edwards-constant-volume\" at the solid \
+                "boundary = \"lees-edwards\": the LAMMPS the pair styles build against (29 Sep \
+                 2021, setup.sh's) has no sigma_yy control for a sheared (triclinic) cell that \
+                 leaves the grains' equations of motion alone (fix press/berendsen refuses \
+                 triclinic boxes; fix nph/sphere couples them to a barostat); export boundary = \"lees-edwards-constant-volume\" at the solid \
                  fraction of a granular run (cell.solid_fraction)"
                     .into(),
             ));
@@ -181,9 +182,15 @@ fn points_of(scene: &Scene) -> Result<Vec<f64>, SimError> {
     }
 }
 
-/// Prepare `scene`'s packing (at its `cell.solid_fraction` when given), put it in the flow of
-/// its first point, and write `data.lammps`, `in.lammps` and `lammps.json` into `dir`.
-pub fn export_experiment(scene: &Scene, dir: &Path) -> Result<Manifest, SimError> {
+/// Prepare `scene`'s packing (at its `cell.solid_fraction` when given), tile it `copies` times
+/// along x, y and z (`[1, 1, 1]`: as prepared; more: a packing too large to prepare here, made
+/// of periodic copies that the settling strain decorrelates), put it in the flow of its shear
+/// rate, and write `data.lammps`, `in.lammps`, `lammps.json` and `scene.toml` into `dir`.
+pub fn export_experiment(
+    scene: &Scene,
+    copies: [usize; 3],
+    dir: &Path,
+) -> Result<Manifest, SimError> {
     let inertial = points_of(scene)?;
     let preset = scene.setup()?;
     let style = pair_style(&preset)?;
@@ -203,6 +210,11 @@ pub fn export_experiment(scene: &Scene, dir: &Path) -> Result<Manifest, SimError
         bring_to_solid_fraction(&mut sim, &preset, target, run.max_steps)?;
     }
     sim.set_pressure_control(None)?;
+    if copies != [1, 1, 1] {
+        let (cell, grains) = crate::state::packing::tile(sim.cell(), sim.grains(), copies)?;
+        crate::limits::check_particles(grains.len(), crate::limits::available_memory())?;
+        sim = Simulation::new(sim.law(), cell, grains, sim.dt(), sim.skin())?;
+    }
     let d = equivalent_diameter(&sim);
     let rate_of = |i: f64| i / d * (preset.pressure / preset.density).sqrt();
     let first = inertial.first().copied().unwrap_or(scene.inertial);
@@ -340,6 +352,22 @@ fn experiment_input(m: &Manifest, style: &str, skin: f64) -> String {
     s
 }
 
+/// A number as a data file holds it: the shortest digits that read back to the same double,
+/// in exponent notation where plain digits would run long (`1e-300` is 302 characters plain;
+/// LAMMPS reads a data file's lines into 256 bytes).
+struct Number(f64);
+
+impl std::fmt::Display for Number {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let magnitude = self.0.abs();
+        if magnitude == 0.0 || (1e-4..1e16).contains(&magnitude) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
+
 /// Write `sim`'s grains as a LAMMPS data file (`atom_style sphere`, one atom type), the
 /// Lees-Edwards offset as the tilt (kept within half the cell length, the same image).
 /// `boost`: the velocities in LAMMPS's frame of `temp/deform`, whose flow is at rest at the
@@ -367,10 +395,10 @@ pub fn write_data(
         "{header}\n\n{} atoms\n1 atom types\n\n0 {} xlo xhi\n0 {} ylo yhi\n0 {} zlo zhi\n\
          {} 0 0 xy xz yz\n\nAtoms # sphere\n",
         g.len(),
-        l.x,
-        l.y,
-        l.z,
-        tilt
+        Number(l.x),
+        Number(l.y),
+        Number(l.z),
+        Number(tilt)
     );
     for i in 0..g.len() {
         let p = g.position[i];
@@ -379,11 +407,11 @@ pub fn write_data(
             data,
             "{} 1 {} {} {} {} {}",
             g.id_of(i) + 1,
-            2.0 * g.radius[i],
-            g.mass[i] / volume,
-            p.x,
-            p.y,
-            p.z
+            Number(2.0 * g.radius[i]),
+            Number(g.mass[i] / volume),
+            Number(p.x),
+            Number(p.y),
+            Number(p.z)
         );
     }
     let _ = writeln!(data, "\nVelocities\n");
@@ -393,13 +421,39 @@ pub fn write_data(
             data,
             "{} {} {} {} {} {} {}",
             g.id_of(i) + 1,
-            v.x + shift,
-            v.y,
-            v.z,
-            w.x,
-            w.y,
-            w.z
+            Number(v.x + shift),
+            Number(v.y),
+            Number(v.z),
+            Number(w.x),
+            Number(w.y),
+            Number(w.z)
         );
     }
     std::fs::write(path, data).map_err(|e| SimError::output(path, e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Number;
+
+    #[test]
+    fn numbers_read_back_exactly_and_stay_short() {
+        for x in [
+            0.0,
+            -0.0,
+            0.1,
+            25.053342686216244,
+            4.7046453918822306e-5,
+            1e-300,
+            -3e200,
+        ] {
+            let text = Number(x).to_string();
+            assert!(text.len() <= 24, "{x}: {text}");
+            assert_eq!(
+                text.parse::<f64>().unwrap().to_bits(),
+                x.to_bits(),
+                "{text}"
+            );
+        }
+    }
 }

@@ -18,7 +18,7 @@ fn folder(name: &str) -> PathBuf {
 
 fn refusal(scene: &str) -> String {
     let scene = Scene::parse(scene, "test").unwrap();
-    export_experiment(&scene, &folder("refused"))
+    export_experiment(&scene, [1, 1, 1], &folder("refused"))
         .unwrap_err()
         .to_string()
 }

@@ -80,7 +80,7 @@ fn a_scene_run_on_lammps_measures_what_granular_measures_on_one_and_two_ranks() 
     for ranks in [1, 2] {
         let dir = base.join(format!("ranks-{ranks}"));
         let _ = std::fs::remove_dir_all(&dir);
-        export_experiment(&scene, &dir).unwrap();
+        export_experiment(&scene, [1, 1, 1], &dir).unwrap();
         run_lammps(lammps, &dir, ranks);
         let (_, points) = analyze(&dir).unwrap();
         let on_lammps: &ShearSummary = &points[0].summary;
