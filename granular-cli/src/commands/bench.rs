@@ -45,7 +45,6 @@ pub(crate) struct ExportArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        num_args = 3,
         value_name = "NX,NY,NZ",
         requires = "scene"
     )]

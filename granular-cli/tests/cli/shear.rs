@@ -1089,6 +1089,30 @@ fn export_lammps_of_a_scene_and_analyze() {
     assert_eq!(per_block % every, 0, "{manifest}");
     assert_eq!(point["measure_step"].as_u64().unwrap() % per_block, 0);
     assert!(dir.join("scene.toml").is_file());
+    // Tiled twice along x: twice the grains, the same solid fraction.
+    let tiled = base.join("tiled");
+    let output = granular()
+        .arg("export-lammps")
+        .arg(&scene)
+        .args(["--tile", "2,1,1", "--out"])
+        .arg(&tiled)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let data = std::fs::read_to_string(tiled.join("data.lammps")).unwrap();
+    assert!(data.contains("120 atoms"), "{data}");
+    let twice: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tiled.join("lammps.json")).unwrap()).unwrap();
+    // The same grains twice: the volume summed over 120 grains, to the rounding of the sum.
+    let (once, both) = (
+        manifest["solid_volume"].as_f64().unwrap(),
+        twice["solid_volume"].as_f64().unwrap(),
+    );
+    assert!((both - 2.0 * once).abs() <= 1e-12 * both, "{both} against 2 x {once}");
     // Not run yet: analyze names the first output it lacks.
     let output = granular().arg("analyze").arg(&dir).output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);

@@ -135,7 +135,7 @@ typedef struct granular_neighbours {
 /* What granular_lammps_compute adds up over its contacts, a pair across ranks (newton off, a
  * ghost neighbour) counted half: the ledger's energies of this step and the elastic energy
  * stored after it, and sliding, Eq. 8's sliding energy sliding_power * dt (book_ledger != 0;
- * otherwise 0), and the virial sum_pairs del_a F_b in
+ * otherwise 0); contacts, the contacts in overlap evaluated (either way); and the virial sum_pairs del_a F_b in
  * ev_tally_xyz's order xx, yy, zz, xy, xz, yz (virial != 0; otherwise 0). */
 typedef struct granular_sums {
     double normal_viscous;
@@ -146,6 +146,7 @@ typedef struct granular_sums {
     double stiffness_change;
     double elastic;
     double sliding;
+    double contacts;
     double virial[6];
 } granular_sums;
 

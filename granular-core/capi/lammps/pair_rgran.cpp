@@ -190,13 +190,15 @@ void PairRGran::compute_native(double step)
   ledger[LEDGER_STIFFNESS_WORK] = sums.stiffness_change;
   ledger[LEDGER_ELASTIC] = sums.elastic;
   ledger[LEDGER_SLIDING] = sums.sliding;
+  ledger[LEDGER_CONTACTS] = sums.contacts;
   add_ledger(ledger);
   if (eflag_global) eng_vdwl += sums.elastic;
   if (vflag_global)
     for (int k = 0; k < 6; k++) virial[k] += sums.virial[k];
 }
 
-// This pass's channels into pvector: energies summed, the elastic energy as it is now.
+// This pass's channels into pvector: energies summed, the elastic energy and the contacts as
+// they are now.
 void PairRGran::add_ledger(const double *ledger)
 {
   for (int m = LEDGER_NORMAL_VISCOUS; m <= LEDGER_STIFFNESS_WORK; m++) pvector[m] += ledger[m];
@@ -206,6 +208,7 @@ void PairRGran::add_ledger(const double *ledger)
       ledger[LEDGER_STIFFNESS_WORK];
   pvector[LEDGER_ELASTIC] = ledger[LEDGER_ELASTIC];
   pvector[LEDGER_SLIDING] += ledger[LEDGER_SLIDING];
+  pvector[LEDGER_CONTACTS] = ledger[LEDGER_CONTACTS];
 }
 
 // The contacts gathered into batches of granular_contacts_evaluate, their forces added and
@@ -309,6 +312,7 @@ void PairRGran::flush(double step, double *ledger, int tally)
       ledger[LEDGER_HISTORY_DISCARDED] += p.weight * out.released;
       continue;
     }
+    ledger[LEDGER_CONTACTS] += p.weight;
     f[i][0] += out.force[0];
     f[i][1] += out.force[1];
     f[i][2] += out.force[2];

@@ -6,12 +6,12 @@
  * freeze groups) by deriving from PairGranHookeHistory; only the force loop is ours. The energy
  * ledger is accumulated per rank in pvector and read in an input with
  *   compute ledger all pair rgran/hertz/history
- * (c_ledger[1..9], summed over ranks; see LEDGER_* below). The stored elastic energy of the
+ * (c_ledger[1..10], summed over ranks; see LEDGER_* below). The stored elastic energy of the
  * contacts is also tallied as the pair energy, so thermo's pe is it.
  *
  * A last keyword pair `ledger no` (after gran/hertz/history's own arguments) computes forces
- * only, as gran/hertz/history does: no ledger channel is booked (c_ledger stays 0, the pair
- * energy too). `ledger yes` is the default.
+ * only, as gran/hertz/history does: no ledger channel is booked (c_ledger[1..9] stay 0, the
+ * pair energy too; c_ledger[10] still counts the contacts). `ledger yes` is the default.
  *
  * A force pass is one call of granular_lammps_compute on LAMMPS's own arrays and neighbour
  * list: granular walks the rows, tests the pairs as gran/hertz/history does, and adds the forces
@@ -45,6 +45,7 @@ class PairRGran : public PairGranHookeHistory {
     LEDGER_ELASTIC,             // 8: elastic energy stored in the contacts now
     LEDGER_SLIDING,             // 9: Eq. 8's sliding: -F_t . v_t dt of contacts at the Coulomb
                                 //    limit (a part of 7, not added to it)
+    LEDGER_CONTACTS,            // 10: contacts in overlap now (counted with `ledger no` too)
     LEDGER_CHANNELS
   };
 

@@ -79,6 +79,9 @@ pub struct GranularSums {
     /// Eq. 8's sliding energy over the step: `-F_t . v_t dt` of the contacts at the Coulomb
     /// limit ([`granular_core::sliding_power`]), part of the losses above, not added to them.
     pub sliding: f64,
+    /// Contacts in overlap evaluated (with or without the ledger), each with its pair weight:
+    /// summed over ranks, the contact count `N_c` (the coordination is `2 N_c / N`).
+    pub contacts: f64,
     /// Virial of the contact forces.
     pub virial: [f64; 6],
 }
@@ -108,6 +111,7 @@ impl GranularSums {
                 self.stiffness_change,
                 self.elastic,
                 self.sliding,
+                self.contacts,
             ]
             .into_iter()
             .chain(self.virial),
@@ -618,8 +622,8 @@ fn in_lanes<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
     }
 }
 
-/// A contact's force and torques added to i and, with newton on or an owned j, to j; its
-/// virial as `ev_tally_xyz` orders it.
+/// A contact's force and torques added to i and, with newton on or an owned j, to j; the
+/// contact counted with its weight; its virial as `ev_tally_xyz` orders it.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn scatter<const VIRIAL: bool>(
@@ -633,6 +637,7 @@ fn scatter<const VIRIAL: bool>(
     sums: &mut GranularSums,
 ) {
     let (force, torque_i, torque_j) = (forces.force, forces.torque_i, forces.torque_j);
+    sums.contacts += weight;
     for a in 0..3 {
         atoms.f[i][a] += force[a];
         atoms.torque[i][a] += torque_i[a];

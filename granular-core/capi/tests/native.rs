@@ -158,6 +158,7 @@ fn reference(
                 }
                 continue;
             }
+            sums.contacts += weight;
             if booked {
                 let l = &out.ledger;
                 sums.normal_viscous += weight * l.normal_viscous_power * dt;
@@ -300,6 +301,7 @@ fn sum_bits(s: &GranularSums) -> Vec<u64> {
         s.stiffness_change,
         s.elastic,
         s.sliding,
+        s.contacts,
     ]
     .iter()
     .chain(&s.virial)

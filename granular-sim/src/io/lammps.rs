@@ -11,12 +11,15 @@
 //!   mean stress (contact and kinetic, `compute pressure` with `temp/deform`), the contacts'
 //!   `sigma_yy` and `-sigma_xy`, the kinetic energy per grain relative to the flow (translation
 //!   and rotation), the shear power `-sigma_xy V gammadot`;
-//! - `samples-K.txt`: each block's means over its samples: the coordination (`contact/atom`),
-//!   the elastic energy per contact, the solid fraction;
+//! - `samples-K.txt`: each block's means over its samples: the coordination (the pair style's
+//!   count of contacts, `c_ledger[10]`), the elastic energy per contact, the solid fraction;
 //! - `ends-K.txt`: at each block's ends: the time, the nine ledger channels summed over the
 //!   contacts (`compute pair`, summed since the style was defined), the cell height, the
 //!   kinetic energy relative to the flow.
 //!
+//! The coordination is counted by the pair style, which tests every pair of its list anyway:
+//! `compute contact/atom` builds a neighbour list of its own each time it is asked (what that
+//! cost: benches/RESULTS.md).
 //! Lees-Edwards shear at constant volume only: `fix deform xy erate ... remap v`. Under a
 //! normal stress the LAMMPS the pair styles build against (29 Sep 2021) has no control for a
 //! sheared (triclinic) cell that leaves the equations of motion alone: `fix press/berendsen`
@@ -300,8 +303,6 @@ fn experiment_input(m: &Manifest, style: &str, skin: f64) -> String {
          compute rotation all erotate/sphere\n\
          compute stress all pressure peculiar\n\
          compute contact all pressure NULL pair\n\
-         compute touching all contact/atom\n\
-         compute contacts all reduce sum c_touching\n\
          variable now equal time\n\
          variable height equal ly\n\
          variable pyy equal c_stress[2]\n\
@@ -311,8 +312,8 @@ fn experiment_input(m: &Manifest, style: &str, skin: f64) -> String {
          variable contact_tau equal -c_contact[4]\n\
          variable kinetic equal 1.5*atoms*c_peculiar+c_rotation\n\
          variable kinetic_per_grain equal v_kinetic/atoms\n\
-         variable coordination equal c_contacts/atoms\n\
-         variable elastic_per_contact equal c_ledger[8]/(0.5*c_contacts+1e-300)\n\
+         variable coordination equal 2*c_ledger[10]/atoms\n\
+         variable elastic_per_contact equal c_ledger[8]/(c_ledger[10]+1e-300)\n\
          variable phi equal {solid}/vol\n",
         scene = m.scene,
         n = m.grains,
@@ -337,7 +338,7 @@ fn experiment_input(m: &Manifest, style: &str, skin: f64) -> String {
              fix ends all ave/time {pb} 1 {pb} v_now c_ledger[1] c_ledger[2] c_ledger[3] \
              c_ledger[4] c_ledger[5] c_ledger[6] c_ledger[7] c_ledger[8] c_ledger[9] v_height \
              v_kinetic start {start} file {ends}\n\
-             thermo_style custom step time v_pyy v_tau c_contacts\nthermo {pb}\n\
+             thermo_style custom step time cpu v_pyy v_tau v_coordination\nthermo {pb}\n\
              run {steps}\n\
              unfix blocks\nunfix samples\nunfix ends\n",
             pb = p.per_block,
