@@ -1112,7 +1112,10 @@ fn export_lammps_of_a_scene_and_analyze() {
         manifest["solid_volume"].as_f64().unwrap(),
         twice["solid_volume"].as_f64().unwrap(),
     );
-    assert!((both - 2.0 * once).abs() <= 1e-12 * both, "{both} against 2 x {once}");
+    assert!(
+        (both - 2.0 * once).abs() <= 1e-12 * both,
+        "{both} against 2 x {once}"
+    );
     // Not run yet: analyze names the first output it lacks.
     let output = granular().arg("analyze").arg(&dir).output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
