@@ -1055,19 +1055,25 @@ fn export_lammps_of_a_scene_and_analyze() {
          inertial = 0.1\n\n[cell]\npressure = 1.0\nsolid_fraction = 0.56\n",
     )
     .unwrap();
-    let dir = base.join("run");
-    let output = granular()
-        .arg("export-lammps")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    // `export-lammps SCENE` with `flags` into base/NAME, which must succeed.
+    let export = |name: &str, flags: &[&str]| {
+        let dir = base.join(name);
+        let output = granular()
+            .arg("export-lammps")
+            .arg(&scene)
+            .args(flags)
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        dir
+    };
+    let dir = export("run", &[]);
     let data = std::fs::read_to_string(dir.join("data.lammps")).unwrap();
     assert!(data.contains("60 atoms"), "{data}");
     let input = std::fs::read_to_string(dir.join("in.lammps")).unwrap();
@@ -1090,19 +1096,7 @@ fn export_lammps_of_a_scene_and_analyze() {
     assert_eq!(point["measure_step"].as_u64().unwrap() % per_block, 0);
     assert!(dir.join("scene.toml").is_file());
     // Tiled twice along x: twice the grains, the same solid fraction.
-    let tiled = base.join("tiled");
-    let output = granular()
-        .arg("export-lammps")
-        .arg(&scene)
-        .args(["--tile", "2,1,1", "--out"])
-        .arg(&tiled)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let tiled = export("tiled", &["--tile", "2,1,1"]);
     let data = std::fs::read_to_string(tiled.join("data.lammps")).unwrap();
     assert!(data.contains("120 atoms"), "{data}");
     let twice: serde_json::Value =
