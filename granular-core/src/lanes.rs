@@ -518,3 +518,23 @@ impl<N: NormalModel, D: DampingModel, T: TangentialModel> ContactLaw<N, D, T> {
         (forces, ledger)
     }
 }
+
+/// [`crate::sliding_power`] lane by lane, each lane the scalar function's bits: `-F_t . v_t`
+/// where `|F_t|^2 > 0` and `|F_t|^2 >= (friction |F_n| (1 - 1e-9))^2`, else 0.
+#[inline(always)]
+pub fn sliding_power_lanes(
+    friction: f64,
+    normal_force: Lane,
+    tangential_force: &LaneVector,
+    tangential_velocity: &LaneVector,
+) -> Lane {
+    let threshold = Lane::splat(friction) * normal_force.abs() * Lane::splat(1.0 - 1e-9);
+    let magnitude_squared = tangential_force.norm_squared();
+    let at_limit =
+        magnitude_squared.simd_gt(Lane::ZERO) & magnitude_squared.simd_ge(threshold * threshold);
+    select(
+        at_limit,
+        -tangential_force.dot(tangential_velocity),
+        Lane::ZERO,
+    )
+}

@@ -78,3 +78,43 @@ fn a_sticking_contact_and_a_frictionless_one_lose_nothing_by_sliding() {
         0.0
     );
 }
+
+#[test]
+fn sliding_power_in_lanes_is_the_scalar_bits_lane_by_lane() {
+    use granular_core::lanes::{LANES, Lane, LaneVector, lane, sliding_power_lanes};
+    // At the limit, below it, past it, no force, a negative normal force, signed zeros.
+    let cases = [
+        (1.0, Vector::new(0.4, 0.0, 0.0), Vector::new(-0.3, 0.1, 0.0)),
+        (1.0, Vector::new(0.1, 0.1, 0.0), Vector::new(-0.3, 0.1, 0.2)),
+        (
+            2.0,
+            Vector::new(0.0, -0.9, 0.1),
+            Vector::new(0.0, 0.5, -0.2),
+        ),
+        (1.0, Vector::zeros(), Vector::new(1.0, 0.0, 0.0)),
+        (
+            -1.5,
+            Vector::new(0.0, 0.0, 0.6),
+            Vector::new(0.0, 0.0, -0.0),
+        ),
+        (
+            0.0,
+            Vector::new(-0.0, 0.0, 0.0),
+            Vector::new(0.0, -0.0, 0.0),
+        ),
+    ];
+    for group in cases.chunks(LANES) {
+        let at = |l: usize| group[l.min(group.len() - 1)];
+        let force = LaneVector::from_array(core::array::from_fn(|l| at(l).1));
+        let velocity = LaneVector::from_array(core::array::from_fn(|l| at(l).2));
+        let normal = Lane::from_array(core::array::from_fn(|l| at(l).0));
+        let lanes = sliding_power_lanes(MU_P, normal, &force, &velocity);
+        for (l, &(n, f, v)) in group.iter().enumerate() {
+            assert_eq!(
+                lane(lanes, l).to_bits(),
+                sliding_power(MU_P, n, &f, &v).to_bits(),
+                "case {l} of its group"
+            );
+        }
+    }
+}

@@ -13,6 +13,7 @@
 //! Without the ledger no ledger channel is computed or summed.
 
 use crate::{GRANULAR_INVALID_STATE, HISTORY_DOUBLES, Ledger, all_finite, check_dt};
+use granular_core::lanes::{lane, sliding_power_lanes};
 use granular_core::{
     Body, BodyLanes, ContactForces, ContactKinematics, ContactLaw, ContactLedger, HistorySpring,
     KinematicsLanes, LANES, Lane, LaneVector, LedgerLanes, NormalModel, PairConstants,
@@ -595,18 +596,22 @@ fn in_lanes<N: NormalModel, const BOOKED: bool, const VIRIAL: bool>(
             LedgerLanes::default(),
         )
     };
+    let sliding = if BOOKED {
+        sliding_power_lanes(
+            law.tangential.friction(),
+            forces.normal_force,
+            &forces.tangential_force,
+            &kinematics.tangential_velocity,
+        )
+    } else {
+        Lane::ZERO
+    };
     for (l, contact) in group[..filled].iter_mut().enumerate() {
         if let Some(c) = contact.take() {
             *c.slot = hold(&springs[l]);
             let contact_forces = forces.lane(l);
             if BOOKED {
-                let sliding = sliding_power(
-                    law.tangential.friction(),
-                    contact_forces.normal_force,
-                    &contact_forces.tangential_force,
-                    &kinematics.tangential_velocity.lane(l),
-                );
-                sums.book(&ledgers.lane(l), sliding, c.weight, pass.dt);
+                sums.book(&ledgers.lane(l), lane(sliding, l), c.weight, pass.dt);
             }
             scatter::<VIRIAL>(
                 atoms,
