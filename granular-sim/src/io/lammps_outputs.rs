@@ -39,6 +39,21 @@ pub fn analyze(dir: &Path) -> Result<(Manifest, Vec<AnalysedPoint>), SimError> {
             format!("format {} (this granular reads {FORMAT})", manifest.format),
         ));
     }
+    for (k, p) in manifest.points.iter().enumerate() {
+        let last = (p.blocks as u64)
+            .checked_mul(p.per_block)
+            .and_then(|steps| steps.checked_add(p.measure_step));
+        if p.blocks == 0 || p.per_block == 0 || p.sample_every == 0 || last.is_none() {
+            return Err(SimError::input(
+                &path,
+                format!(
+                    "points[{k}]: blocks = {}, per_block = {}, sample_every = {} from \
+                     measure_step = {}: each at least 1, the last step within 2^64",
+                    p.blocks, p.per_block, p.sample_every, p.measure_step
+                ),
+            ));
+        }
+    }
     let points = manifest
         .points
         .iter()

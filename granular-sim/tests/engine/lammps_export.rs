@@ -219,6 +219,20 @@ fn truncated_or_malformed_outputs_are_refused_naming_file_and_line() {
             "case {k}: {error}"
         );
     }
+    // A manifest whose blocks do not fit: refused naming the point, not an overflow.
+    let absurd = write_run("absurd", files());
+    let mut manifest = manifest();
+    manifest.points[0].per_block = u64::MAX;
+    std::fs::write(
+        absurd.join(MANIFEST),
+        serde_json::to_string(&manifest).unwrap(),
+    )
+    .unwrap();
+    let error = analyze(&absurd).unwrap_err().to_string();
+    assert!(
+        error.contains("points[0]") && error.contains("per_block"),
+        "{error}"
+    );
     let missing = write_run("missing", files());
     std::fs::remove_file(missing.join("ends-0.txt")).unwrap();
     let error = analyze(&missing).unwrap_err().to_string();
