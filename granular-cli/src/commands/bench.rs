@@ -40,8 +40,9 @@ pub(crate) struct ExportArgs {
     pub(crate) scene: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub(crate) state: StateArgs,
-    /// With a scene: its prepared packing tiled NX,NY,NZ times (periodic copies, which the
-    /// settling strain decorrelates): a packing larger than granular prepares in reasonable time.
+    /// With a scene: its prepared packing tiled NX,NY,NZ times, for a packing larger than
+    /// granular prepares in reasonable time (identical copies at the start: give the scene a
+    /// transient_strain long enough for them to part).
     #[arg(
         long,
         value_delimiter = ',',

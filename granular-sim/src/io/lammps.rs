@@ -187,8 +187,8 @@ fn points_of(scene: &Scene) -> Result<Vec<f64>, SimError> {
 
 /// Prepare `scene`'s packing (at its `cell.solid_fraction` when given), tile it `copies` times
 /// along x, y and z (`[1, 1, 1]`: as prepared; more: a packing too large to prepare here, made
-/// of periodic copies that the settling strain decorrelates), put it in the flow of its shear
-/// rate, and write `data.lammps`, `in.lammps`, `lammps.json` and `scene.toml` into `dir`.
+/// of copies identical at the start, which the scene's transient must shear apart; nothing
+/// here tests how long that takes), put it in the flow of its shear rate, and write `data.lammps`, `in.lammps`, `lammps.json` and `scene.toml` into `dir`.
 pub fn export_experiment(
     scene: &Scene,
     copies: [usize; 3],
